@@ -1,0 +1,125 @@
+"""Value objects shared by every layer: quantities, Spatial Description Clauses, parse results."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Literal
+
+Level = Literal["task", "operational", "joint", "action"]
+LEVELS: tuple[Level, ...] = ("task", "operational", "joint", "action")
+Kind = Literal["command", "teach", "not_understood"]
+
+
+@dataclass(frozen=True)
+class Quantity:
+    """An amount normalised to SI: lengths in metres (unit "m"), angles in degrees (unit "deg")."""
+
+    value: float
+    unit: str
+
+    def to_json(self) -> dict[str, Any]:
+        """The interface form: {"value": 0.3, "unit": "m"}."""
+        return {"value": round(self.value, 9), "unit": self.unit}
+
+    def __str__(self) -> str:
+        if self.unit == "m":
+            return f"{self.value * 100:g} cm" if abs(self.value) < 1 else f"{self.value:g} m"
+        return f"{self.value:g}°"
+
+
+@dataclass(frozen=True)
+class SDC:
+    """One Spatial Description Clause: event, object, place, path, and the control level.
+
+    Canonical values are lexicon keys (Move, TeddyBear, Forward, Box); the `*_text` fields
+    hold the words they came from.  `relation` relates the place to an object (In, On, ...)
+    and is None for a bare direction.  `joint` is the 1-based Panda joint for joint-space moves.
+    """
+
+    event: str
+    level: Level
+    object: str | None = None
+    object_text: str | None = None
+    place: str | None = None
+    relation: str | None = None
+    place_text: str | None = None
+    path: Quantity | None = None
+    path_text: str | None = None
+    joint: int | None = None
+    defaults: tuple[str, ...] = ()
+    """Roles filled by a default rather than by the words (e.g. "path"), for explanations."""
+
+    def to_json(self) -> dict[str, Any]:
+        """The interface form used by `nlrp parse --json`."""
+        return {
+            "event": self.event,
+            "level": self.level,
+            "object": self.object,
+            "object_text": self.object_text,
+            "place": self.place,
+            "relation": self.relation,
+            "place_text": self.place_text,
+            "path": self.path.to_json() if self.path else None,
+            "path_text": self.path_text,
+            "joint": self.joint,
+        }
+
+
+@dataclass(frozen=True)
+class Taught:
+    """A word taught (or forgotten, when `meaning` is None) by a sentence."""
+
+    word: str
+    meaning: str | None
+    category: str
+    note: str | None = None
+
+    def to_json(self) -> dict[str, Any]:
+        """The interface form: {"word": "yank", "meaning": "Grab", "category": "events"}."""
+        return {"word": self.word, "meaning": self.meaning, "category": self.category}
+
+
+@dataclass(frozen=True)
+class Step:
+    """One line of an explanation: which words did what, by which rule."""
+
+    words: str
+    role: str
+    rule: str
+
+
+@dataclass(frozen=True)
+class TreeToken:
+    """One token of the dependency parse, as the views show it (no spaCy object leaks out)."""
+
+    i: int
+    text: str
+    pos: str
+    dep: str
+    head: int
+    category: str | None = None
+    """The lexicon category:key the token was recognised as (e.g. "events:Grab"), if any."""
+
+
+@dataclass(frozen=True)
+class ParseResult:
+    """What the language core made of one text: a command, a teaching, or a reason it could not."""
+
+    text: str
+    kind: Kind
+    clauses: tuple[SDC, ...] = ()
+    taught: Taught | None = None
+    reason: str | None = None
+    suggestions: tuple[str, ...] = ()
+    explanation: tuple[Step, ...] = field(default=(), compare=False)
+    tree: tuple[TreeToken, ...] = field(default=(), compare=False)
+
+    def to_json(self) -> dict[str, Any]:
+        """The interface form used by `nlrp parse --json`."""
+        return {
+            "text": self.text,
+            "kind": self.kind,
+            "clauses": [c.to_json() for c in self.clauses],
+            "taught": self.taught.to_json() if self.taught else None,
+            "reason": self.reason,
+        }

@@ -1,0 +1,173 @@
+"""The lexicon as an immutable snapshot: categories, their entries, and a phrase index for matching."""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass, field, replace
+from types import MappingProxyType
+from typing import Any
+
+_TOKEN = re.compile(r"[a-z0-9]+|[^\sa-z0-9]")
+
+# Categories a word can belong to, in the order matching prefers when one phrase is in several.
+CATEGORIES = ("events", "objects", "directions", "relations", "units")
+
+
+def phrase_key(text: str) -> tuple[str, ...]:
+    """Normalise a word or phrase into the token tuple used for matching ("End-effector" -> end - effector)."""
+    return tuple(_TOKEN.findall(text.lower().replace("’", "'")))
+
+
+@dataclass(frozen=True)
+class Entry:
+    """One canonical key of a category (events.Grab, objects.TeddyBear) and its words.
+
+    `attrs` holds the category's own fields (level, default_path, kind, axis, scale ...).
+    `learned` lists the words that came from the learned overlay, not the base files.
+    """
+
+    category: str
+    key: str
+    words: tuple[str, ...]
+    attrs: Mapping[str, Any] = field(default_factory=lambda: MappingProxyType({}))
+    learned: tuple[str, ...] = ()
+
+    def get(self, name: str, default: Any = None) -> Any:
+        """An attribute of the entry, or `default`."""
+        return self.attrs.get(name, default)
+
+
+@dataclass(frozen=True)
+class LearnedWord:
+    """A word taught in a session: what it means, when, and the sentence that taught it."""
+
+    word: str
+    category: str
+    key: str
+    taught_at: str
+    sentence: str
+
+    def to_json(self) -> dict[str, str]:
+        """The form stored in the learned overlay file."""
+        return {
+            "word": self.word,
+            "category": self.category,
+            "key": self.key,
+            "taught_at": self.taught_at,
+            "sentence": self.sentence,
+        }
+
+
+@dataclass(frozen=True)
+class Triggers:
+    """Trigger phrases: learn, split, reverse, stop, filler, anaphora (see lexicon/triggers.toml)."""
+
+    learn: tuple[str, ...]
+    split: tuple[str, ...]
+    reverse: tuple[str, ...]
+    stop: tuple[str, ...]
+    filler: tuple[str, ...]
+    anaphora: tuple[str, ...]
+
+
+@dataclass(frozen=True)
+class Lexicon:
+    """An immutable snapshot of base plus learned words; rebuild (don't mutate) after teaching."""
+
+    entries: Mapping[str, Mapping[str, Entry]]
+    triggers: Triggers
+    vague: Mapping[str, Any]
+    learned: tuple[LearnedWord, ...] = ()
+    index: Mapping[tuple[str, ...], tuple[tuple[str, str], ...]] = field(
+        default_factory=dict, compare=False
+    )
+    max_phrase: int = field(default=1, compare=False)
+
+    @classmethod
+    def build(
+        cls,
+        entries: Mapping[str, Mapping[str, Entry]],
+        triggers: Triggers,
+        vague: Mapping[str, Any],
+        learned: Iterable[LearnedWord] = (),
+    ) -> Lexicon:
+        """Make a snapshot, folding the learned words into their entries and indexing every phrase."""
+        learned = tuple(learned)
+        merged: dict[str, dict[str, Entry]] = {c: dict(entries.get(c, {})) for c in CATEGORIES}
+        for lw in learned:
+            entry = merged.get(lw.category, {}).get(lw.key)
+            if entry is None:
+                continue  # taught against a key the base no longer has: ignored, not fatal
+            merged[lw.category][lw.key] = replace(
+                entry, words=(*entry.words, lw.word), learned=(*entry.learned, lw.word)
+            )
+        index: dict[tuple[str, ...], list[tuple[str, str]]] = {}
+        for category in CATEGORIES:
+            for entry in merged[category].values():
+                for word in (entry.key, *entry.words):
+                    k = phrase_key(word)
+                    if k and (category, entry.key) not in index.setdefault(k, []):
+                        index[k].append((category, entry.key))
+        for phrase in vague_phrases(vague):
+            index.setdefault(phrase_key(phrase), []).append(("vague", "vague"))
+        for trig_name in ("split", "reverse", "anaphora", "learn"):
+            for phrase in getattr(triggers, trig_name):
+                k = phrase_key(phrase)
+                if k and ("trigger", trig_name) not in index.setdefault(k, []):
+                    index[k].append(("trigger", trig_name))
+        frozen = {k: tuple(v) for k, v in index.items()}
+        longest = max((len(k) for k in frozen), default=1)
+        return cls(
+            entries=MappingProxyType({c: MappingProxyType(merged[c]) for c in CATEGORIES}),
+            triggers=triggers,
+            vague=vague,
+            learned=learned,
+            index=MappingProxyType(frozen),
+            max_phrase=longest,
+        )
+
+    def with_learned(self, learned: Iterable[LearnedWord]) -> Lexicon:
+        """A new snapshot of the same base with a different set of learned words."""
+        base = {
+            c: {
+                k: replace(
+                    e,
+                    words=tuple(w for w in e.words if w not in e.learned),
+                    learned=(),
+                )
+                for k, e in es.items()
+            }
+            for c, es in self.entries.items()
+        }
+        return Lexicon.build(base, self.triggers, self.vague, learned)
+
+    def category(self, name: str) -> Mapping[str, Entry]:
+        """The entries of one category (events, objects, directions, relations, units)."""
+        return self.entries[name]
+
+    def entry(self, category: str, key: str) -> Entry:
+        """One entry by category and canonical key (KeyError if absent)."""
+        return self.entries[category][key]
+
+    def lookup(self, phrase: str) -> tuple[tuple[str, str], ...]:
+        """Every (category, key) a word or phrase means, e.g. 'grab' -> (('events', 'Grab'),)."""
+        return tuple(m for m in self.index.get(phrase_key(phrase), ()) if m[0] in CATEGORIES)
+
+    def words(self, category: str) -> list[str]:
+        """Every word of a category, base and learned."""
+        return [w for e in self.entries[category].values() for w in e.words]
+
+    def all_words(self) -> list[str]:
+        """Every word of every category (for completion, spelling suggestions and grammars)."""
+        return [w for c in CATEGORIES for w in self.words(c)]
+
+    def is_learned(self, word: str) -> bool:
+        """Whether `word` came from the learned overlay."""
+        k = phrase_key(word)
+        return any(phrase_key(lw.word) == k for lw in self.learned)
+
+
+def vague_phrases(vague: Mapping[str, Any]) -> tuple[str, ...]:
+    """The vague-amount phrases ("a bit", "slightly")."""
+    return tuple(vague.get("words", ()))

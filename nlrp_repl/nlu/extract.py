@@ -1,0 +1,612 @@
+"""The grammar: a parsed sentence and the lexicon in, a Command (SDCs) or a clear reason out.
+
+`extract(doc, lexicon)` is pure.  It works in four passes over the spaCy tokens:
+
+1. **tag** — longest-match lexicon phrases (surface words first, lemmas when those fail),
+   numbers (digits and words), and triggers become *mentions*;
+2. **split** — split and reverse triggers cut the sentence into clauses; a clause without an
+   event either inherits the previous event (ellipsis: "up 5 cm and left 3 cm") or, holding
+   only objects, joins the previous clause ("grab the bear and the bottle");
+3. **fill** — per clause: the event is the root verb when it is in the lexicon, else the
+   first event word found by scanning (the paper's rule); then objects, places (directions,
+   or a relation followed by an object), path (number + unit, or a vague amount) and joint;
+4. **check** — mandatory roles, units, anaphora; anything missing or unknown becomes
+   `not_understood` with what would be valid.  Nothing is guessed silently: defaults are
+   recorded in `SDC.defaults` and shown by explanations.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field, replace
+from typing import Any
+
+from nlrp_repl.domain import SDC, Level, ParseResult, Quantity, Step, TreeToken
+from nlrp_repl.errors import listing
+from nlrp_repl.lexicon.model import Lexicon, phrase_key
+from nlrp_repl.nlu.numbers import parse_number, parse_ordinal
+
+Reading = tuple[str, str]  # (category, key)
+_LINKING_POS = {"DET", "ADJ", "NUM", "PRON", "NOUN", "PROPN", "PART", "X"}
+_CONTENT_POS = {"VERB", "NOUN", "PROPN", "ADJ", "X", "INTJ"}
+
+
+@dataclass
+class Mention:
+    """A span of tokens that the lexicon (or the number reader) recognised."""
+
+    start: int
+    end: int
+    readings: tuple[Reading, ...]
+    text: str
+    value: float | None = None
+    role: str = ""
+
+    def has(self, category: str) -> bool:
+        return any(c == category for c, _ in self.readings)
+
+    def key(self, category: str) -> str:
+        return next(k for c, k in self.readings if c == category)
+
+
+@dataclass
+class Clause:
+    """The tokens of one clause and how it joined the one before it."""
+
+    start: int
+    end: int
+    mentions: list[Mention]
+    connector: Mention | None = None
+    leading: Mention | None = None
+    inherit_event: Mention | None = None
+
+
+@dataclass
+class _State:
+    """What one call of `extract` accumulates: the explanation and the first problem."""
+
+    steps: list[Step] = field(default_factory=list)
+    problem: str | None = None
+    suggestions: list[str] = field(default_factory=list)
+
+    def note(self, words: str, role: str, rule: str) -> None:
+        self.steps.append(Step(words, role, rule))
+
+    def fail(self, reason: str, suggestions: Sequence[str] = ()) -> None:
+        if self.problem is None:
+            self.problem = reason
+            self.suggestions.extend(suggestions)
+
+
+# ---------------------------------------------------------------------------- 1. tag
+
+
+def _lookup(lexicon: Lexicon, lowers: Sequence[str], lemmas: Sequence[str], i: int) -> tuple[int, tuple[Reading, ...]]:
+    """The longest lexicon phrase starting at token i: (length, readings), or (0, ())."""
+    n = len(lowers)
+    for length in range(min(lexicon.max_phrase, n - i), 0, -1):
+        hit = lexicon.index.get(tuple(lowers[i : i + length]))
+        if hit:
+            return length, hit
+    for length in range(min(lexicon.max_phrase, n - i), 0, -1):
+        for key in (
+            (*lowers[i : i + length - 1], lemmas[i + length - 1]),
+            tuple(lemmas[i : i + length]),
+        ):
+            hit = lexicon.index.get(key)
+            if hit:
+                return length, hit
+    return 0, ()
+
+
+def _unit_at(lexicon: Lexicon, lowers: Sequence[str], lemmas: Sequence[str], i: int) -> int:
+    length, readings = _lookup(lexicon, lowers, lemmas, i)
+    return length if any(c == "units" for c, _ in readings) else 0
+
+
+def tag(doc: Any, lexicon: Lexicon) -> list[Mention]:
+    """Pass 1: every lexicon phrase, number and trigger in the sentence, left to right."""
+    lowers = [t.lower_ for t in doc]
+    lemmas = [t.lemma_.lower() for t in doc]
+    mentions: list[Mention] = []
+    i, n = 0, len(lowers)
+    while i < n:
+        number = parse_number(lowers, i)
+        if number is not None:
+            value, length = number
+            unit_len = _unit_at(lexicon, lowers, lemmas, i + length)
+            after_joint = bool(mentions) and mentions[-1].end == i and _numbered(lexicon, mentions[-1])
+            bare_article = length == 1 and lowers[i] in ("a", "an", "one")
+            if unit_len or after_joint or not bare_article:
+                mentions.append(Mention(i, i + length, (("number", "number"),), doc[i : i + length].text, value))
+                i += length
+                continue
+        length, readings = _lookup(lexicon, lowers, lemmas, i)
+        if length:
+            after_number = bool(mentions) and mentions[-1].has("number") and mentions[-1].end == i
+            if any(c == "units" for c, _ in readings):
+                readings = tuple(r for r in readings if (r[0] == "units") == after_number) or readings
+            mentions.append(Mention(i, i + length, readings, doc[i : i + length].text))
+            i += length
+            continue
+        i += 1
+    return mentions
+
+
+def _numbered(lexicon: Lexicon, m: Mention) -> bool:
+    return m.has("objects") and bool(lexicon.entry("objects", m.key("objects")).get("numbered"))
+
+
+# -------------------------------------------------------------------------- 2. split
+
+
+def _is_connector(m: Mention) -> bool:
+    return ("trigger", "split") in m.readings or ("trigger", "reverse") in m.readings
+
+
+def _has_event(ms: Sequence[Mention]) -> bool:
+    return any(m.has("events") for m in ms)
+
+
+def split(doc: Any, mentions: list[Mention]) -> list[Clause]:
+    """Pass 2: clauses in the order written, each with the connector that introduced it."""
+    clauses: list[Clause] = []
+    start, current, connector = 0, [], None
+    leading: Mention | None = None
+    for m in mentions:
+        if _is_connector(m) and not m.has("events") and not m.has("relations"):
+            if not current and not clauses:
+                leading = m  # "Before you grab it, ..." / "After that ..."
+                start = m.end
+                continue
+            clauses.append(Clause(start, m.start, current, connector))
+            start, current, connector = m.end, [], m
+            continue
+        current.append(m)
+    clauses.append(Clause(start, len(doc), current, connector))
+    if leading is not None:
+        clauses[0].leading = leading
+    merged: list[Clause] = []
+    for c in clauses:
+        if not c.mentions and merged:
+            continue  # a trailing "then" or a doubled comma
+        if merged and not _has_event(c.mentions):
+            previous = merged[-1]
+            if any(m.has("directions") or m.has("number") or m.has("vague") for m in c.mentions):
+                c.inherit_event = next((m for m in previous.mentions if m.role == "" and m.has("events")), None)
+                if c.inherit_event is not None:
+                    merged.append(c)
+                    continue
+            previous.end = c.end
+            previous.mentions.extend([*([c.connector] if c.connector else []), *c.mentions])
+            continue
+        merged.append(c)
+    if merged and not _has_event(merged[0].mentions) and len(merged) > 1:
+        first = merged.pop(0)
+        merged[0].mentions[:0] = first.mentions
+        merged[0].start = first.start
+        merged[0].leading = first.leading
+    return merged or [Clause(0, len(doc), [])]
+
+
+def order(clauses: list[Clause], state: _State) -> list[Clause]:
+    """Execution order: "A after B" and "before B, A" run B first; everything else as written."""
+    out: list[Clause] = []
+    for c in clauses:
+        conn = c.connector
+        if conn is not None and ("trigger", "reverse") in conn.readings and out:
+            out.insert(len(out) - 1, c)
+            state.note(conn.text, "order", f"'{conn.text}' runs the clause after it first")
+        else:
+            out.append(c)
+    lead = clauses[0].leading if clauses else None
+    if lead is not None and len(out) > 1 and phrase_key(lead.text) == ("before",):
+        out = [*out[1:], out[0]]
+        state.note(lead.text, "order", "'before ...' at the start runs the main clause first")
+    return out
+
+
+# --------------------------------------------------------------------------- 3. fill
+
+
+def _event_mention(doc: Any, c: Clause) -> Mention | None:
+    candidates = [m for m in c.mentions if m.has("events")]
+    if not candidates:
+        return None
+    for m in candidates:  # the root verb of the clause, when it is a known event
+        tok = doc[m.start]
+        if tok.pos_ in ("VERB", "AUX") and (tok.dep_ == "ROOT" or not (c.start <= tok.head.i < c.end)):
+            m.role = "event:root"
+            return m
+    unambiguous = [m for m in candidates if all(r[0] in ("events", "trigger") for r in m.readings)]
+    for pool in (unambiguous, candidates):
+        for m in pool:
+            if doc[m.start].pos_ in ("VERB", "AUX"):
+                m.role = "event:scan"
+                return m
+    m = (unambiguous or candidates)[0]
+    m.role = "event:scan"
+    return m
+
+
+def _next_mention(c: Clause, m: Mention, doc: Any, gap: int = 3) -> Mention | None:
+    """The mention right after m, if only determiners/adjectives (at most `gap` tokens) lie between."""
+    later = [x for x in c.mentions if x.start >= m.end and x.role == ""]
+    if not later:
+        return None
+    nxt = min(later, key=lambda x: x.start)
+    between = [doc[k] for k in range(m.end, nxt.start)]
+    if len(between) > gap or any(t.pos_ not in _LINKING_POS for t in between):
+        return None
+    return nxt
+
+
+def _unknown_noun(doc: Any, c: Clause, after: int, taken: set[int]) -> Any:
+    for k in range(after, c.end):
+        tok = doc[k]
+        if k not in taken and tok.pos_ in ("NOUN", "PROPN", "X") and tok.is_alpha:
+            return tok
+    return None
+
+
+class _Filler:
+    """Fills one clause's SDC from its mentions (pass 3) and checks it (pass 4)."""
+
+    def __init__(self, doc: Any, lexicon: Lexicon, state: _State) -> None:
+        self.doc, self.lex, self.state = doc, lexicon, state
+
+    def fill(self, c: Clause, previous_object: str | None) -> SDC | None:
+        doc, lex, st = self.doc, self.lex, self.state
+        ev_m = _event_mention(doc, c)
+        inherited = ev_m is None and c.inherit_event is not None
+        if ev_m is None and c.inherit_event is not None:
+            ev_m = c.inherit_event
+        if ev_m is None:
+            ev_m = self._bare_event(c)
+        if ev_m is None:
+            self._no_event(c)
+            return None
+        event = ev_m.key("events")
+        entry = lex.entry("events", event)
+        if ev_m.role == "event:bare":
+            st.note("", "event", f"{event}: no verb, but a direction — the lexicon's event for bare directions")
+        elif inherited:
+            st.note(ev_m.text, "event", f"{event}: no verb here, so the previous clause's event carries on")
+        elif ev_m.role == "event:root":
+            st.note(ev_m.text, "event", f"{event}: the root verb '{doc[ev_m.start].text}' is a {event} word")
+        else:
+            st.note(ev_m.text, "event", f"{event}: found by scanning the clause for a known action word")
+        taken = set(range(ev_m.start, ev_m.end)) if ev_m.role.startswith("event") else set()
+        implied = (entry.get("implies") or {})
+        implied_place = next((p for w, p in implied.items() if phrase_key(w) == phrase_key(ev_m.text)), None)
+        if implied_place is None and not inherited:
+            lemma = doc[ev_m.start].lemma_.lower()
+            implied_place = next((p for w, p in implied.items() if phrase_key(w) == (lemma,)), None)
+
+        objects: list[tuple[Mention, str]] = []
+        place: tuple[Mention, str, str | None, Mention | None] | None = None  # (mention, key, relation, rel_m)
+        direction: tuple[Mention, str] | None = None
+        path: tuple[Quantity, str] | None = None
+        joint: int | None = None
+        bare_numbers: list[Mention] = []
+        ms = [m for m in c.mentions if m is not ev_m and m.role == ""]
+        k = 0
+        while k < len(ms):
+            m = ms[k]
+            k += 1
+            if m.role:
+                continue
+            tok = doc[m.start]
+            if m.has("relations") or (m.has("directions") and (m.has("relations"))):
+                nxt = _next_mention(c, m, doc)
+                if nxt is not None and (nxt.has("objects") or ("trigger", "anaphora") in nxt.readings):
+                    rel = m.key("relations")
+                    nxt.role = "place"
+                    m.role = "relation"
+                    obj_key = self._object_key(nxt, previous_object, objects)
+                    if obj_key is not None and place is None:
+                        place = (nxt, obj_key, rel, m)
+                        st.note(
+                            doc[m.start : nxt.end].text, "place",
+                            f"{obj_key} with relation {rel}: the relation word '{m.text}' is followed by an object",
+                        )
+                    continue
+                if nxt is not None and nxt.has("directions") and not m.has("directions"):
+                    m.role = "relation"
+                    continue  # "towards the left": the direction carries the meaning
+                if not m.has("directions"):
+                    st.note(m.text, "ignored", f"relation word '{m.text}' with no object after it")
+                    m.role = "ignored"
+                    continue
+            if m.has("number"):
+                unit_m = _next_mention(c, m, doc, gap=0)
+                if unit_m is not None and unit_m.has("units"):
+                    unit = lex.entry("units", unit_m.key("units"))
+                    si = "m" if unit.get("quantity") == "length" else "deg"
+                    assert m.value is not None
+                    q = Quantity(m.value * float(unit.get("scale")), si)
+                    unit_m.role = m.role = "path"
+                    if path is None:
+                        path = (q, doc[m.start : unit_m.end].text)
+                        st.note(path[1], "path", f"{q}: a number followed by the unit '{unit_m.text}' ({unit.key})")
+                    continue
+                bare_numbers.append(m)
+                continue
+            if m.has("vague"):
+                m.role = "path"
+                if path is None:
+                    path = (self._vague(entry, objects), m.text)
+                    st.note(m.text, "path", f"{path[0]}: '{m.text}' is a vague amount, the lexicon's small step")
+                continue
+            if m.has("objects") or ("trigger", "anaphora") in m.readings:
+                if tok.pos_ == "VERB" and m.has("events") and not m.has("objects"):
+                    continue
+                key = self._object_key(m, previous_object, objects)
+                if key is None:
+                    continue
+                m.role = "object"
+                objects.append((m, key))
+                continue
+            if m.has("directions"):
+                if tok.dep_ == "prt" and tok.head.i == ev_m.start and "place" not in (entry.get("needs") or ()) and event != "Move":
+                    m.role = "ignored"
+                    st.note(m.text, "ignored", f"particle of '{ev_m.text}'")
+                    continue
+                m.role = "place"
+                if direction is None:
+                    direction = (m, m.key("directions"))
+                continue
+            if m.has("events"):
+                m.role = "ignored"
+                st.note(m.text, "ignored", f"a second action word; the clause's event is already {event}")
+        # joints: "joint 3", "the third joint", "the wrist"
+        obj_key, obj_text, obj_kind = None, None, None
+        if objects:
+            obj_m, obj_key = objects[0]
+            obj_text = obj_m.text
+            if obj_key in lex.category("objects"):
+                oentry = lex.entry("objects", obj_key)
+                obj_kind = oentry.get("kind")
+                if oentry.get("numbered"):
+                    joint = self._joint_number(c, obj_m, bare_numbers)
+                    if joint is None:
+                        st.fail(
+                            f"which joint? say 'joint 1' to 'joint 7' (the Panda has seven) — '{obj_m.text}' has no number",
+                            ["move joint 3 by 15 degrees"],
+                        )
+                        return None
+                    if not 1 <= joint <= 7:
+                        st.fail(f"there is no joint {joint}: the Panda has joints 1 to 7", ["joint 1", "joint 7"])
+                        return None
+                    obj_key = f"Joint{joint}"
+                    obj_text = self._joint_text
+                    st.note(obj_text, "object", f"{obj_key}: a numbered joint")
+                elif oentry.get("joint"):
+                    joint = int(oentry.get("joint"))
+                    st.note(obj_text, "object", f"{obj_key}: joint {joint} of the Panda")
+            for extra, extra_key in objects[1:]:
+                st.note(extra.text, "ignored", f"a second object ({extra_key}); one object per clause")
+        if bare_numbers:
+            b = bare_numbers[0]
+            st.fail(
+                f"'{b.text}' has no unit: say e.g. '{b.text} cm', '{b.text} mm' or '{b.text} degrees'",
+                [f"{b.text} cm", f"{b.text} degrees"],
+            )
+            return None
+        if obj_key is None and entry.get("default_object"):
+            obj_key = entry.get("default_object")
+            st.note("", "object", f"{obj_key}: the default object of {event}")
+        level: Level = entry.get("level")
+        if obj_kind and obj_kind in (entry.get("object_levels") or {}):
+            level = entry.get("object_levels")[obj_kind]
+        # place: direction or relation+object; implied by the verb when absent
+        pl_key = rel = pl_text = None
+        if place is not None and (direction is None or event not in ("Move", "Rotate")):
+            pl_key, rel, pl_text = place[1], place[2], self.doc[place[3].start : place[0].end].text if place[3] else place[0].text
+        elif direction is not None:
+            pl_key, pl_text = direction[1], direction[0].text
+            st.note(pl_text, "place", f"{pl_key}: a direction word")
+        elif implied_place:
+            pl_key, pl_text = implied_place, None
+            st.note(ev_m.text, "place", f"{implied_place}: implied by the verb '{ev_m.text}'")
+        sdc = SDC(
+            event=event, level=level, object=obj_key, object_text=obj_text, place=pl_key,
+            relation=rel, place_text=pl_text, path=path[0] if path else None,
+            path_text=path[1] if path else None, joint=joint,
+        )
+        sdc = self._defaults(sdc, entry)
+        if not self._check(sdc, entry, c, taken | {i for m in c.mentions if m.role for i in range(m.start, m.end)}):
+            return None
+        extra_objects = [key for _, key in objects[1:]] if self._conjoined(objects) else []
+        self.extra = [replace(sdc, object=k, object_text=m.text) for (m, k) in objects[1:] if k in extra_objects]
+        return sdc
+
+    def _conjoined(self, objects: list[tuple[Mention, str]]) -> bool:
+        if len(objects) < 2:
+            return False
+        between = self.doc[objects[0][0].end : objects[1][0].start]
+        return any(t.lower_ in ("and", ",", "&", "plus") for t in between)
+
+    def _object_key(self, m: Mention, previous: str | None, objects: list[tuple[Mention, str]]) -> str | None:
+        if m.has("objects"):
+            return m.key("objects")
+        if objects:
+            return None  # "it" after an object already named refers to that one
+        if previous is None:
+            self.state.fail(
+                f"'{m.text}' refers to nothing yet: name the object, e.g. 'grab the bottle'",
+                ["grab the bottle"],
+            )
+            return None
+        self.state.note(m.text, "object", f"{previous}: '{m.text}' refers to the previous clause's object")
+        return previous
+
+    def _joint_number(self, c: Clause, obj_m: Mention, numbers: list[Mention]) -> int | None:
+        for b in list(numbers):
+            if b.start in (obj_m.end, obj_m.end + 1) and b.value is not None and float(b.value).is_integer():
+                numbers.remove(b)
+                b.role = "joint"
+                self._joint_text = self.doc[obj_m.start : b.end].text
+                return int(b.value)
+        for k in range(max(c.start, obj_m.start - 2), obj_m.start):
+            ordinal = parse_ordinal(self.doc[k].lower_)
+            if ordinal is not None:
+                self._joint_text = self.doc[k : obj_m.end].text
+                return ordinal
+        return None
+
+    def _vague(self, entry: Any, objects: list[tuple[Mention, str]]) -> Quantity:
+        quantity = "angle" if entry.key == "Rotate" else "length"
+        if objects and objects[0][1] in self.lex.category("objects"):
+            if self.lex.entry("objects", objects[0][1]).get("kind") == "joint":
+                quantity = "angle"
+        amount = self.lex.vague[quantity]
+        return _si(self.lex, amount)
+
+    def _defaults(self, sdc: SDC, entry: Any) -> SDC:
+        defaults = entry.get("default_path") or {}
+        if sdc.path is not None or sdc.level not in ("operational", "joint") or not defaults:
+            return sdc
+        quantity = "angle" if sdc.level == "joint" or sdc.event == "Rotate" else "length"
+        if quantity not in defaults:
+            return sdc
+        q = _si(self.lex, defaults[quantity])
+        self.state.note("", "path", f"{q}: no amount given, the default of {sdc.event}")
+        return replace(sdc, path=q, defaults=(*sdc.defaults, "path"))
+
+    def _check(self, sdc: SDC, entry: Any, c: Clause, taken: set[int]) -> bool:
+        needs = entry.get("needs") or ()
+        st, lex = self.state, self.lex
+        if "object" in needs and sdc.object is None:
+            tok = _unknown_noun(self.doc, c, c.start, taken)
+            objects = listing(k for k, e in lex.category("objects").items() if e.get("kind") in ("scene", "container"))
+            if tok is not None:
+                st.fail(
+                    f"'{tok.text}' is not an object I know; known objects: {objects}",
+                    [f"teach it: '{tok.lower_} means <object>'"],
+                )
+            else:
+                st.fail(f"{sdc.event} needs an object: which one? Known objects: {objects}")
+            return False
+        if "place" in needs and sdc.place is None:
+            tok = _unknown_noun(self.doc, c, c.start, taken)
+            places = listing(lex.category("relations"))
+            what = f"'{tok.text}' is not a place I know; " if tok is not None else ""
+            st.fail(f"{what}{sdc.event} needs a place: where to? e.g. 'in the box', 'on the book' (relations: {places})")
+            return False
+        if "direction_or_joint" in needs and sdc.place is None and sdc.joint is None:
+            dirs = listing(lex.category("directions"))
+            st.fail(f"{sdc.event} needs a direction: which way? e.g. 'forward 10 cm' ({dirs})", ["move forward 10 cm"])
+            return False
+        return True
+
+    def _candidate_verb(self, c: Clause) -> Any:
+        """The first content word of a clause that the lexicon does not know (the likely verb)."""
+        doc, lex = self.doc, self.lex
+        fillers = {phrase_key(f) for f in lex.triggers.filler}
+        taken = {i for m in c.mentions for i in range(m.start, m.end)}
+        for k in range(c.start, c.end):
+            tok = doc[k]
+            if k in taken or (tok.lower_,) in fillers or not tok.is_alpha:
+                continue
+            if tok.pos_ in _CONTENT_POS:
+                return tok
+        return None
+
+    def _bare_event(self, c: Clause) -> Mention | None:
+        """"up a bit": a clause with a direction, no verb and no unknown word gets the bare event."""
+        direction = next((m for m in c.mentions if m.has("directions")), None)
+        if direction is None or self._candidate_verb(c) is not None:
+            return None
+        bare = next((k for k, e in self.lex.category("events").items() if e.get("bare")), None)
+        if bare is None:
+            return None
+        return Mention(direction.start, direction.start, (("events", bare),), "", role="event:bare")
+
+    def _no_event(self, c: Clause) -> None:
+        candidate = self._candidate_verb(c)
+        actions = listing(self.lex.category("events"))
+        if candidate is None:
+            words = self.doc[c.start : c.end].text.strip()
+            self.state.fail(
+                f"no action word in '{words}'; known actions: {actions}" if words else
+                "nothing to do: the command is empty; try e.g. 'move forward 10 cm'",
+                ["move forward 10 cm", "grab the teddy bear"],
+            )
+            return
+        self.state.fail(f"'{candidate.text}' is not an action I know; known actions: {actions}")
+        self.unknown_word = candidate.lower_
+
+
+def _si(lexicon: Lexicon, amount: Any) -> Quantity:
+    unit = lexicon.lookup(amount["unit"])
+    key = next(k for c, k in unit if c == "units")
+    entry = lexicon.entry("units", key)
+    si = "m" if entry.get("quantity") == "length" else "deg"
+    return Quantity(float(amount["value"]) * float(entry.get("scale")), si)
+
+
+# ------------------------------------------------------------------------ the whole
+
+
+@dataclass(frozen=True)
+class Extraction:
+    """The result of `extract`, plus the unknown word (if any) for suggestions."""
+
+    result: ParseResult
+    unknown_word: str | None = None
+    last_object: str | None = None
+
+
+def extract(doc: Any, lexicon: Lexicon, text: str | None = None, previous_object: str | None = None) -> Extraction:
+    """Turn a parsed sentence into SDCs (see the module docstring for the rules)."""
+    text = doc.text if text is None else text
+    state = _State()
+    mentions = tag(doc, lexicon)
+    clauses = split(doc, mentions)
+    if len(clauses) > 1:
+        state.note(
+            " | ".join(doc[c.start : c.end].text for c in clauses), "split",
+            "the compound was split at the split words: " + ", ".join(
+                repr(c.connector.text) for c in clauses if c.connector is not None
+            ),
+        )
+    filler = _Filler(doc, lexicon, state)
+    filler.unknown_word = None  # type: ignore[attr-defined]
+    sdcs: list[SDC] = []
+    obj = previous_object
+    for c in order(clauses, state):
+        filler.extra = []  # type: ignore[attr-defined]
+        sdc = filler.fill(c, obj)
+        if sdc is None:
+            break
+        for s in (sdc, *filler.extra):  # type: ignore[attr-defined]
+            sdcs.append(s)
+            if s.object is not None and s.level == "task" or (s.object and s.object not in ("Gripper", "Arm", "Fingers") and s.joint is None):
+                obj = s.object
+    ignored = [doc[k].text for k in range(len(doc)) if not any(m.start <= k < m.end for m in mentions) and not doc[k].is_punct]
+    if ignored:
+        state.note(" ".join(ignored), "ignored", "not in the lexicon and not needed by any rule")
+    tree = tree_tokens(doc, mentions)
+    if state.problem is not None:
+        return Extraction(
+            ParseResult(
+                text, "not_understood", reason=state.problem, suggestions=tuple(state.suggestions),
+                explanation=tuple(state.steps), tree=tree,
+            ),
+            unknown_word=getattr(filler, "unknown_word", None),
+        )
+    return Extraction(
+        ParseResult(text, "command", tuple(sdcs), explanation=tuple(state.steps), tree=tree), last_object=obj
+    )
+
+
+def tree_tokens(doc: Any, mentions: Sequence[Mention]) -> tuple[TreeToken, ...]:
+    """The parse as plain data, each token marked with the lexicon category that recognised it."""
+    label: dict[int, str] = {}
+    for m in mentions:
+        reading = next((r for r in m.readings if r[0] != "trigger"), m.readings[0])
+        name = reading[0] if reading[0] in ("number", "vague") else f"{reading[0]}:{reading[1]}"
+        for k in range(m.start, m.end):
+            label[k] = name
+    return tuple(TreeToken(t.i, t.text, t.pos_, t.dep_, t.head.i, label.get(t.i)) for t in doc)

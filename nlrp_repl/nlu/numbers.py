@@ -1,0 +1,133 @@
+"""Numbers as people type and say them: "30", "-90", "1.5", "thirty", "a quarter", "half a", "one point five"."""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Sequence
+
+UNITS = {
+    "zero": 0, "oh": 0, "one": 1, "two": 2, "three": 3, "four": 4, "five": 5, "six": 6,
+    "seven": 7, "eight": 8, "nine": 9, "ten": 10, "eleven": 11, "twelve": 12, "thirteen": 13,
+    "fourteen": 14, "fifteen": 15, "sixteen": 16, "seventeen": 17, "eighteen": 18, "nineteen": 19,
+}
+TENS = {
+    "twenty": 20, "thirty": 30, "forty": 40, "fourty": 40, "fifty": 50, "sixty": 60,
+    "seventy": 70, "eighty": 80, "ninety": 90,
+}
+SCALES = {"hundred": 100, "thousand": 1000}
+FRACTIONS = {"half": 0.5, "halves": 0.5, "quarter": 0.25, "quarters": 0.25, "third": 1 / 3, "thirds": 1 / 3}
+ORDINALS = {
+    "first": 1, "second": 2, "third": 3, "fourth": 4, "fifth": 5, "sixth": 6, "seventh": 7,
+    "eighth": 8, "ninth": 9, "tenth": 10, "last": 7,
+}
+NEGATIVE = {"minus", "negative", "-", "−", "–"}
+POSITIVE = {"plus", "positive", "+"}
+_DIGITS = re.compile(r"^([+\-−]?)(\d+(?:,\d{3})*(?:\.\d+)?|\d*\.\d+|\d+,\d+)$")
+_FRACTION = re.compile(r"^(\d+)/(\d+)$")
+_ORDINAL = re.compile(r"^(\d+)(?:st|nd|rd|th)$")
+_UNICODE_FRACTIONS = {"½": 0.5, "¼": 0.25, "¾": 0.75, "⅓": 1 / 3}
+
+
+def _digits(token: str) -> float | None:
+    m = _DIGITS.match(token)
+    if m:
+        body = m.group(2)
+        if re.fullmatch(r"\d+,\d{1,2}", body):  # European decimal comma: "1,5"
+            body = body.replace(",", ".")
+        value = float(body.replace(",", ""))
+        return -value if m.group(1) in ("-", "−") else value
+    m = _FRACTION.match(token)
+    if m and int(m.group(2)):
+        return int(m.group(1)) / int(m.group(2))
+    return _UNICODE_FRACTIONS.get(token)
+
+
+def _cardinal(tokens: Sequence[str], i: int) -> tuple[float, int] | None:
+    """Spelled-out whole numbers: "thirty", "twenty-five", "one hundred and twenty"."""
+    total, current, j, last = 0, 0, i, ""
+    while j < len(tokens):
+        t = tokens[j]
+        following = tokens[j + 1] if j + 1 < len(tokens) else ""
+        if t in UNITS and (last in ("", "scale") or (last == "ten" and 0 < UNITS[t] < 10)):
+            current, last = current + UNITS[t], "unit"
+        elif t in TENS and last in ("", "scale"):
+            current, last = current + TENS[t], "ten"
+        elif t in SCALES and last in ("unit", "ten"):
+            if t == "hundred":
+                current *= 100
+            else:
+                total, current = total + current * 1000, 0
+            last = "scale"
+        elif t == "-" and last == "ten" and following in UNITS:
+            j += 1
+            continue
+        elif t == "and" and last == "scale" and (following in UNITS or following in TENS):
+            j += 1
+            continue
+        else:
+            break
+        j += 1
+    if not last:
+        return None
+    return float(total + current), j - i
+
+
+def parse_number(tokens: Sequence[str], i: int) -> tuple[float, int] | None:
+    """The number starting at tokens[i] (lower-case token texts) and how many tokens it spans, or None."""
+    n = len(tokens)
+    if i >= n:
+        return None
+    j, sign = i, 1.0
+    if tokens[j] in NEGATIVE or tokens[j] in POSITIVE:
+        if j + 1 >= n:
+            return None
+        sign = -1.0 if tokens[j] in NEGATIVE else 1.0
+        j += 1
+    value: float | None = None
+    t = tokens[j]
+    digits = _digits(t)
+    if digits is not None:
+        value, j = digits, j + 1
+    elif t in ("a", "an") and j + 1 < n and tokens[j + 1] in FRACTIONS:  # "a quarter", "a half"
+        value, j = FRACTIONS[tokens[j + 1]], j + 2
+    elif t in ("a", "an", "one") and j + 1 < n and tokens[j + 1] == "and":
+        value, j = 1.0, j + 1
+    elif t in ("a", "an"):
+        value, j = 1.0, j + 1
+    elif t == "half":
+        value, j = 0.5, j + 1
+        if j < n and tokens[j] in ("a", "an", "of"):  # "half a metre"
+            j += 1
+            if j < n and tokens[j] in ("a", "an"):  # "half of a turn"
+                j += 1
+    else:
+        card = _cardinal(tokens, j)
+        if card is None:
+            return None
+        value, j = card[0], j + card[1]
+        if j < n and tokens[j] in FRACTIONS and tokens[j] not in ("half", "quarter", "third"):
+            value, j = value * FRACTIONS[tokens[j]], j + 1  # "three quarters"
+        elif j + 1 < n and tokens[j] == "point":  # "one point five"
+            decimals = ""
+            k = j + 1
+            while k < n and (tokens[k] in UNITS and UNITS[tokens[k]] < 10 or tokens[k].isdigit()):
+                decimals += str(UNITS[tokens[k]]) if tokens[k] in UNITS else tokens[k]
+                k += 1
+            if decimals:
+                value, j = float(f"{int(value)}.{decimals}"), k
+    # "and a half", "and a quarter"
+    if j + 2 < n and tokens[j] == "and" and tokens[j + 1] in ("a", "an") and tokens[j + 2] in FRACTIONS:
+        value += FRACTIONS[tokens[j + 2]]
+        j += 3
+    # "a quarter of a turn"
+    if j + 1 < n and tokens[j] == "of" and tokens[j + 1] in ("a", "an") and value < 1:
+        j += 2
+    return sign * value, j - i
+
+
+def parse_ordinal(token: str) -> int | None:
+    """1 for "first" or "1st", ... (None if the token is no ordinal)."""
+    if token in ORDINALS:
+        return ORDINALS[token]
+    m = _ORDINAL.match(token)
+    return int(m.group(1)) if m else None

@@ -1,0 +1,102 @@
+"""From raw text to a ParseResult: clean-up, teaching sentences, the spaCy parse, the grammar, suggestions."""
+
+from __future__ import annotations
+
+import difflib
+import re
+from dataclasses import dataclass, replace
+from typing import Any
+
+from nlrp_repl.domain import ParseResult, Taught
+from nlrp_repl.errors import LexiconError
+from nlrp_repl.lexicon.model import Lexicon, phrase_key
+from nlrp_repl.lexicon.teach import SINGULAR, clean_word, resolve_meaning
+from nlrp_repl.nlu import pipeline
+from nlrp_repl.nlu.extract import extract
+
+
+@dataclass(frozen=True)
+class Understanding:
+    """A ParseResult with what produced it: the spaCy Doc (None when no parse was needed)."""
+
+    result: ParseResult
+    doc: Any = None
+    last_object: str | None = None
+    forget: str | None = None
+    """For "forget WORD": the word to forget (the engine applies it)."""
+
+
+class Parser:
+    """Parses text against one immutable lexicon snapshot; make a new Parser after teaching."""
+
+    def __init__(self, lexicon: Lexicon) -> None:
+        self.lexicon = lexicon
+        fillers = sorted((re.escape(f) for f in lexicon.triggers.filler), key=len, reverse=True)
+        learn = sorted((re.escape(t.strip()) for t in lexicon.triggers.learn), key=len, reverse=True)
+        lead = rf"(?:(?:{'|'.join(fillers)})[\s,]+)*"
+        self._teach = re.compile(
+            rf"^{lead}(?:teach (?:you |the robot )?(?:that )?)?[\"'“]?(?P<word>[^\"'”]+?)[\"'”]?"
+            rf"\s+(?:{'|'.join(learn)})\s+[\"'“]?(?P<meaning>[^\"'”]+?)[\"'”]?[.!]?$",
+            re.IGNORECASE,
+        )
+        self._forget = re.compile(rf"^{lead}(?:forget|unlearn|untrain)(?: the word)?\s+[\"'“]?(?P<word>[^\"'”]+?)[\"'”]?[.!]?$", re.IGNORECASE)
+
+    def parse(self, text: str, previous_object: str | None = None) -> Understanding:
+        """Understand one text; `previous_object` resolves "it" in the first clause."""
+        raw = text
+        if len(text) > pipeline.MAX_CHARS:
+            return Understanding(ParseResult(
+                raw[:80] + "…", "not_understood",
+                reason=f"the command is {len(text)} characters long; at most {pipeline.MAX_CHARS} are read —"
+                " give one command (or a few joined by 'then') at a time",
+            ))
+        text = pipeline.clean(text)
+        if not text:
+            return Understanding(ParseResult(
+                raw, "not_understood", reason="nothing to do: the command is empty; try e.g. 'move forward 10 cm'",
+                suggestions=("move forward 10 cm", "grab the teddy bear"),
+            ))
+        teach = self._teach.match(text)
+        if teach is not None:
+            return Understanding(self._teaching(raw, teach.group("word"), teach.group("meaning")))
+        forget = self._forget.match(text)
+        if forget is not None:
+            word = clean_word(forget.group("word"))
+            found = self.lexicon.lookup(word)
+            category = found[0][0] if found else "events"
+            return Understanding(
+                ParseResult(raw, "teach", taught=Taught(word, None, category)), forget=word
+            )
+        doc = pipeline.nlp()(text)
+        out = extract(doc, self.lexicon, raw, previous_object)
+        result = out.result
+        if result.kind == "not_understood" and out.unknown_word:
+            result = self._suggest(result, out.unknown_word)
+        return Understanding(result, doc, out.last_object)
+
+    def _teaching(self, raw: str, word: str, meaning: str) -> ParseResult:
+        try:
+            category, key = resolve_meaning(self.lexicon, meaning)
+        except LexiconError as exc:
+            return ParseResult(raw, "not_understood", reason=str(exc))
+        return ParseResult(raw, "teach", taught=Taught(clean_word(word), key, category))
+
+    def _suggest(self, result: ParseResult, word: str) -> ParseResult:
+        """Add a WordNet relation and close spellings for an unknown action word."""
+        from nlrp_repl.nlu.wordnet import related_category
+
+        hints: list[str] = []
+        reason = result.reason or ""
+        related = related_category(word, self.lexicon, "v") or related_category(word, self.lexicon, "n")
+        if related is not None:
+            category, key = related
+            example = self.lexicon.entry(category, key).words[0]
+            reason = f"'{word}' is unknown; WordNet relates it to {key} — teach it with '{word} means {example}'"
+            hints.append(f"{word} means {example}")
+        close = difflib.get_close_matches(word, [w for w in self.lexicon.words("events") if len(phrase_key(w)) == 1], n=3, cutoff=0.75)
+        if close:
+            reason += f"; did you mean {' or '.join(repr(c) for c in close)}?"
+            hints.extend(close)
+        if related is None and not close:
+            reason += f"; teach it with '{word} means <a known {SINGULAR['events']}>'"
+        return replace(result, reason=reason, suggestions=(*hints, *result.suggestions))

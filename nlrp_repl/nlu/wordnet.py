@@ -1,0 +1,90 @@
+"""WordNet 3.0, shipped zipped with the package, read through NLTK only when first needed.
+
+NLTK's reader maps WordNet onto itself at start-up (it needs `index.sense` and costs
+seconds) and reads zip members a line at a time; both are skipped here, which brings the
+load to about a second.
+"""
+
+from __future__ import annotations
+
+import io
+import warnings
+from functools import lru_cache
+from typing import Any
+
+from nlrp_repl.lexicon.model import Lexicon
+from nlrp_repl.paths import NLTK_DATA_DIR
+
+POS_OF_CATEGORY = {"events": "v", "objects": "n", "directions": "r", "relations": "r", "units": "n"}
+
+
+@lru_cache(maxsize=1)
+def wordnet() -> Any:
+    """The WordNet reader (loaded on first call, about 1 s)."""
+    import nltk
+    from nltk.corpus.reader.wordnet import WordNetCorpusReader
+
+    class _Reader(WordNetCorpusReader):  # type: ignore[misc]
+        def map_wn(self, version: str = "wordnet") -> None:
+            return None  # this is WordNet 3.0 already: no mapping (and no index.sense) needed
+
+        def open(self, fileid: str) -> io.StringIO:
+            with self._root.join(fileid).open() as fp:  # whole members: zip reads are slow per line
+                return io.StringIO(fp.read().decode("ascii"))
+
+    if str(NLTK_DATA_DIR) not in nltk.data.path:
+        nltk.data.path.insert(0, str(NLTK_DATA_DIR))
+    root = nltk.data.find("corpora/wordnet.zip/wordnet/")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # "multilingual functions are not available": not needed
+        return _Reader(root, None)
+
+
+def _names(synset: Any) -> list[str]:
+    return [name.replace("_", " ").lower() for name in synset.lemma_names()]
+
+
+def first_sense_synonyms(word: str, pos: str | None = None) -> list[str]:
+    """The other words of the first WordNet sense of `word` (verb/noun/adverb per `pos`)."""
+    synsets = wordnet().synsets(word.replace(" ", "_"), pos=pos)
+    if not synsets:
+        return []
+    return [w for w in _names(synsets[0]) if w != word.lower()]
+
+
+def related_category(word: str, lexicon: Lexicon, pos: str = "v", senses: int = 3) -> tuple[str, str] | None:
+    """The lexicon entry WordNet relates an unknown word to (same sense, or its direct hypernym), if any."""
+    synsets = wordnet().synsets(word.replace(" ", "_"), pos=pos)[:senses]
+    category = "events" if pos == "v" else "objects"
+    for related in (lambda s: [s], lambda s: s.verb_groups() + s.similar_tos(), lambda s: s.hypernyms()):
+        for synset in synsets:
+            for other in related(synset):
+                for name in _names(other):
+                    if name == word.lower():
+                        continue
+                    hit = [m for m in lexicon.lookup(name) if m[0] == category]
+                    if hit:
+                        return hit[0]
+    return None
+
+
+def suggest(word: str, lexicon: Lexicon) -> tuple[str | None, list[str]]:
+    """WordNet synonyms of a word or category key not yet in the lexicon: (what it was read as, words)."""
+    known = lexicon.lookup(word)
+    category_key = next(((c, k) for c, es in lexicon.entries.items() for k in es if k.lower() == word.lower()), None)
+    if category_key is not None:
+        category, key = category_key
+        entry = lexicon.entry(category, key)
+        seeds = [entry.words[0]] if entry.words else [key]
+    elif known:
+        category, key = known[0]
+        seeds = [word]
+    else:
+        category, key, seeds = "", None, [word]
+    pos = POS_OF_CATEGORY.get(category)
+    out: list[str] = []
+    for seed in seeds:
+        for name in first_sense_synonyms(seed, pos):
+            if not lexicon.lookup(name) and name not in out:
+                out.append(name)
+    return key, out

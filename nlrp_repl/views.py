@@ -1,0 +1,117 @@
+"""Rich renderables for what the engine returns: the parse tree, the SDC table, results, explanations."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+from rich.console import Group, RenderableType
+from rich.table import Table
+from rich.text import Text
+from rich.tree import Tree
+
+from nlrp_repl.domain import SDC, ParseResult, Step, TreeToken
+
+CATEGORY_STYLE = {
+    "events": "bold magenta", "objects": "bold cyan", "directions": "bold green",
+    "relations": "green", "units": "yellow", "number": "yellow", "vague": "yellow", "trigger": "dim",
+}
+STATUS_STYLE = {
+    "done": "bold green", "taught": "bold green", "parsed": "green", "refused": "bold red",
+    "failed": "bold red", "not_understood": "bold yellow", "stopped": "bold yellow", "moving": "cyan",
+}
+
+
+def _label(tok: TreeToken) -> Text:
+    text = Text(tok.text, style=CATEGORY_STYLE.get((tok.category or "").split(":")[0], ""))
+    text.append(f"  {tok.pos} {tok.dep}", style="dim")
+    if tok.category:
+        text.append(f"  [{tok.category}]", style=CATEGORY_STYLE.get(tok.category.split(":")[0], ""))
+    return text
+
+
+def parse_tree(tokens: Sequence[TreeToken]) -> RenderableType:
+    """The dependency tree, rooted at the main verb; recognised words are coloured by category."""
+    if not tokens:
+        return Text("(no parse)", style="dim")
+    children: dict[int, list[TreeToken]] = {}
+    roots = []
+    for tok in tokens:
+        if tok.head == tok.i:
+            roots.append(tok)
+        else:
+            children.setdefault(tok.head, []).append(tok)
+
+    def grow(node: Tree, tok: TreeToken) -> None:
+        for child in children.get(tok.i, []):
+            grow(node.add(_label(child)), child)
+
+    if len(roots) == 1:
+        tree = Tree(_label(roots[0]), guide_style="dim")
+        grow(tree, roots[0])
+        return tree
+    tree = Tree(Text("(sentences)", style="dim"), guide_style="dim")
+    for root in roots:
+        grow(tree.add(_label(root)), root)
+    return tree
+
+
+def _cell(value: str | None, text: str | None, default: bool = False) -> Text:
+    if value is None:
+        return Text("—", style="dim")
+    out = Text(value, style="bold")
+    if text:
+        out.append(f"\n“{text}”", style="dim")
+    elif default:
+        out.append("\n(default)", style="dim")
+    return out
+
+
+def sdc_table(clauses: Sequence[SDC]) -> Table:
+    """The SDCs as a table: E / O / PL / PA with the canonical value, the words, and the level."""
+    table = Table(title="Spatial Description Clauses", title_justify="left", expand=False)
+    for name in ("#", "level", "E event", "O object", "PL place", "PA path"):
+        table.add_column(name, overflow="fold")
+    for n, c in enumerate(clauses, 1):
+        obj = c.object + (f" (joint {c.joint})" if c.joint and c.object and "Joint" not in c.object else "") if c.object else None
+        place = f"{c.relation} {c.place}" if c.relation and c.place else c.place
+        path = str(c.path) if c.path else None
+        table.add_row(
+            str(n), c.level, _cell(c.event, None), _cell(obj, c.object_text),
+            _cell(place, c.place_text), _cell(path, c.path_text, "path" in c.defaults),
+        )
+    return table
+
+
+def explanation(steps: Sequence[Step]) -> Table:
+    """The rules that fired, word by word (`:explain`)."""
+    table = Table(title="How it was understood", title_justify="left", show_lines=False)
+    table.add_column("words", style="bold")
+    table.add_column("role")
+    table.add_column("rule", overflow="fold")
+    for s in steps:
+        table.add_row(s.words or "—", s.role, s.rule)
+    return table
+
+
+def parse_result(result: ParseResult, tree: bool = True) -> RenderableType:
+    """A ParseResult the way `nlrp parse` and the console show it."""
+    parts: list[RenderableType] = [Text(result.text, style="bold")]
+    if tree and result.tree:
+        parts.append(parse_tree(result.tree))
+    if result.kind == "command":
+        parts.append(sdc_table(result.clauses))
+    elif result.kind == "teach" and result.taught:
+        t = result.taught
+        parts.append(Text(f"teach: '{t.word}' → {t.meaning or '(forget)'} ({t.category})", style="bold green"))
+    else:
+        parts.append(Text(f"not understood: {result.reason}", style="bold yellow"))
+    return Group(*parts)
+
+
+def status_line(status: str, reason: str | None, changes: Sequence[str]) -> Text:
+    """One line for a Reply's outcome: done (what changed), refused (why), taught ..."""
+    text = Text(status.replace("_", " "), style=STATUS_STYLE.get(status, "bold"))
+    detail = "; ".join(changes) if changes else (reason or "")
+    if detail:
+        text.append(f": {detail}")
+    return text
