@@ -30,6 +30,7 @@ def _console() -> Any:
 
 
 def cmd_parse(args: argparse.Namespace) -> int:
+    """`nlrp parse`: show (or print as JSON) how each text is understood; teaching sentences teach."""
     from nlrp_repl.engine import Session
 
     session = Session(args.lexicon_dir)
@@ -51,6 +52,7 @@ def cmd_parse(args: argparse.Namespace) -> int:
 
 
 def cmd_lexicon(args: argparse.Namespace) -> int:
+    """`nlrp lexicon list|suggest|teach|forget`."""
     from nlrp_repl.engine import Session
     from nlrp_repl.errors import NlrpError
 
@@ -81,7 +83,9 @@ def cmd_lexicon(args: argparse.Namespace) -> int:
             print("usage: nlrp lexicon teach WORD MEANING | nlrp lexicon forget WORD", file=sys.stderr)
             return 2
         text = (
-            f"{' '.join(args.words[:-1])} means {args.words[-1]}" if args.action == "teach" else f"forget {' '.join(args.words)}"
+            f"{' '.join(args.words[:-1])} means {args.words[-1]}"
+            if args.action == "teach"
+            else f"forget {' '.join(args.words)}"
         )
         try:
             reply = session.understand(text)

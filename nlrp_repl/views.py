@@ -12,12 +12,24 @@ from rich.tree import Tree
 from nlrp_repl.domain import SDC, ParseResult, Step, TreeToken
 
 CATEGORY_STYLE = {
-    "events": "bold magenta", "objects": "bold cyan", "directions": "bold green",
-    "relations": "green", "units": "yellow", "number": "yellow", "vague": "yellow", "trigger": "dim",
+    "events": "bold magenta",
+    "objects": "bold cyan",
+    "directions": "bold green",
+    "relations": "green",
+    "units": "yellow",
+    "number": "yellow",
+    "vague": "yellow",
+    "trigger": "dim",
 }
 STATUS_STYLE = {
-    "done": "bold green", "taught": "bold green", "parsed": "green", "refused": "bold red",
-    "failed": "bold red", "not_understood": "bold yellow", "stopped": "bold yellow", "moving": "cyan",
+    "done": "bold green",
+    "taught": "bold green",
+    "parsed": "green",
+    "refused": "bold red",
+    "failed": "bold red",
+    "not_understood": "bold yellow",
+    "stopped": "bold yellow",
+    "moving": "cyan",
 }
 
 
@@ -72,12 +84,20 @@ def sdc_table(clauses: Sequence[SDC]) -> Table:
     for name in ("#", "level", "E event", "O object", "PL place", "PA path"):
         table.add_column(name, overflow="fold")
     for n, c in enumerate(clauses, 1):
-        obj = c.object + (f" (joint {c.joint})" if c.joint and c.object and "Joint" not in c.object else "") if c.object else None
+        obj = (
+            c.object + (f" (joint {c.joint})" if c.joint and c.object and "Joint" not in c.object else "")
+            if c.object
+            else None
+        )
         place = f"{c.relation} {c.place}" if c.relation and c.place else c.place
         path = str(c.path) if c.path else None
         table.add_row(
-            str(n), c.level, _cell(c.event, None), _cell(obj, c.object_text),
-            _cell(place, c.place_text), _cell(path, c.path_text, "path" in c.defaults),
+            str(n),
+            c.level,
+            _cell(c.event, None),
+            _cell(obj, c.object_text),
+            _cell(place, c.place_text),
+            _cell(path, c.path_text, "path" in c.defaults),
         )
     return table
 

@@ -12,9 +12,18 @@ SOURCE = Path("/usr/share/wordnet")
 HERE = Path(__file__).resolve().parent
 TARGET = HERE.parent / "nlrp_repl" / "data" / "nltk" / "corpora" / "wordnet.zip"
 FILES = [
-    "adj.exc", "adv.exc", "noun.exc", "verb.exc",
-    "data.adj", "data.adv", "data.noun", "data.verb",
-    "index.adj", "index.adv", "index.noun", "index.verb",
+    "adj.exc",
+    "adv.exc",
+    "noun.exc",
+    "verb.exc",
+    "data.adj",
+    "data.adv",
+    "data.noun",
+    "data.verb",
+    "index.adj",
+    "index.adv",
+    "index.noun",
+    "index.verb",
 ]
 
 

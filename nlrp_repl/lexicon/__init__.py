@@ -22,9 +22,7 @@ __all__ = [
 ]
 
 
-def load_lexicon(
-    learned_dir: Path | None, base_dir: Path = BASE_LEXICON_DIR
-) -> tuple[Lexicon, list[str]]:
+def load_lexicon(learned_dir: Path | None, base_dir: Path = BASE_LEXICON_DIR) -> tuple[Lexicon, list[str]]:
     """The base lexicon plus the words learned in `learned_dir`, and any warnings.
 
     A damaged learned overlay is a warning (the base lexicon still loads); a damaged base is

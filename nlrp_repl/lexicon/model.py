@@ -61,7 +61,7 @@ class LearnedWord:
 
 @dataclass(frozen=True)
 class Triggers:
-    """Trigger phrases: learn, split, reverse, stop, filler, anaphora (see lexicon/triggers.toml)."""
+    """Trigger phrases: learn, split, reverse, stop, filler, anaphora, not_objects (lexicon/triggers.toml)."""
 
     learn: tuple[str, ...]
     split: tuple[str, ...]
@@ -69,6 +69,7 @@ class Triggers:
     stop: tuple[str, ...]
     filler: tuple[str, ...]
     anaphora: tuple[str, ...]
+    not_objects: tuple[str, ...]
 
 
 @dataclass(frozen=True)
@@ -79,9 +80,7 @@ class Lexicon:
     triggers: Triggers
     vague: Mapping[str, Any]
     learned: tuple[LearnedWord, ...] = ()
-    index: Mapping[tuple[str, ...], tuple[tuple[str, str], ...]] = field(
-        default_factory=dict, compare=False
-    )
+    index: Mapping[tuple[str, ...], tuple[tuple[str, str], ...]] = field(default_factory=dict, compare=False)
     max_phrase: int = field(default=1, compare=False)
 
     @classmethod

@@ -33,7 +33,7 @@ def _level(v: Any) -> str | None:
 
 def _amount(v: Any) -> str | None:
     if not (isinstance(v, dict) and set(v) == {"value", "unit"}):
-        return "must be {value = N, unit = \"cm\"}"
+        return 'must be {value = N, unit = "cm"}'
     if not isinstance(v["value"], int | float) or isinstance(v["value"], bool):
         return f"value '{v['value']}' must be a number"
     return None
@@ -102,18 +102,28 @@ def _bool(v: Any) -> str | None:
 
 FIELDS: dict[str, dict[str, Any]] = {
     "events": {
-        "words": _words, "level": _level, "default_path": _default_path,
-        "object_levels": _levels_by_kind, "default_object": _is_str, "needs": _needs,
-        "implies": _str_map, "bare": _bool,
+        "words": _words,
+        "level": _level,
+        "default_path": _default_path,
+        "object_levels": _levels_by_kind,
+        "default_object": _is_str,
+        "needs": _needs,
+        "implies": _str_map,
+        "bare": _bool,
     },
     "objects": {"words": _words, "kind": _kind, "joint": _joint, "numbered": _bool},
     "directions": {"words": _words, "axis": _axis, "sense": _number},
     "relations": {"words": _words},
     "units": {"words": _words, "quantity": _quantity, "scale": _number},
 }
-REQUIRED = {"events": ("words", "level"), "objects": ("words", "kind"), "directions": ("words", "axis"),
-            "relations": ("words",), "units": ("words", "quantity", "scale")}
-TRIGGERS = ("learn", "split", "reverse", "stop", "filler", "anaphora")
+REQUIRED = {
+    "events": ("words", "level"),
+    "objects": ("words", "kind"),
+    "directions": ("words", "axis"),
+    "relations": ("words",),
+    "units": ("words", "quantity", "scale"),
+}
+TRIGGERS = ("learn", "split", "reverse", "stop", "filler", "anaphora", "not_objects")
 _LINE = re.compile(r"line (\d+)")
 
 
@@ -169,8 +179,12 @@ def load_base(directory: Path) -> tuple[dict[str, dict[str, Entry]], Triggers, d
     entries = {
         "events": _entries("events", events, f"{directory / 'events.toml'}", problems),
         "objects": _entries("objects", objects, f"{directory / 'objects.toml'}", problems),
-        "directions": _entries("directions", places.get("directions", {}), f"{directory / 'places.toml'}:directions", problems),
-        "relations": _entries("relations", places.get("relations", {}), f"{directory / 'places.toml'}:relations", problems),
+        "directions": _entries(
+            "directions", places.get("directions", {}), f"{directory / 'places.toml'}:directions", problems
+        ),
+        "relations": _entries(
+            "relations", places.get("relations", {}), f"{directory / 'places.toml'}:relations", problems
+        ),
         "units": _entries("units", units.get("units", {}), f"{directory / 'units.toml'}:units", problems),
     }
     for name in set(places) - {"directions", "relations"}:

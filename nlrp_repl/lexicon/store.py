@@ -47,9 +47,7 @@ class LearnedOverlay:
             ) from None
         return _parse(data, self.path)
 
-    def update(
-        self, change: Callable[[tuple[LearnedWord, ...]], tuple[LearnedWord, ...]]
-    ) -> tuple[LearnedWord, ...]:
+    def update(self, change: Callable[[tuple[LearnedWord, ...]], tuple[LearnedWord, ...]]) -> tuple[LearnedWord, ...]:
         """Apply `change` to the freshest words on disk, under the lock, and write the result atomically.
 
         `change` may raise (an NlrpError) to refuse; then nothing is written.
@@ -72,9 +70,7 @@ class LearnedOverlay:
             os.close(fd)
 
     def _write(self, words: tuple[LearnedWord, ...]) -> None:
-        body = json.dumps(
-            {"format": FORMAT, "words": [w.to_json() for w in words]}, indent=2, ensure_ascii=False
-        )
+        body = json.dumps({"format": FORMAT, "words": [w.to_json() for w in words]}, indent=2, ensure_ascii=False)
         fd, tmp = tempfile.mkstemp(prefix=".learned-", suffix=".tmp", dir=self.directory)
         try:
             with os.fdopen(fd, "w", encoding="utf-8") as fp:
@@ -95,7 +91,7 @@ class LearnedOverlay:
 
 def _parse(data: object, path: Path) -> tuple[LearnedWord, ...]:
     if not isinstance(data, dict) or not isinstance(data.get("words"), list):
-        raise LexiconError(f"{path}: expected {{\"format\": {FORMAT}, \"words\": [...]}}")
+        raise LexiconError(f'{path}: expected {{"format": {FORMAT}, "words": [...]}}')
     out = []
     fields = ("word", "category", "key", "taught_at", "sentence")
     for i, item in enumerate(data["words"]):

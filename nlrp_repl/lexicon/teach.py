@@ -13,8 +13,11 @@ from nlrp_repl.lexicon.store import LearnedOverlay
 _WORD = re.compile(r"^[a-z][a-z'\-]*( [a-z][a-z'\-]*){0,3}$")
 _ARTICLES = ("a ", "an ", "the ", "to ")
 SINGULAR = {
-    "events": "action", "objects": "object", "directions": "direction",
-    "relations": "relation", "units": "unit",
+    "events": "action",
+    "objects": "object",
+    "directions": "direction",
+    "relations": "relation",
+    "units": "unit",
 }
 
 
@@ -26,7 +29,7 @@ def clean_word(text: str) -> str:
 def _strip_articles(text: str) -> str:
     for art in _ARTICLES:
         if text.startswith(art):
-            return text[len(art):]
+            return text[len(art) :]
     return text
 
 
@@ -59,9 +62,7 @@ def _check_new_word(lexicon: Lexicon, word: str) -> None:
             raise LexiconError(f"'{word}' is a {name} trigger word and cannot be given another meaning")
 
 
-def teach(
-    overlay: LearnedOverlay, lexicon: Lexicon, word: str, meaning: str, sentence: str
-) -> tuple[Taught, Lexicon]:
+def teach(overlay: LearnedOverlay, lexicon: Lexicon, word: str, meaning: str, sentence: str) -> tuple[Taught, Lexicon]:
     """Teach `word` the meaning of the known `meaning`; returns what was taught and the new snapshot."""
     word = clean_word(word)
     _check_new_word(lexicon, word)

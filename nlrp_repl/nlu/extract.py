@@ -43,9 +43,11 @@ class Mention:
     role: str = ""
 
     def has(self, category: str) -> bool:
+        """Whether one reading of the mention is of `category`."""
         return any(c == category for c, _ in self.readings)
 
     def key(self, category: str) -> str:
+        """The key of the mention's reading in `category`."""
         return next(k for c, k in self.readings if c == category)
 
 
@@ -151,7 +153,8 @@ def _has_event(ms: Sequence[Mention]) -> bool:
 def split(doc: Any, mentions: list[Mention]) -> list[Clause]:
     """Pass 2: clauses in the order written, each with the connector that introduced it."""
     clauses: list[Clause] = []
-    start, current, connector = 0, [], None
+    start, connector = 0, None
+    current: list[Mention] = []
     leading: Mention | None = None
     for m in mentions:
         if _is_connector(m) and not m.has("events") and not m.has("relations"):
@@ -173,7 +176,9 @@ def split(doc: Any, mentions: list[Mention]) -> list[Clause]:
         if merged and not _has_event(c.mentions):
             previous = merged[-1]
             if any(m.has("directions") or m.has("number") or m.has("vague") for m in c.mentions):
-                c.inherit_event = next((m for m in previous.mentions if m.role == "" and m.has("events")), None)
+                c.inherit_event = previous.inherit_event or next(
+                    (m for m in previous.mentions if m.has("events")), None
+                )
                 if c.inherit_event is not None:
                     merged.append(c)
                     continue
@@ -254,8 +259,12 @@ class _Filler:
 
     def __init__(self, doc: Any, lexicon: Lexicon, state: _State) -> None:
         self.doc, self.lex, self.state = doc, lexicon, state
+        self.extra: list[SDC] = []
+        """Clauses for further conjoined objects ("grab the bear and the bottle")."""
+        self.unknown_word: str | None = None
+        self._joint_text = ""
 
-    def fill(self, c: Clause, previous_object: str | None) -> SDC | None:
+    def fill(self, c: Clause, recent: list[str]) -> SDC | None:
         doc, lex, st = self.doc, self.lex, self.state
         ev_m = _event_mention(doc, c)
         inherited = ev_m is None and c.inherit_event is not None
@@ -268,6 +277,7 @@ class _Filler:
             return None
         event = ev_m.key("events")
         entry = lex.entry("events", event)
+        previous_object = self._antecedent(recent, entry)
         if ev_m.role == "event:bare":
             st.note("", "event", f"{event}: no verb, but a direction — the lexicon's event for bare directions")
         elif inherited:
@@ -277,7 +287,7 @@ class _Filler:
         else:
             st.note(ev_m.text, "event", f"{event}: found by scanning the clause for a known action word")
         taken = set(range(ev_m.start, ev_m.end)) if ev_m.role.startswith("event") else set()
-        implied = (entry.get("implies") or {})
+        implied = entry.get("implies") or {}
         implied_place = next((p for w, p in implied.items() if phrase_key(w) == phrase_key(ev_m.text)), None)
         if implied_place is None and not inherited:
             lemma = doc[ev_m.start].lemma_.lower()
@@ -300,15 +310,16 @@ class _Filler:
             if m.has("relations") or (m.has("directions") and (m.has("relations"))):
                 nxt = _next_mention(c, m, doc)
                 if nxt is not None and (nxt.has("objects") or ("trigger", "anaphora") in nxt.readings):
-                    rel = m.key("relations")
+                    relation_key = m.key("relations")
                     nxt.role = "place"
                     m.role = "relation"
-                    obj_key = self._object_key(nxt, previous_object, objects)
-                    if obj_key is not None and place is None:
-                        place = (nxt, obj_key, rel, m)
+                    place_key = self._object_key(nxt, previous_object, objects)
+                    if place_key is not None and place is None:
+                        place = (nxt, place_key, relation_key, m)
                         st.note(
-                            doc[m.start : nxt.end].text, "place",
-                            f"{obj_key} with relation {rel}: the relation word '{m.text}' is followed by an object",
+                            doc[m.start : nxt.end].text,
+                            "place",
+                            f"{place_key} with relation {relation_key}: '{m.text}' is followed by an object",
                         )
                     continue
                 if nxt is not None and nxt.has("directions") and not m.has("directions"):
@@ -348,7 +359,12 @@ class _Filler:
                 objects.append((m, key))
                 continue
             if m.has("directions"):
-                if tok.dep_ == "prt" and tok.head.i == ev_m.start and "place" not in (entry.get("needs") or ()) and event != "Move":
+                if (
+                    tok.dep_ == "prt"
+                    and tok.head.i == ev_m.start
+                    and "place" not in (entry.get("needs") or ())
+                    and event != "Move"
+                ):
                     m.role = "ignored"
                     st.note(m.text, "ignored", f"particle of '{ev_m.text}'")
                     continue
@@ -371,7 +387,7 @@ class _Filler:
                     joint = self._joint_number(c, obj_m, bare_numbers)
                     if joint is None:
                         st.fail(
-                            f"which joint? say 'joint 1' to 'joint 7' (the Panda has seven) — '{obj_m.text}' has no number",
+                            f"which joint? say 'joint 1' to 'joint 7' — '{obj_m.text}' has no number",
                             ["move joint 3 by 15 degrees"],
                         )
                         return None
@@ -397,12 +413,19 @@ class _Filler:
             obj_key = entry.get("default_object")
             st.note("", "object", f"{obj_key}: the default object of {event}")
         level: Level = entry.get("level")
-        if obj_kind and obj_kind in (entry.get("object_levels") or {}):
-            level = entry.get("object_levels")[obj_kind]
+        by_kind = (entry.get("object_levels") or {}).get(obj_kind)
+        if by_kind and (by_kind != "task" or place is not None):
+            level = by_kind
         # place: direction or relation+object; implied by the verb when absent
-        pl_key = rel = pl_text = None
-        if place is not None and (direction is None or event not in ("Move", "Rotate")):
-            pl_key, rel, pl_text = place[1], place[2], self.doc[place[3].start : place[0].end].text if place[3] else place[0].text
+        pl_key: str | None = None
+        rel: str | None = None
+        pl_text: str | None = None
+        if place is not None and (direction is None or entry.get("level") != "operational"):
+            pl_key, rel, pl_text = (
+                place[1],
+                place[2],
+                self.doc[place[3].start : place[0].end].text if place[3] else place[0].text,
+            )
         elif direction is not None:
             pl_key, pl_text = direction[1], direction[0].text
             st.note(pl_text, "place", f"{pl_key}: a direction word")
@@ -410,12 +433,19 @@ class _Filler:
             pl_key, pl_text = implied_place, None
             st.note(ev_m.text, "place", f"{implied_place}: implied by the verb '{ev_m.text}'")
         sdc = SDC(
-            event=event, level=level, object=obj_key, object_text=obj_text, place=pl_key,
-            relation=rel, place_text=pl_text, path=path[0] if path else None,
-            path_text=path[1] if path else None, joint=joint,
+            event=event,
+            level=level,
+            object=obj_key,
+            object_text=obj_text,
+            place=pl_key,
+            relation=rel,
+            place_text=pl_text,
+            path=path[0] if path else None,
+            path_text=path[1] if path else None,
+            joint=joint,
         )
         sdc = self._defaults(sdc, entry)
-        if not self._check(sdc, entry, c, taken | {i for m in c.mentions if m.role for i in range(m.start, m.end)}):
+        if not self._check(sdc, entry, c, taken | {i for m in c.mentions for i in range(m.start, m.end)}):
             return None
         extra_objects = [key for _, key in objects[1:]] if self._conjoined(objects) else []
         self.extra = [replace(sdc, object=k, object_text=m.text) for (m, k) in objects[1:] if k in extra_objects]
@@ -426,6 +456,14 @@ class _Filler:
             return False
         between = self.doc[objects[0][0].end : objects[1][0].start]
         return any(t.lower_ in ("and", ",", "&", "plus") for t in between)
+
+    def _antecedent(self, recent: list[str], entry: Any) -> str | None:
+        """What "it" means for this event: the latest object it can act on, else its default object."""
+        for key in reversed(recent):
+            kind = self.lex.entry("objects", key).get("kind") if key in self.lex.category("objects") else "joint"
+            if entry.get("default_object") or kind in ("scene", "container"):
+                return key
+        return entry.get("default_object")
 
     def _object_key(self, m: Mention, previous: str | None, objects: list[tuple[Mention, str]]) -> str | None:
         if m.has("objects"):
@@ -455,19 +493,20 @@ class _Filler:
                 return ordinal
         return None
 
+    def _quantity(self, entry: Any, joint_level: bool) -> str:
+        """Length or angle: joints turn; an event whose defaults have no length (Rotate) turns."""
+        return "angle" if joint_level or "length" not in (entry.get("default_path") or {}) else "length"
+
     def _vague(self, entry: Any, objects: list[tuple[Mention, str]]) -> Quantity:
-        quantity = "angle" if entry.key == "Rotate" else "length"
-        if objects and objects[0][1] in self.lex.category("objects"):
-            if self.lex.entry("objects", objects[0][1]).get("kind") == "joint":
-                quantity = "angle"
-        amount = self.lex.vague[quantity]
-        return _si(self.lex, amount)
+        key = objects[0][1] if objects else ""
+        is_joint = key in self.lex.category("objects") and self.lex.entry("objects", key).get("kind") == "joint"
+        return _si(self.lex, self.lex.vague[self._quantity(entry, is_joint)])
 
     def _defaults(self, sdc: SDC, entry: Any) -> SDC:
         defaults = entry.get("default_path") or {}
         if sdc.path is not None or sdc.level not in ("operational", "joint") or not defaults:
             return sdc
-        quantity = "angle" if sdc.level == "joint" or sdc.event == "Rotate" else "length"
+        quantity = self._quantity(entry, sdc.level == "joint")
         if quantity not in defaults:
             return sdc
         q = _si(self.lex, defaults[quantity])
@@ -477,6 +516,14 @@ class _Filler:
     def _check(self, sdc: SDC, entry: Any, c: Clause, taken: set[int]) -> bool:
         needs = entry.get("needs") or ()
         st, lex = self.state, self.lex
+        unknown = self._unknown_object(c, taken)
+        if unknown is not None:
+            objects = listing(k for k, e in lex.category("objects").items() if e.get("kind") in ("scene", "container"))
+            st.fail(
+                f"'{unknown.text}' is not an object I know; known objects: {objects}",
+                [f"teach it: '{unknown.lower_} means <object>'"],
+            )
+            return False
         if "object" in needs and sdc.object is None:
             tok = _unknown_noun(self.doc, c, c.start, taken)
             objects = listing(k for k, e in lex.category("objects").items() if e.get("kind") in ("scene", "container"))
@@ -492,13 +539,34 @@ class _Filler:
             tok = _unknown_noun(self.doc, c, c.start, taken)
             places = listing(lex.category("relations"))
             what = f"'{tok.text}' is not a place I know; " if tok is not None else ""
-            st.fail(f"{what}{sdc.event} needs a place: where to? e.g. 'in the box', 'on the book' (relations: {places})")
+            st.fail(
+                f"{what}{sdc.event} needs a place: where to? e.g. 'in the box', 'on the book' (relations: {places})"
+            )
             return False
         if "direction_or_joint" in needs and sdc.place is None and sdc.joint is None:
             dirs = listing(lex.category("directions"))
             st.fail(f"{sdc.event} needs a direction: which way? e.g. 'forward 10 cm' ({dirs})", ["move forward 10 cm"])
             return False
         return True
+
+    def _unknown_object(self, c: Clause, taken: set[int]) -> Any:
+        """A noun in an object's position that the lexicon does not know ("open the drawer")."""
+        ignore = {phrase_key(w) for w in (*self.lex.triggers.not_objects, *self.lex.triggers.filler)}
+        for k in range(c.start, c.end):
+            tok = self.doc[k]
+            if k in taken or not tok.is_alpha or (tok.lower_,) in ignore or (tok.lemma_.lower(),) in ignore:
+                continue
+            if tok.pos_ in ("NOUN", "PROPN") and tok.dep_ in (
+                "dobj",
+                "pobj",
+                "conj",
+                "appos",
+                "attr",
+                "oprd",
+                "compound",
+            ):
+                return tok
+        return None
 
     def _candidate_verb(self, c: Clause) -> Any:
         """The first content word of a clause that the lexicon does not know (the likely verb)."""
@@ -514,7 +582,8 @@ class _Filler:
         return None
 
     def _bare_event(self, c: Clause) -> Mention | None:
-        """"up a bit": a clause with a direction, no verb and no unknown word gets the bare event."""
+        """Give a clause like "up a bit" (a direction, no verb, no unknown word) the bare event."""
+        # a clause with a direction, no verb and no unknown word gets the bare event."""
         direction = next((m for m in c.mentions if m.has("directions")), None)
         if direction is None or self._candidate_verb(c) is not None:
             return None
@@ -529,8 +598,9 @@ class _Filler:
         if candidate is None:
             words = self.doc[c.start : c.end].text.strip()
             self.state.fail(
-                f"no action word in '{words}'; known actions: {actions}" if words else
-                "nothing to do: the command is empty; try e.g. 'move forward 10 cm'",
+                f"no action word in '{words}'; known actions: {actions}"
+                if words
+                else "nothing to do: the command is empty; try e.g. 'move forward 10 cm'",
                 ["move forward 10 cm", "grab the teddy bear"],
             )
             return
@@ -566,35 +636,48 @@ def extract(doc: Any, lexicon: Lexicon, text: str | None = None, previous_object
     clauses = split(doc, mentions)
     if len(clauses) > 1:
         state.note(
-            " | ".join(doc[c.start : c.end].text for c in clauses), "split",
-            "the compound was split at the split words: " + ", ".join(
-                repr(c.connector.text) for c in clauses if c.connector is not None
-            ),
+            " | ".join(doc[c.start : c.end].text for c in clauses),
+            "split",
+            "the compound was split at the split words: "
+            + ", ".join(repr(c.connector.text) for c in clauses if c.connector is not None),
         )
     filler = _Filler(doc, lexicon, state)
-    filler.unknown_word = None  # type: ignore[attr-defined]
     sdcs: list[SDC] = []
-    obj = previous_object
+    recent = [previous_object] if previous_object else []
     for c in order(clauses, state):
-        filler.extra = []  # type: ignore[attr-defined]
-        sdc = filler.fill(c, obj)
+        filler.extra = []
+        sdc = filler.fill(c, recent)
         if sdc is None:
             break
-        for s in (sdc, *filler.extra):  # type: ignore[attr-defined]
+        for s in (sdc, *filler.extra):
             sdcs.append(s)
-            if s.object is not None and s.level == "task" or (s.object and s.object not in ("Gripper", "Arm", "Fingers") and s.joint is None):
-                obj = s.object
-    ignored = [doc[k].text for k in range(len(doc)) if not any(m.start <= k < m.end for m in mentions) and not doc[k].is_punct]
+            if s.object is not None and s.object_text is not None:
+                recent.append(s.object)
+    obj = next(
+        (
+            o
+            for o in reversed(recent)
+            if o in lexicon.category("objects") and lexicon.entry("objects", o).get("kind") in ("scene", "container")
+        ),
+        previous_object,
+    )
+    ignored = [
+        doc[k].text for k in range(len(doc)) if not any(m.start <= k < m.end for m in mentions) and not doc[k].is_punct
+    ]
     if ignored:
         state.note(" ".join(ignored), "ignored", "not in the lexicon and not needed by any rule")
     tree = tree_tokens(doc, mentions)
     if state.problem is not None:
         return Extraction(
             ParseResult(
-                text, "not_understood", reason=state.problem, suggestions=tuple(state.suggestions),
-                explanation=tuple(state.steps), tree=tree,
+                text,
+                "not_understood",
+                reason=state.problem,
+                suggestions=tuple(state.suggestions),
+                explanation=tuple(state.steps),
+                tree=tree,
             ),
-            unknown_word=getattr(filler, "unknown_word", None),
+            unknown_word=filler.unknown_word,
         )
     return Extraction(
         ParseResult(text, "command", tuple(sdcs), explanation=tuple(state.steps), tree=tree), last_object=obj

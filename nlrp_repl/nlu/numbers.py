@@ -6,19 +6,53 @@ import re
 from collections.abc import Sequence
 
 UNITS = {
-    "zero": 0, "oh": 0, "one": 1, "two": 2, "three": 3, "four": 4, "five": 5, "six": 6,
-    "seven": 7, "eight": 8, "nine": 9, "ten": 10, "eleven": 11, "twelve": 12, "thirteen": 13,
-    "fourteen": 14, "fifteen": 15, "sixteen": 16, "seventeen": 17, "eighteen": 18, "nineteen": 19,
+    "zero": 0,
+    "oh": 0,
+    "one": 1,
+    "two": 2,
+    "three": 3,
+    "four": 4,
+    "five": 5,
+    "six": 6,
+    "seven": 7,
+    "eight": 8,
+    "nine": 9,
+    "ten": 10,
+    "eleven": 11,
+    "twelve": 12,
+    "thirteen": 13,
+    "fourteen": 14,
+    "fifteen": 15,
+    "sixteen": 16,
+    "seventeen": 17,
+    "eighteen": 18,
+    "nineteen": 19,
 }
 TENS = {
-    "twenty": 20, "thirty": 30, "forty": 40, "fourty": 40, "fifty": 50, "sixty": 60,
-    "seventy": 70, "eighty": 80, "ninety": 90,
+    "twenty": 20,
+    "thirty": 30,
+    "forty": 40,
+    "fourty": 40,
+    "fifty": 50,
+    "sixty": 60,
+    "seventy": 70,
+    "eighty": 80,
+    "ninety": 90,
 }
 SCALES = {"hundred": 100, "thousand": 1000}
 FRACTIONS = {"half": 0.5, "halves": 0.5, "quarter": 0.25, "quarters": 0.25, "third": 1 / 3, "thirds": 1 / 3}
 ORDINALS = {
-    "first": 1, "second": 2, "third": 3, "fourth": 4, "fifth": 5, "sixth": 6, "seventh": 7,
-    "eighth": 8, "ninth": 9, "tenth": 10, "last": 7,
+    "first": 1,
+    "second": 2,
+    "third": 3,
+    "fourth": 4,
+    "fifth": 5,
+    "sixth": 6,
+    "seventh": 7,
+    "eighth": 8,
+    "ninth": 9,
+    "tenth": 10,
+    "last": 7,
 }
 NEGATIVE = {"minus", "negative", "-", "−", "–"}
 POSITIVE = {"plus", "positive", "+"}
@@ -58,10 +92,9 @@ def _cardinal(tokens: Sequence[str], i: int) -> tuple[float, int] | None:
             else:
                 total, current = total + current * 1000, 0
             last = "scale"
-        elif t == "-" and last == "ten" and following in UNITS:
-            j += 1
-            continue
-        elif t == "and" and last == "scale" and (following in UNITS or following in TENS):
+        elif (t == "-" and last == "ten" and following in UNITS) or (
+            t == "and" and last == "scale" and (following in UNITS or following in TENS)
+        ):
             j += 1
             continue
         else:
@@ -90,9 +123,7 @@ def parse_number(tokens: Sequence[str], i: int) -> tuple[float, int] | None:
         value, j = digits, j + 1
     elif t in ("a", "an") and j + 1 < n and tokens[j + 1] in FRACTIONS:  # "a quarter", "a half"
         value, j = FRACTIONS[tokens[j + 1]], j + 2
-    elif t in ("a", "an", "one") and j + 1 < n and tokens[j + 1] == "and":
-        value, j = 1.0, j + 1
-    elif t in ("a", "an"):
+    elif (t in ("a", "an", "one") and j + 1 < n and tokens[j + 1] == "and") or t in ("a", "an"):
         value, j = 1.0, j + 1
     elif t == "half":
         value, j = 0.5, j + 1
@@ -110,7 +141,7 @@ def parse_number(tokens: Sequence[str], i: int) -> tuple[float, int] | None:
         elif j + 1 < n and tokens[j] == "point":  # "one point five"
             decimals = ""
             k = j + 1
-            while k < n and (tokens[k] in UNITS and UNITS[tokens[k]] < 10 or tokens[k].isdigit()):
+            while k < n and ((tokens[k] in UNITS and UNITS[tokens[k]] < 10) or tokens[k].isdigit()):
                 decimals += str(UNITS[tokens[k]]) if tokens[k] in UNITS else tokens[k]
                 k += 1
             if decimals:

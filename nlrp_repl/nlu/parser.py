@@ -39,23 +39,32 @@ class Parser:
             rf"\s+(?:{'|'.join(learn)})\s+[\"'“]?(?P<meaning>[^\"'”]+?)[\"'”]?[.!]?$",
             re.IGNORECASE,
         )
-        self._forget = re.compile(rf"^{lead}(?:forget|unlearn|untrain)(?: the word)?\s+[\"'“]?(?P<word>[^\"'”]+?)[\"'”]?[.!]?$", re.IGNORECASE)
+        self._forget = re.compile(
+            rf"^{lead}(?:forget|unlearn|untrain)(?: the word)?\s+[\"'“]?(?P<word>[^\"'”]+?)[\"'”]?[.!]?$", re.IGNORECASE
+        )
 
     def parse(self, text: str, previous_object: str | None = None) -> Understanding:
         """Understand one text; `previous_object` resolves "it" in the first clause."""
         raw = text
         if len(text) > pipeline.MAX_CHARS:
-            return Understanding(ParseResult(
-                raw[:80] + "…", "not_understood",
-                reason=f"the command is {len(text)} characters long; at most {pipeline.MAX_CHARS} are read —"
-                " give one command (or a few joined by 'then') at a time",
-            ))
+            return Understanding(
+                ParseResult(
+                    raw[:80] + "…",
+                    "not_understood",
+                    reason=f"the command is {len(text)} characters long; at most {pipeline.MAX_CHARS} are read —"
+                    " give one command (or a few joined by 'then') at a time",
+                )
+            )
         text = pipeline.clean(text)
         if not text:
-            return Understanding(ParseResult(
-                raw, "not_understood", reason="nothing to do: the command is empty; try e.g. 'move forward 10 cm'",
-                suggestions=("move forward 10 cm", "grab the teddy bear"),
-            ))
+            return Understanding(
+                ParseResult(
+                    raw,
+                    "not_understood",
+                    reason="nothing to do: the command is empty; try e.g. 'move forward 10 cm'",
+                    suggestions=("move forward 10 cm", "grab the teddy bear"),
+                )
+            )
         teach = self._teach.match(text)
         if teach is not None:
             return Understanding(self._teaching(raw, teach.group("word"), teach.group("meaning")))
@@ -64,9 +73,7 @@ class Parser:
             word = clean_word(forget.group("word"))
             found = self.lexicon.lookup(word)
             category = found[0][0] if found else "events"
-            return Understanding(
-                ParseResult(raw, "teach", taught=Taught(word, None, category)), forget=word
-            )
+            return Understanding(ParseResult(raw, "teach", taught=Taught(word, None, category)), forget=word)
         doc = pipeline.nlp()(text)
         out = extract(doc, self.lexicon, raw, previous_object)
         result = out.result
@@ -93,7 +100,9 @@ class Parser:
             example = self.lexicon.entry(category, key).words[0]
             reason = f"'{word}' is unknown; WordNet relates it to {key} — teach it with '{word} means {example}'"
             hints.append(f"{word} means {example}")
-        close = difflib.get_close_matches(word, [w for w in self.lexicon.words("events") if len(phrase_key(w)) == 1], n=3, cutoff=0.75)
+        close = difflib.get_close_matches(
+            word, [w for w in self.lexicon.words("events") if len(phrase_key(w)) == 1], n=3, cutoff=0.75
+        )
         if close:
             reason += f"; did you mean {' or '.join(repr(c) for c in close)}?"
             hints.extend(close)

@@ -29,11 +29,7 @@ def clean(text: str) -> str:
     glued to its number ("10deg", "30cm") is separated.
     """
     text = unicodedata.normalize("NFKC", text)
-    text = "".join(
-        ch if ch.isprintable() or ch.isspace() else " "
-        for ch in text
-        if not ("\ud800" <= ch <= "\udfff")
-    )
+    text = "".join(ch if ch.isprintable() or ch.isspace() else " " for ch in text if not ("\ud800" <= ch <= "\udfff"))
     text = _SPACES.sub(" ", text).strip()
     letters = [c for c in text if c.isalpha()]
     if letters and sum(c.isupper() for c in letters) > 0.6 * len(letters):

@@ -24,7 +24,7 @@ def wordnet() -> Any:
     import nltk
     from nltk.corpus.reader.wordnet import WordNetCorpusReader
 
-    class _Reader(WordNetCorpusReader):  # type: ignore[misc]
+    class _Reader(WordNetCorpusReader):
         def map_wn(self, version: str = "wordnet") -> None:
             return None  # this is WordNet 3.0 already: no mapping (and no index.sense) needed
 
