@@ -51,6 +51,50 @@ def cmd_parse(args: argparse.Namespace) -> int:
     return 0
 
 
+def step_json(reply: Any) -> dict[str, Any]:
+    """One step of `nlrp run --json`."""
+    status = reply.status if reply.status != "parsed" else "done"
+    return {
+        "text": reply.text,
+        "clauses": [c.to_json() for c in reply.parse.clauses],
+        "status": status,
+        "reason": reply.reason,
+        "sim_time_s": reply.sim_time_s,
+    }
+
+
+def cmd_run(args: argparse.Namespace) -> int:
+    """`nlrp run`: carry out each text in order in one session; report steps, world and snapshots."""
+    from nlrp_repl.engine import Session
+
+    session = Session(args.lexicon_dir, scene=args.scene, snapshots=args.snapshots)
+    console = None if args.json else _console()
+    steps = []
+    try:
+        for warning in session.warnings:
+            print(f"warning: {warning}", file=sys.stderr)
+        session.world()  # build the world before the first command, so scene errors come first
+        for text in _inputs(args.text):
+            reply = session.handle(text)
+            steps.append(step_json(reply))
+            if console is not None:
+                from nlrp_repl import views
+
+                console.print(views.parse_result(reply.parse, tree=False))
+                console.print(views.status_line(reply.status, reply.reason, reply.changes))
+                for path in reply.snapshots:
+                    console.print(f"  snapshot: {path}", style="dim")
+        world = session.world()
+        if args.json:
+            print(json.dumps({"steps": steps, "world": world, "snapshots": session.snapshot_paths}, ensure_ascii=False))
+        else:
+            assert console is not None
+            console.print_json(json.dumps(world))
+    finally:
+        session.close()
+    return 0
+
+
 def cmd_lexicon(args: argparse.Namespace) -> int:
     """`nlrp lexicon list|suggest|teach|forget`."""
     from nlrp_repl.engine import Session
@@ -112,6 +156,14 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--json", action="store_true", help="one JSON object per input, one per line")
     sp.add_argument("text", nargs="+", metavar="TEXT", help="a command; '-' reads one per line from stdin")
     sp.set_defaults(func=cmd_parse)
+
+    sp = sub.add_parser("run", help="carry out each TEXT in order in one simulated session")
+    common(sp)
+    sp.add_argument("--scene", default="tabletop", help="the scene to load (default: tabletop)")
+    sp.add_argument("--json", action="store_true", help="print one JSON object at the end: steps, world, snapshots")
+    sp.add_argument("--snapshots", metavar="DIR", help="write camera snapshots (PNG) to DIR after each command")
+    sp.add_argument("text", nargs="+", metavar="TEXT", help="a command; '-' reads one per line from stdin")
+    sp.set_defaults(func=cmd_run)
 
     sp = sub.add_parser("lexicon", help="list, teach, forget, or ask WordNet to suggest words")
     common(sp)

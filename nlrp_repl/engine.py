@@ -11,8 +11,8 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
-from nlrp_repl.domain import ParseResult
-from nlrp_repl.errors import NlrpError
+from nlrp_repl.domain import SDC, ParseResult
+from nlrp_repl.errors import NlrpError, Unreachable
 from nlrp_repl.lexicon import LearnedOverlay, Lexicon, load_lexicon
 from nlrp_repl.lexicon.teach import forget, teach
 from nlrp_repl.nlu import Parser, Understanding
@@ -36,11 +36,31 @@ class Reply:
     world: dict[str, Any] | None = field(default=None, compare=False)
 
 
-class Session:
-    """One session's state: the lexicon snapshot and its parser, history, and the world."""
+STATUS_RANK = {"done": 0, "taught": 0, "stopped": 1, "refused": 2, "failed": 3, "not_understood": 4}
+ALWAYS_ALLOWED = ("Recover", "Home", "Open", "Stop", "Start")
 
-    def __init__(self, lexicon_dir: str | Path | None = None, base_lexicon: Path = BASE_LEXICON_DIR) -> None:
+
+class Session:
+    """One session's state: the lexicon snapshot and its parser, history, and the world.
+
+    The robot world is built on first use (or by `world()`), so parsing alone stays light.
+    """
+
+    def __init__(
+        self,
+        lexicon_dir: str | Path | None = None,
+        base_lexicon: Path = BASE_LEXICON_DIR,
+        scene: str = "tabletop",
+        snapshots: str | Path | None = None,
+    ) -> None:
         self.lexicon_dir = user_dir(lexicon_dir)
+        self.base_lexicon = base_lexicon
+        self.scene_name = scene
+        self.snapshots_dir = Path(snapshots) if snapshots else None
+        self.snapshot_paths: list[str] = []
+        self._robot: Any = None
+        self._undo: list[Any] = []
+        self.commands = 0
         self.overlay = LearnedOverlay(self.lexicon_dir)
         self.lexicon, self.warnings = load_lexicon(self.lexicon_dir, base_lexicon)
         self.parser = Parser(self.lexicon)
@@ -91,5 +111,127 @@ class Session:
 
     def reload_lexicon(self) -> None:
         """Re-read the learned overlay (another console may have taught words)."""
-        lexicon, self.warnings = load_lexicon(self.lexicon_dir)
+        lexicon, self.warnings = load_lexicon(self.lexicon_dir, self.base_lexicon)
         self._swap_lexicon(lexicon)
+
+    # -- the world --------------------------------------------------------------------------
+
+    @property
+    def robot(self) -> Any:
+        """The simulated robot, built on first use."""
+        if self._robot is None:
+            from nlrp_repl.robot import Robot
+
+            self._robot = Robot(self.scene_name, self.lexicon)
+        return self._robot
+
+    def load_scene(self, name: str) -> None:
+        """Replace the world with a fresh one of scene `name` (SceneError if there is none)."""
+        from nlrp_repl.robot import Robot
+
+        robot = Robot(name, self.lexicon)
+        self.close()
+        self._robot, self.scene_name, self._undo = robot, name, []
+
+    def reset(self) -> None:
+        """Put the world back as it was when the scene was loaded."""
+        self.robot.restore(self.robot.initial)
+        self._undo.clear()
+
+    def undo(self) -> bool:
+        """Restore the world before the last command that moved anything; False if there is none."""
+        if not self._undo:
+            return False
+        self.robot.restore(self._undo.pop())
+        return True
+
+    def stop(self) -> None:
+        """Halt the arm within one control tick (safe from any thread)."""
+        if self._robot is not None:
+            self._robot.stop()
+
+    def world(self) -> dict[str, Any]:
+        """The world facts now."""
+        return dict(self.robot.world())
+
+    def close(self) -> None:
+        """Free the simulator (the lexicon is already saved: every teach is written at once)."""
+        if self._robot is not None:
+            self._robot.close()
+            self._robot = None
+
+    # -- commands -----------------------------------------------------------------------------
+
+    def handle(self, text: str) -> Reply:
+        """Understand one input and carry it out; never raises for anything the user typed."""
+        with self._lock:
+            reply = self.understand(text)
+            if reply.status == "parsed":
+                reply = self._execute(reply)
+            self.history.append(reply)
+            return reply
+
+    def _execute(self, reply: Reply) -> Reply:
+        robot = self.robot
+        checkpoint = robot.checkpoint()
+        statuses: list[str] = []
+        changes: list[str] = []
+        reason: str | None = None
+        ticks = 0
+        for sdc in reply.parse.clauses:
+            status, detail, n = self._carry_out(robot, sdc)
+            ticks += n
+            statuses.append(status)
+            if status == "done":
+                changes.append(detail)
+            else:
+                reason = detail
+                break
+        moved = ticks > 0
+        if moved:
+            self._undo.append(checkpoint)
+            del self._undo[:-20]
+        else:
+            robot.sim.forget(checkpoint.state_id)
+        self._remember_object(reply.parse.clauses)
+        status = max(statuses, key=lambda st: STATUS_RANK[st]) if statuses else "done"
+        self.commands += 1
+        snapshots: tuple[str, ...] = ()
+        if self.snapshots_dir is not None:
+            snapshots = tuple(str(p) for p in robot.snapshot(self.snapshots_dir, self.commands))
+            self.snapshot_paths.extend(snapshots)
+        return replace(
+            reply,
+            status=status,
+            reason=reason,
+            changes=tuple(changes),
+            snapshots=snapshots,
+            sim_time_s=round(ticks / robot.sim.hz, 3),
+            world=robot.world(),
+        )
+
+    def _carry_out(self, robot: Any, sdc: SDC) -> tuple[str, str, int]:
+        """One clause: (status, what changed or why not, control ticks)."""
+        if sdc.event == "Stop":
+            return "done", "the arm holds its position", 0
+        if sdc.event == "Start":
+            if not robot.remaining:
+                return "done", "nothing to resume", 0
+            outcome = robot.resume()
+            return outcome.status, outcome.reason or "resumed and finished", outcome.ticks
+        if robot.error and sdc.event not in ALWAYS_ALLOWED:
+            return "refused", f"the arm is in an error state ({robot.error}); say 'recover' first", 0
+        try:
+            plan = robot.plan(sdc)
+        except Unreachable as exc:
+            return "refused", str(exc), 0
+        robot.remaining = []
+        outcome = robot.execute(plan)
+        if outcome.status == "done" and sdc.event == "Recover":
+            robot.error = None
+        return outcome.status, outcome.reason or plan.summary, outcome.ticks
+
+    def _remember_object(self, clauses: tuple[SDC, ...]) -> None:
+        held = self._robot.holding if self._robot is not None else None
+        named = [c.object for c in clauses if c.object and c.level == "task"]
+        self.previous_object = held or (named[-1] if named else self.previous_object)

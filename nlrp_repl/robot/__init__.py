@@ -1,0 +1,139 @@
+"""The robot side: a simulated Panda that carries out SDCs (sim, kinematics, controller, executor, cameras)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from nlrp_repl.domain import SDC
+from nlrp_repl.errors import SceneError, listing
+from nlrp_repl.lexicon.model import Lexicon
+from nlrp_repl.robot.cameras import Frame, render, write_png
+from nlrp_repl.robot.controller import Controller
+from nlrp_repl.robot.executor import Executor, Outcome
+from nlrp_repl.robot.kinematics import PandaKinematics
+from nlrp_repl.robot.plan import Plan, Segment
+from nlrp_repl.robot.sim import Sim
+from nlrp_repl.robot.world import world_facts
+from nlrp_repl.scene import Scene, load_scene
+
+__all__ = ["Checkpoint", "Outcome", "Plan", "Robot"]
+
+
+@dataclass
+class Checkpoint:
+    """A saved world (physics state and what the hand holds), for undo, reset and recover."""
+
+    state_id: int
+    holding: str | None
+    grasp_offset_m: float
+    remaining: list[Segment] = field(default_factory=list)
+
+
+class Robot:
+    """One simulated Panda in one scene, with its controller and executor."""
+
+    def __init__(self, scene: str | Scene, lexicon: Lexicon) -> None:
+        self.scene = load_scene(scene) if isinstance(scene, str) else scene
+        objects = lexicon.category("objects")
+        unknown = [o.key for o in self.scene.objects if o.key not in objects]
+        if unknown:
+            raise SceneError(
+                f"scene '{self.scene.name}' has objects the lexicon does not know: {', '.join(unknown)};"
+                f" known objects: {listing(objects)}"
+            )
+        self.sim = Sim(self.scene)
+        try:
+            self.kin = PandaKinematics(self.sim.urdf_path, self.scene.robot["tcp_link"], self.sim.arm_joint_names)
+            self.controller = Controller(self.sim, self.kin, lexicon)
+            self.executor = Executor(self.sim, self.controller)
+        except BaseException:
+            self.sim.close()
+            raise
+        self.containers = {k for k, e in objects.items() if e.get("kind") == "container"}
+        self.remaining: list[Segment] = []
+        """The rest of a stopped plan, for resume."""
+        self.error: str | None = None
+        self.initial = self.checkpoint()
+
+    @property
+    def holding(self) -> str | None:
+        """The lexicon key of the object in the hand, if any."""
+        return self.controller.holding
+
+    def plan(self, sdc: SDC) -> Plan:
+        """A checked plan (Unreachable if refused; nothing moves)."""
+        return self.controller.plan(sdc)
+
+    def execute(self, plan: Plan) -> Outcome:
+        """Run a plan and its follow-ups (e.g. the place after an implied grab)."""
+        outcome = self.executor.run(plan.segments)
+        ticks = outcome.ticks
+        followups = list(plan.followups)
+        while outcome.status == "done" and followups:
+            nxt = followups.pop(0)
+            assert isinstance(nxt, SDC)
+            outcome = self.executor.run(self.controller.plan(nxt).segments)
+            ticks += outcome.ticks
+        outcome.ticks = ticks
+        self._after(outcome)
+        return outcome
+
+    def resume(self) -> Outcome:
+        """Continue what was stopped (a done outcome with no ticks if nothing was)."""
+        remaining, self.remaining = self.remaining, []
+        outcome = self.executor.resume(remaining)
+        self._after(outcome)
+        return outcome
+
+    def _after(self, outcome: Outcome) -> None:
+        if outcome.status == "stopped":
+            self.remaining = outcome.remaining
+        elif outcome.status == "failed":
+            self.error = outcome.reason
+
+    def stop(self) -> None:
+        """Halt within one control tick (thread-safe)."""
+        self.executor.stop()
+
+    @property
+    def moving(self) -> bool:
+        """Whether a plan is being executed now."""
+        return self.executor.running.is_set()
+
+    def world(self) -> dict[str, Any]:
+        """The world facts (see `nlrp run --json`)."""
+        return world_facts(self.sim, self.containers, self.holding)
+
+    def frames(self) -> dict[str, Frame]:
+        """Render every camera of the scene."""
+        return {name: render(self.sim, cam) for name, cam in self.scene.cameras.items()}
+
+    def snapshot(self, directory: Path, index: int) -> list[Path]:
+        """Write one PNG per camera, named so that they sort in command order (0001-hand.png ...)."""
+        paths = []
+        for name, frame in self.frames().items():
+            path = Path(directory) / f"{index:04d}-{name}.png"
+            write_png(path, frame.rgb)
+            paths.append(path)
+        return paths
+
+    def checkpoint(self) -> Checkpoint:
+        """Save the world now."""
+        c = self.controller
+        return Checkpoint(self.sim.save(), c.holding, c.grasp_offset_m, list(self.remaining))
+
+    def restore(self, cp: Checkpoint) -> None:
+        """Put the world back as it was at a checkpoint (the arm held where it is restored)."""
+        self.sim.restore(cp.state_id)
+        self.controller.holding, self.controller.grasp_offset_m = cp.holding, cp.grasp_offset_m
+        self.remaining = list(cp.remaining)
+        self.error = None
+        self.executor.target_q = self.sim.arm_q()
+        self.sim.command_arm(self.executor.target_q)
+        self.sim.set_gripper(0.0 if cp.holding else self.sim.gripper_opening_m())
+
+    def close(self) -> None:
+        """Free the simulator."""
+        self.sim.close()

@@ -1,0 +1,84 @@
+"""Cameras: the one in the hand and the bird's-eye one; RGB, depth [m] and segmentation, and PNG files."""
+
+from __future__ import annotations
+
+import struct
+import zlib
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from nlrp_repl.robot.sim import Sim
+from nlrp_repl.scene import Camera
+
+
+@dataclass(frozen=True)
+class Frame:
+    """One rendered view of a camera.
+
+    RGB (H×W×3 uint8), depth in metres (H×W), segmentation body ids (H×W, -1 for none), the
+    intrinsics (fx, fy, cx, cy in pixels) and the camera-to-base transform (4×4; the camera
+    looks along its -z, OpenGL style).
+    """
+
+    rgb: np.ndarray
+    depth_m: np.ndarray
+    segmentation: np.ndarray
+    intrinsics: tuple[float, float, float, float]
+    camera_to_base: np.ndarray
+
+
+def _view(sim: Sim, cam: Camera) -> tuple[list[float], list[float], list[float]]:
+    if cam.link is None:
+        assert cam.eye is not None and cam.target is not None
+        return list(cam.eye), list(cam.target), list(cam.up)
+    state = sim.p.getLinkState(sim.robot, sim.links[cam.link], computeForwardKinematics=True)
+    pos, rot = np.array(state[4]), np.array(sim.p.getMatrixFromQuaternion(state[5])).reshape(3, 3)
+    eye = pos + rot @ np.array(cam.offset)
+    forward = rot[:, 2]
+    up = rot[:, 0]
+    return list(eye), list(eye + forward * 0.1), list(up)
+
+
+def render(sim: Sim, cam: Camera) -> Frame:
+    """Render one camera with pybullet's TinyRenderer (CPU)."""
+    p = sim.p
+    eye, target, up = _view(sim, cam)
+    view = p.computeViewMatrix(eye, target, up)
+    aspect = cam.width / cam.height
+    proj = p.computeProjectionMatrixFOV(cam.fov_deg, aspect, cam.near_m, cam.far_m)
+    _, _, rgba, depth, seg = p.getCameraImage(
+        cam.width,
+        cam.height,
+        view,
+        proj,
+        renderer=sim.pb.ER_TINY_RENDERER,
+        flags=sim.pb.ER_SEGMENTATION_MASK_OBJECT_AND_LINKINDEX,
+    )
+    rgba = np.reshape(np.asarray(rgba, dtype=np.uint8), (cam.height, cam.width, 4))
+    zbuf = np.reshape(np.asarray(depth, dtype=np.float64), (cam.height, cam.width))
+    near, far = cam.near_m, cam.far_m
+    depth_m = far * near / (far - (far - near) * zbuf)
+    seg_ids = np.reshape(np.asarray(seg, dtype=np.int64), (cam.height, cam.width))
+    body = np.where(seg_ids >= 0, seg_ids & ((1 << 24) - 1), -1)
+    fy = cam.height / (2 * np.tan(np.radians(cam.fov_deg) / 2))
+    intrinsics = (fy, fy, cam.width / 2, cam.height / 2)
+    view_m = np.array(view).reshape(4, 4).T
+    return Frame(rgba[:, :, :3].copy(), depth_m, body, intrinsics, np.linalg.inv(view_m))
+
+
+def write_png(path: Path, rgb: np.ndarray) -> None:
+    """Write an H×W×3 uint8 image as a PNG (zlib only, no imaging library needed)."""
+    height, width, _ = rgb.shape
+    raw = b"".join(b"\x00" + rgb[y].tobytes() for y in range(height))
+
+    def chunk(tag: bytes, data: bytes) -> bytes:
+        return struct.pack(">I", len(data)) + tag + data + struct.pack(">I", zlib.crc32(tag + data) & 0xFFFFFFFF)
+
+    png = b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", width, height, 8, 2, 0, 0, 0))
+    png += chunk(b"IDAT", zlib.compress(raw, 6)) + chunk(b"IEND", b"")
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_suffix(".tmp")
+    tmp.write_bytes(png)
+    tmp.replace(path)

@@ -1,0 +1,448 @@
+"""The paper's B(S, C): from the robot's state S and one SDC C to a checked plan, at one of four levels.
+
+task (grab / place an object), operational space (straight TCP lines and rotations), joint
+space (one joint by an angle), action (open, close, home, recover).  Every plan is checked
+before anything moves — joint limits, reachability (IK within 1 mm), the table, collisions
+with the objects on the way, what the hand holds — and refused with a reason in the user's
+terms otherwise.  The world is left exactly as it was by planning.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from nlrp_repl.domain import SDC
+from nlrp_repl.errors import Unreachable, listing
+from nlrp_repl.lexicon.model import Lexicon
+from nlrp_repl.robot import trajectory as traj
+from nlrp_repl.robot.kinematics import PandaKinematics, rotation_top_down
+from nlrp_repl.robot.plan import Plan, Segment
+from nlrp_repl.robot.sim import Sim
+
+REACH_M = 0.855
+SHOULDER = np.array([0.0, 0.0, 0.333])
+MIN_TCP_Z_M = 0.008
+APPROACH_M = 0.12
+LIFT_M = 0.15
+OPENING_M = 0.08
+IK_TOLERANCE_M = 1e-3
+CHECK_EVERY = 6
+
+
+@dataclass(frozen=True)
+class GraspPose:
+    """Where and how to grasp: TCP position [m], yaw [rad], the object's width across the fingers [m]."""
+
+    position: np.ndarray
+    yaw_rad: float
+    width_m: float
+    height_above_bottom_m: float
+
+
+def _fmt_m(value: float) -> str:
+    return f"{value * 100:.0f} cm" if abs(value) < 1 else f"{value:.2f} m"
+
+
+class Controller:
+    """Plans and checks motions for one simulated Panda; tracks what the hand holds."""
+
+    def __init__(self, sim: Sim, kin: PandaKinematics, lexicon: Lexicon) -> None:
+        self.sim, self.kin = sim, kin
+        self.directions = {k: np.array(e.get("axis"), dtype=float) for k, e in lexicon.category("directions").items()}
+        self.senses = {k: float(e.get("sense", 0.0)) for k, e in lexicon.category("directions").items()}
+        self.kinds = {k: str(e.get("kind")) for k, e in lexicon.category("objects").items()}
+        self.holding: str | None = None
+        self.grasp_offset_m = 0.0
+        """For the held object: the TCP's height above the object's bottom [m]."""
+        self.pending_grasp_offset = 0.0
+        """The grasp offset of the grab being executed (becomes grasp_offset_m when it closes)."""
+
+    # -- entry point ------------------------------------------------------------------------
+
+    def plan(self, sdc: SDC) -> Plan:
+        """A checked plan for one SDC, or Unreachable with the reason."""
+        handlers: dict[tuple[str, str], Callable[[SDC], Plan]] = {
+            ("joint", "Move"): self._joint,
+            ("joint", "Rotate"): self._joint,
+            ("operational", "Move"): self._translate,
+            ("operational", "Rotate"): self._rotate,
+            ("task", "Grab"): self._grab,
+            ("task", "Place"): self._place,
+            ("task", "Move"): self._place,
+            ("action", "Open"): self._open,
+            ("action", "Close"): self._close,
+            ("action", "Home"): self._home,
+            ("action", "Recover"): self._recover,
+        }
+        handler = handlers.get((sdc.level, sdc.event))
+        if handler is None:
+            raise Unreachable(f"{sdc.event} at the {sdc.level} level is not something the arm can do")
+        return handler(sdc)
+
+    # -- checks -----------------------------------------------------------------------------
+
+    def _check(self, q: np.ndarray, what: str, ignore: tuple[str, ...] = ()) -> None:
+        """Joint limits and collisions along a sampled trajectory; Unreachable names the first problem."""
+        lower, upper = self.sim.lower, self.sim.upper
+        bad = np.where((q < lower - 1e-6) | (q > upper + 1e-6))
+        if bad[0].size:
+            j = int(bad[1][0])
+            raise Unreachable(
+                f"{what} would take joint {j + 1} to {math.degrees(q[bad[0][0], j]):.0f}°, past its limits"
+                f" ({math.degrees(lower[j]):.0f}° to {math.degrees(upper[j]):.0f}°)"
+            )
+        ignore_ids = {self.sim.bodies[k] for k in ignore if k in self.sim.bodies}
+        if self.holding:
+            ignore_ids.add(self.sim.bodies[self.holding])
+        state = self.sim.save()
+        try:
+            samples = [*range(0, len(q), CHECK_EVERY), len(q) - 1]
+            for i in samples:
+                for j, v in zip(self.sim.arm, q[i], strict=True):
+                    self.sim.p.resetJointState(self.sim.robot, j, float(v))
+                hits = self.sim.robot_hits(ignore_ids)
+                if hits:
+                    link, body = hits[0]
+                    where = "the table" if body == "Table" else f"the {body}"
+                    raise Unreachable(f"{what} would hit {where} (with {link}); nothing moved")
+        finally:
+            self.sim.restore(state)
+            self.sim.forget(state)
+
+    def _reachable(self, position: np.ndarray, what: str) -> None:
+        distance = float(np.linalg.norm(position - SHOULDER))
+        if distance > REACH_M:
+            raise Unreachable(
+                f"{what} is out of reach: that point is {distance:.2f} m from the shoulder and the arm reaches about"
+                f" {REACH_M:.2f} m"
+            )
+        if position[2] < MIN_TCP_Z_M:
+            raise Unreachable(
+                f"{what} would go through the table: the hand would end {_fmt_m(-position[2])} below the table top"
+            )
+
+    def _line(
+        self, q0: np.ndarray, position: np.ndarray, rotation: np.ndarray, what: str, ignore: tuple[str, ...] = ()
+    ) -> Segment:
+        self._reachable(position, what)
+        line = traj.cartesian_line(self.kin, q0, position, rotation, self.sim.hz)
+        if line.worst_error_m > IK_TOLERANCE_M or line.worst_rotation_rad > 0.02:
+            raise Unreachable(
+                f"{what} is out of reach along a straight line: the arm's joint limits stop it"
+                f" {_fmt_m(line.worst_error_m)} short of the path"
+            )
+        self._check(line.q, what, ignore)
+        return Segment("line", what, q=line.q, goal_position=position, goal_rotation=rotation)
+
+    def _joints_to(self, q0: np.ndarray, q1: np.ndarray, what: str, ignore: tuple[str, ...] = ()) -> Segment:
+        q = traj.joint_move(q0, q1, self.kin.velocity_limit, self.sim.hz)
+        self._check(q, what, ignore)
+        return Segment("joints", what, q=q, goal_q=q1)
+
+    def _ik(self, position: np.ndarray, rotation: np.ndarray, q0: np.ndarray, what: str) -> np.ndarray:
+        self._reachable(position, what)
+        seeds = [q0, self.sim.named_pose("home")]
+        for seed in seeds:
+            result = self.kin.ik(position, rotation, seed)
+            if result.converged:
+                return result.q
+        raise Unreachable(f"{what} is out of reach: no arm configuration puts the hand there within the joint limits")
+
+    # -- operational space ------------------------------------------------------------------
+
+    def _translate(self, sdc: SDC) -> Plan:
+        q0 = self.sim.arm_q()
+        start = self.kin.fk(q0)
+        if sdc.relation is not None and sdc.place in self.sim.bodies:
+            target = self._top_of(sdc.place) + np.array([0.0, 0.0, APPROACH_M])
+            what = f"moving {self._rel_words(sdc.relation)} the {sdc.place}"
+            if sdc.relation == "NextTo":
+                target = self._beside(sdc.place, "NextTo", 0.03) + np.array([0, 0, APPROACH_M])
+            segment = self._line(q0, target, start.rotation, what)
+            return Plan([segment], f"TCP moved above the {sdc.place}")
+        if sdc.place not in self.directions:
+            raise Unreachable(f"Move needs a direction: {listing(self.directions)}")
+        assert sdc.path is not None and sdc.path.unit == "m", "the language core gives every Move a length"
+        axis = self.directions[sdc.place]
+        goal = start.translation + axis * sdc.path.value
+        what = f"{sdc.place.lower()} {_fmt_m(sdc.path.value)}"
+        segment = self._line(q0, goal, start.rotation, what)
+        return Plan([segment], f"TCP moved {sdc.path.value:.3f} m {sdc.place.lower()}")
+
+    def _rotate(self, sdc: SDC) -> Plan:
+        assert sdc.path is not None and sdc.path.unit == "deg"
+        angle = math.radians(sdc.path.value) * (self.senses.get(sdc.place or "", 0.0) or 1.0)
+        q0 = self.sim.arm_q()
+        start = self.kin.fk(q0)
+        c, s = math.cos(angle), math.sin(angle)
+        rz = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+        what = f"turning the gripper {math.degrees(angle):+.0f}°"
+        segment = self._line(q0, start.translation, rz @ start.rotation, what)
+        return Plan([segment], f"gripper turned {math.degrees(angle):+.1f}°")
+
+    # -- joint space ------------------------------------------------------------------------
+
+    def _joint(self, sdc: SDC) -> Plan:
+        assert sdc.joint is not None and sdc.path is not None
+        angle = math.radians(sdc.path.value) * (self.senses.get(sdc.place or "", 0.0) or 1.0)
+        q0 = self.sim.arm_q()
+        q1 = q0.copy()
+        j = sdc.joint - 1
+        q1[j] += angle
+        if not self.sim.lower[j] <= q1[j] <= self.sim.upper[j]:
+            raise Unreachable(
+                f"joint {sdc.joint} by {math.degrees(angle):+.0f}° would reach {math.degrees(q1[j]):.0f}°,"
+                " past its limits"
+                f" ({math.degrees(self.sim.lower[j]):.0f}° to {math.degrees(self.sim.upper[j]):.0f}°;"
+                f" it is at {math.degrees(q0[j]):.0f}°)"
+            )
+        segment = self._joints_to(q0, q1, f"joint {sdc.joint} by {math.degrees(angle):+.0f}°")
+        return Plan([segment], f"joint {sdc.joint} moved {math.degrees(angle):+.1f}°")
+
+    # -- task level -------------------------------------------------------------------------
+
+    def _scene_object(self, key: str | None, verb: str) -> str:
+        present = self.sim.object_keys()
+        if key is None:
+            raise Unreachable(f"{verb} what? On the table: {listing(present)}")
+        if key not in present:
+            raise Unreachable(f"there is no {key} here; on the table: {listing(present)}")
+        return key
+
+    def grasp_pose(self, key: str) -> GraspPose:
+        """Where to grasp an object: its middle, across its narrow side, near its top."""
+        s = self.sim.object_state(key)
+        lo, hi = np.array(s.aabb_min), np.array(s.aabb_max)
+        obj = self.sim.scene.object(key)
+        yaw_obj = float(
+            np.arctan2(
+                2 * (s.orientation[3] * s.orientation[2] + s.orientation[0] * s.orientation[1]),
+                1 - 2 * (s.orientation[1] ** 2 + s.orientation[2] ** 2),
+            )
+        )
+        if obj.shape == "box" and obj.size is not None:
+            sx, sy = obj.size[0], obj.size[1]
+            narrow_dir = yaw_obj if sx <= sy else yaw_obj + math.pi / 2
+            width = min(sx, sy)
+        elif obj.shape == "cylinder" and obj.radius_m is not None:
+            narrow_dir, width = 0.0, 2 * obj.radius_m
+        else:
+            dx, dy = hi[0] - lo[0], hi[1] - lo[1]
+            narrow_dir, width = (0.0, dx) if dx <= dy else (math.pi / 2, dy)
+        yaw = narrow_dir + math.pi / 2  # the fingers close along the TCP's y axis
+        yaw = (yaw + math.pi / 2) % math.pi - math.pi / 2  # the hand is symmetric: keep |yaw| <= 90°
+        top, bottom = hi[2], lo[2]
+        z = max(top - 0.03, (top + bottom) / 2, bottom + 0.012)
+        center = (lo + hi) / 2
+        return GraspPose(np.array([center[0], center[1], z]), yaw, float(width), float(z - bottom))
+
+    def _grab(self, sdc: SDC) -> Plan:
+        key = self._scene_object(sdc.object, "Grab")
+        if self.holding == key:
+            raise Unreachable(f"already holding the {key}")
+        if self.holding is not None:
+            raise Unreachable(f"already holding the {self.holding}: put it down first (e.g. 'put it in the box')")
+        kind = self.kinds.get(key)
+        if kind not in ("scene",) or self.sim.scene.object(key).fixed:
+            raise Unreachable(f"the {key} cannot be picked up (it is a {kind or 'fixed'} object)")
+        g = self.grasp_pose(key)
+        if g.width_m > OPENING_M - 0.004:
+            raise Unreachable(f"the {key} is {g.width_m * 100:.1f} cm wide, too wide for the 8 cm opening")
+        rotation = rotation_top_down(g.yaw_rad)
+        above = g.position + np.array([0.0, 0.0, APPROACH_M])
+        q0 = self.sim.arm_q()
+        q_above = self._ik(above, rotation, q0, f"the approach above the {key}")
+        segments = [self._joints_to(q0, q_above, f"moving above the {key}")]
+        segments.append(Segment("gripper", "opening", opening_m=OPENING_M))
+        down = self._line(q_above, g.position, rotation, f"reaching down to the {key}", ignore=(key,))
+        segments.append(down)
+        segments.append(Segment("gripper", "closing", opening_m=0.0, effect=f"grasp:{key}"))
+        lift_to = g.position + np.array([0.0, 0.0, LIFT_M])
+        assert down.q is not None
+        up = self._line(down.q[-1], lift_to, rotation, f"lifting the {key}", ignore=(key,))
+        up.effect = f"lift:{key}"
+        segments.append(up)
+        self.pending_grasp_offset = g.height_above_bottom_m
+        return Plan(segments, f"holding {key}")
+
+    def _top_of(self, key: str) -> np.ndarray:
+        s = self.sim.object_state(key)
+        return np.array([(s.aabb_min[0] + s.aabb_max[0]) / 2, (s.aabb_min[1] + s.aabb_max[1]) / 2, s.aabb_max[2]])
+
+    def _beside(self, key: str, relation: str, half_width: float) -> np.ndarray:
+        s = self.sim.object_state(key)
+        center = np.array([(s.aabb_min[0] + s.aabb_max[0]) / 2, (s.aabb_min[1] + s.aabb_max[1]) / 2, 0.0])
+        half = np.array([(s.aabb_max[0] - s.aabb_min[0]) / 2, (s.aabb_max[1] - s.aabb_min[1]) / 2])
+        gap = 0.03 + half_width
+        offsets = {
+            "LeftOf": [np.array([0.0, half[1] + gap, 0.0])],
+            "RightOf": [np.array([0.0, -(half[1] + gap), 0.0])],
+            "InFrontOf": [np.array([-(half[0] + gap), 0.0, 0.0])],
+            "Behind": [np.array([half[0] + gap, 0.0, 0.0])],
+        }
+        candidates = offsets.get(relation) or [
+            np.array([0.0, half[1] + gap, 0.0]),
+            np.array([0.0, -(half[1] + gap), 0.0]),
+            np.array([-(half[0] + gap), 0.0, 0.0]),
+            np.array([half[0] + gap, 0.0, 0.0]),
+        ]
+        for offset in candidates:
+            spot = center + offset
+            if self._free(spot, half_width, exclude=(key, self.holding)):
+                return spot
+        raise Unreachable(f"there is no free spot {self._rel_words(relation)} the {key}")
+
+    def _free(self, spot: np.ndarray, radius: float, exclude: tuple[str | None, ...]) -> bool:
+        for other in self.sim.object_keys():
+            if other in exclude:
+                continue
+            s = self.sim.object_state(other)
+            if (s.aabb_min[0] - radius < spot[0] < s.aabb_max[0] + radius) and (
+                s.aabb_min[1] - radius < spot[1] < s.aabb_max[1] + radius
+            ):
+                return False
+        return True
+
+    @staticmethod
+    def _rel_words(relation: str) -> str:
+        return {
+            "In": "into",
+            "On": "onto",
+            "NextTo": "next to",
+            "LeftOf": "left of",
+            "RightOf": "right of",
+            "InFrontOf": "in front of",
+            "Behind": "behind",
+            "Above": "above",
+            "To": "to",
+            "Below": "below",
+        }.get(relation, relation.lower())
+
+    def release_target(self, sdc: SDC, held: str) -> tuple[np.ndarray, str]:
+        """Where the TCP must be to let go of the held object for this SDC, and how to say it."""
+        size = self.sim.object_state(held)
+        half_width = max(size.aabb_max[0] - size.aabb_min[0], size.aabb_max[1] - size.aabb_min[1]) / 2
+        tcp = self.kin.fk(self.sim.arm_q()).translation
+        relation, place = sdc.relation, sdc.place
+        lift = self.grasp_offset_m + 0.012
+        if place in ("Down", "Table") or (relation is None and place is None):
+            return np.array([tcp[0], tcp[1], lift]), "onto the table"
+        if place in self.directions:
+            raise Unreachable(f"put it where? '{place.lower()}' is a direction; say e.g. 'in the box' or 'on the book'")
+        assert place is not None
+        if place not in self.sim.bodies:
+            raise Unreachable(f"there is no {place} here; on the table: {listing(self.sim.object_keys())}")
+        if place == held:
+            raise Unreachable(f"the {held} cannot be put {self._rel_words(relation or 'On')} itself")
+        kind = self.kinds.get(place)
+        if relation in ("To", None):
+            relation = "In" if kind == "container" else "NextTo"
+        if relation in ("Below", "From"):
+            raise Unreachable(
+                f"cannot put the {held} {self._rel_words(relation)} the {place}; try 'on', 'in' or 'next to'"
+            )
+        if relation in ("In", "On", "Above"):
+            if relation == "In" and kind != "container":
+                relation = "On"
+            top = self._top_of(place)
+            if kind == "container":
+                s = self.sim.object_state(place)
+                floor = s.aabb_min[2] + 0.012
+                return np.array([top[0], top[1], floor + lift]), f"into the {place}"
+            return np.array([top[0], top[1], top[2] + lift]), f"onto the {place}"
+        spot = self._beside(place, relation, half_width)
+        return np.array([spot[0], spot[1], lift]), f"{self._rel_words(relation)} the {place}"
+
+    def _place(self, sdc: SDC) -> Plan:
+        if sdc.object is not None and sdc.object != self.holding and self.kinds.get(sdc.object) == "scene":
+            if self.holding is not None:
+                raise Unreachable(
+                    f"holding the {self.holding}, not the {sdc.object}: put the {self.holding} down first"
+                )
+            grab = self._grab(SDC("Grab", "task", object=sdc.object))
+            self._precheck_place(sdc, sdc.object)
+            grab.followups.append(sdc)
+            return grab
+        if self.holding is None:
+            raise Unreachable("the hand holds nothing to put down; grab something first (e.g. 'grab the cup')")
+        held = self.holding
+        target, words = self.release_target(sdc, held)
+        q0 = self.sim.arm_q()
+        current = self.kin.fk(q0)
+        carry_z = max(current.translation[2], target[2] + APPROACH_M, self._tallest() + 0.1 + self.grasp_offset_m)
+        segments: list[Segment] = []
+        q = q0
+        if carry_z > current.translation[2] + 0.01:
+            up = current.translation.copy()
+            up[2] = carry_z
+            seg = self._line(q, up, current.rotation, f"lifting the {held}")
+            segments.append(seg)
+            assert seg.q is not None
+            q = seg.q[-1]
+        above = np.array([target[0], target[1], carry_z])
+        q_above = self._ik(above, current.rotation, q, f"carrying the {held} {words}")
+        segments.append(self._joints_to(q, q_above, f"carrying the {held} {words}"))
+        down = self._line(q_above, target, current.rotation, f"lowering the {held} {words}", ignore=(sdc.place or "",))
+        segments.append(down)
+        segments.append(Segment("gripper", "letting go", opening_m=OPENING_M, effect="release"))
+        assert down.q is not None
+        retreat = target + np.array([0.0, 0.0, APPROACH_M])
+        segments.append(
+            self._line(down.q[-1], retreat, current.rotation, "backing away", ignore=(held, sdc.place or ""))
+        )
+        return Plan(segments, f"{held} put {words}")
+
+    def _precheck_place(self, sdc: SDC, key: str) -> None:
+        """Check, before grabbing in order to place, that the place exists and is in reach.
+
+        The full check of the place follows the grab, from where the arm then is.
+        """
+        saved_holding, saved_offset = self.holding, self.grasp_offset_m
+        self.holding, self.grasp_offset_m = key, self.grasp_pose(key).height_above_bottom_m
+        try:
+            target, words = self.release_target(sdc, key)
+            self._reachable(target + np.array([0.0, 0.0, APPROACH_M]), f"putting the {key} {words}")
+        finally:
+            self.holding, self.grasp_offset_m = saved_holding, saved_offset
+
+    def _tallest(self) -> float:
+        return max(
+            (self.sim.object_state(k).aabb_max[2] for k in self.sim.object_keys() if k != self.holding), default=0.0
+        )
+
+    # -- action level -----------------------------------------------------------------------
+
+    def _open(self, sdc: SDC) -> Plan:
+        effect = "release" if self.holding else None
+        what = f"let go of the {self.holding}" if self.holding else "gripper open"
+        return Plan([Segment("gripper", "opening", opening_m=OPENING_M, effect=effect)], what)
+
+    def _close(self, sdc: SDC) -> Plan:
+        return Plan([Segment("gripper", "closing", opening_m=0.0)], "gripper closed")
+
+    def _home(self, sdc: SDC) -> Plan:
+        q0 = self.sim.arm_q()
+        return Plan([self._joints_to(q0, self.sim.named_pose("home"), "going home")], "arm at home")
+
+    def _recover(self, sdc: SDC) -> Plan:
+        segments = []
+        if self.holding is None and self.sim.gripper_opening_m() < OPENING_M - 0.005:
+            segments.append(Segment("gripper", "opening", opening_m=OPENING_M))
+        q0 = self.sim.arm_q()
+        start = self.kin.fk(q0)
+        q = q0
+        up = start.translation + np.array([0.0, 0.0, 0.08])
+        try:
+            seg = self._line(q0, up, start.rotation, "backing off upwards", ignore=tuple(self.sim.object_keys()))
+            segments.append(seg)
+            assert seg.q is not None
+            q = seg.q[-1]
+        except Unreachable:
+            pass  # already high or at the edge of reach: go straight to the safe pose
+        home = traj.joint_move(q, self.sim.named_pose("home"), self.kin.velocity_limit, self.sim.hz)
+        segments.append(Segment("joints", "returning to the safe pose", q=home, goal_q=self.sim.named_pose("home")))
+        return Plan(segments, "recovered: arm at the safe pose")

@@ -1,0 +1,155 @@
+"""Runs plans in simulation time, one control tick per physics step, stoppable from another thread.
+
+`Executor.run` is synchronous (tests and scripts call it directly; the console calls it on a
+worker thread).  `stop()` may be called from any thread: the arm holds its position at the
+next tick and the rest of the plan is kept, so `resume()` reaches the same end point.
+"""
+
+from __future__ import annotations
+
+import threading
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from nlrp_repl.robot import trajectory as traj
+from nlrp_repl.robot.controller import Controller
+from nlrp_repl.robot.plan import Segment
+from nlrp_repl.robot.sim import Sim
+
+SETTLE_S = 0.25
+GRIPPER_MAX_S = 1.2
+
+
+@dataclass
+class Outcome:
+    """How a run ended: "done", "stopped" (with the rest of the plan kept) or "failed" (with why)."""
+
+    status: str
+    reason: str | None = None
+    ticks: int = 0
+    remaining: list[Segment] = field(default_factory=list)
+
+
+class Executor:
+    """Drives the simulated arm along planned segments."""
+
+    def __init__(self, sim: Sim, controller: Controller) -> None:
+        self.sim, self.controller = sim, controller
+        self._stop = threading.Event()
+        self.target_q = sim.arm_q()
+        self.running = threading.Event()
+
+    def stop(self) -> None:
+        """Ask the arm to stop at the next control tick (thread-safe)."""
+        self._stop.set()
+
+    def run(self, segments: list[Segment]) -> Outcome:
+        """Execute the segments in order; returns at the end, on stop, or on a failed grasp."""
+        self._stop.clear()
+        self.running.set()
+        start = self.sim.ticks
+        try:
+            for index, seg in enumerate(segments):
+                if seg.kind == "gripper":
+                    stopped = self._gripper(seg)
+                else:
+                    assert seg.q is not None
+                    stopped = self._follow(seg.q)
+                if stopped:
+                    self._hold_here()
+                    return Outcome(
+                        "stopped", "stopped by the user", self.sim.ticks - start, [seg, *segments[index + 1 :]]
+                    )
+                failure = self._effect(seg)
+                if failure:
+                    return Outcome("failed", failure, self.sim.ticks - start)
+            return Outcome("done", None, self.sim.ticks - start)
+        finally:
+            self.running.clear()
+
+    def resume(self, remaining: list[Segment]) -> Outcome:
+        """Continue a stopped plan: the interrupted segment is replanned from where the arm is now."""
+        if not remaining:
+            return Outcome("done")
+        first, rest = remaining[0], remaining[1:]
+        q = self.sim.arm_q()
+        if first.kind == "line":
+            assert first.goal_position is not None and first.goal_rotation is not None
+            line = traj.cartesian_line(self.controller.kin, q, first.goal_position, first.goal_rotation, self.sim.hz)
+            first = Segment(
+                "line",
+                first.label,
+                q=line.q,
+                goal_position=first.goal_position,
+                goal_rotation=first.goal_rotation,
+                effect=first.effect,
+            )
+        elif first.kind == "joints":
+            assert first.goal_q is not None
+            first = Segment(
+                "joints",
+                first.label,
+                q=traj.joint_move(q, first.goal_q, self.controller.kin.velocity_limit, self.sim.hz),
+                goal_q=first.goal_q,
+                effect=first.effect,
+            )
+        return self.run([first, *rest])
+
+    def _tick(self) -> bool:
+        if self._stop.is_set():
+            return True
+        self.sim.command_arm(self.target_q)
+        self.sim.step()
+        return False
+
+    def _follow(self, q: np.ndarray) -> bool:
+        for row in q:
+            self.target_q = row
+            if self._tick():
+                return True
+        return any(self._tick() for _ in range(int(SETTLE_S * self.sim.hz)))
+
+    def _gripper(self, seg: Segment) -> bool:
+        self.sim.set_gripper(seg.opening_m, seg.force_n)
+        previous = self.sim.gripper_opening_m()
+        still = 0
+        for i in range(int(GRIPPER_MAX_S * self.sim.hz)):
+            if self._tick():
+                return True
+            opening = self.sim.gripper_opening_m()
+            still = still + 1 if abs(opening - previous) < 1e-5 else 0
+            previous = opening
+            if i > 0.2 * self.sim.hz and still > 20:
+                break
+        return False
+
+    def _hold_here(self) -> None:
+        self.target_q = self.sim.arm_q()
+        self.sim.command_arm(self.target_q)
+
+    def _effect(self, seg: Segment) -> str | None:
+        """Apply a segment's effect on what the hand holds; a reason if the grasp failed."""
+        if seg.effect is None:
+            return None
+        c, sim = self.controller, self.sim
+        kind, _, key = seg.effect.partition(":")
+        if kind == "grasp":
+            body = sim.bodies[key]
+            touching = [sim.in_contact(sim.robot, body, link) for link in sim.finger_links]
+            if not all(touching):
+                return f"the grasp missed the {key}: {'one finger' if any(touching) else 'no finger'} touches it"
+            c.holding = key
+            c.grasp_offset_m = c.pending_grasp_offset
+        elif kind == "lift":
+            state = sim.object_state(key)
+            if state.aabb_min[2] < 0.03 or not any(
+                sim.in_contact(sim.robot, sim.bodies[key], link) for link in sim.finger_links
+            ):
+                c.holding = None
+                return f"the {key} slipped out of the hand while lifting"
+        elif kind == "release":
+            c.holding = None
+            for _ in range(int(0.3 * sim.hz)):
+                self._tick()
+        return None

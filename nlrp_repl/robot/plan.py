@@ -1,0 +1,38 @@
+"""Plans: what the controller hands the executor — a list of segments, each replannable from the current state."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+
+@dataclass
+class Segment:
+    """One piece of motion.
+
+    kind: "joints" (minimum-jerk to `goal_q`), "line" (straight TCP line to `goal_position`/
+    `goal_rotation`), "gripper" (drive the fingers to `opening_m` with `force_n`).
+    `q` is the sampled trajectory (one row per tick), computed and checked at plan time;
+    it is recomputed from the current state when a stopped plan resumes.
+    `effect` is applied when the segment completes: "grasp:KEY", "release", "lift:KEY".
+    """
+
+    kind: str
+    label: str
+    q: np.ndarray | None = None
+    goal_q: np.ndarray | None = None
+    goal_position: np.ndarray | None = None
+    goal_rotation: np.ndarray | None = None
+    opening_m: float = 0.08
+    force_n: float = 40.0
+    effect: str | None = None
+
+
+@dataclass
+class Plan:
+    """The segments for one SDC, what it will change (for the reply), and follow-up SDCs to plan after it."""
+
+    segments: list[Segment]
+    summary: str
+    followups: list[object] = field(default_factory=list)

@@ -1,0 +1,297 @@
+"""The simulator facade: one pybullet client in DIRECT mode that owns the table, the Panda and the objects.
+
+Bodies, joints and links are looked up by name, never by index.  Close it (or use it as a
+context manager) to free the client.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import math
+import os
+import sys
+from collections.abc import Iterator
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from nlrp_repl.errors import SceneError
+from nlrp_repl.scene import Scene, SceneObject
+
+HZ = 240
+GRIPPER_FORCE_N = 40.0
+FINGER_MAX_M = 0.04
+
+
+@contextlib.contextmanager
+def _quiet_c_output() -> Iterator[None]:
+    """Silence what the C library prints on connect ("argv[0]=", the build time): stdout is the JSON channel."""
+    sys.stdout.flush()
+    sys.stderr.flush()
+    saved = os.dup(1), os.dup(2)
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    try:
+        os.dup2(devnull, 1)
+        os.dup2(devnull, 2)
+        yield
+    finally:
+        os.dup2(saved[0], 1)
+        os.dup2(saved[1], 2)
+        for fd in (*saved, devnull):
+            os.close(fd)
+
+
+def data_path() -> Path:
+    """pybullet_data's folder (the Panda, the teddy bear, the tray)."""
+    import pybullet_data
+
+    return Path(pybullet_data.getDataPath())
+
+
+@dataclass(frozen=True)
+class ObjectState:
+    """Where an object is: position [m], orientation (quaternion xyzw), and its AABB."""
+
+    position: tuple[float, float, float]
+    orientation: tuple[float, float, float, float]
+    aabb_min: tuple[float, float, float]
+    aabb_max: tuple[float, float, float]
+
+
+class Sim:
+    """A headless pybullet world built from a Scene."""
+
+    def __init__(self, scene: Scene, hz: int = HZ) -> None:
+        with _quiet_c_output():
+            import pybullet
+            from pybullet_utils.bullet_client import BulletClient
+
+            self.p: Any = BulletClient(connection_mode=pybullet.DIRECT)
+        self.scene = scene
+        self.hz = hz
+        self.dt = 1.0 / hz
+        self.pb = pybullet
+        self.ticks = 0
+        try:
+            self._build()
+        except BaseException:
+            self.close()
+            raise
+
+    # -- construction ---------------------------------------------------------------------
+
+    def _build(self) -> None:
+        p, scene = self.p, self.scene
+        p.setAdditionalSearchPath(str(data_path()))
+        p.setGravity(0, 0, -9.81)
+        p.setTimeStep(self.dt)
+        p.setPhysicsEngineParameter(numSolverIterations=150)
+        sx, sy, sz = scene.table_size
+        cx, cy = scene.table_center_xy
+        shape = p.createCollisionShape(p.GEOM_BOX, halfExtents=[sx / 2, sy / 2, sz / 2])
+        visual = p.createVisualShape(p.GEOM_BOX, halfExtents=[sx / 2, sy / 2, sz / 2], rgbaColor=scene.table_colour)
+        self.table = p.createMultiBody(0, shape, visual, [cx, cy, -sz / 2])
+        p.changeDynamics(self.table, -1, lateralFriction=1.0)
+        self.bodies: dict[str, int] = {"Table": self.table}
+        urdf = scene.robot["urdf"]
+        self.urdf_path = data_path() / urdf
+        self.robot = p.loadURDF(urdf, [0, 0, 0], useFixedBase=True, flags=p.URDF_USE_INERTIA_FROM_FILE)
+        self.bodies["Robot"] = self.robot
+        self.joints: dict[str, int] = {}
+        self.links: dict[str, int] = {"base": -1}
+        for j in range(p.getNumJoints(self.robot)):
+            info = p.getJointInfo(self.robot, j)
+            self.joints[info[1].decode()] = j
+            self.links[info[12].decode()] = j
+        self.arm_joint_names = [
+            p.getJointInfo(self.robot, j)[1].decode()
+            for j in range(p.getNumJoints(self.robot))
+            if p.getJointInfo(self.robot, j)[2] == p.JOINT_REVOLUTE
+        ]
+        self.arm = [self.joints[n] for n in self.arm_joint_names]
+        self.fingers = [self._joint(n) for n in scene.robot["finger_joints"]]
+        self.tcp_link = self._link(scene.robot["tcp_link"])
+        self.hand_link = self._link(scene.robot["hand_link"])
+        self.finger_links = [self._link(n) for n in scene.robot["finger_links"]]
+        limits = [p.getJointInfo(self.robot, j) for j in self.arm]
+        self.lower = np.array([i[8] for i in limits])
+        self.upper = np.array([i[9] for i in limits])
+        self.effort = np.array([i[10] for i in limits])
+        for link in self.finger_links:
+            p.changeDynamics(self.robot, link, lateralFriction=1.0, spinningFriction=0.001, frictionAnchor=True)
+        for obj in scene.objects:
+            self.bodies[obj.key] = self._spawn(obj)
+        self.reset_arm(self.named_pose("home"))
+        self.set_gripper(FINGER_MAX_M * 2)
+        for _ in range(int(0.5 * self.hz)):
+            self.p.stepSimulation()
+
+    def _joint(self, name: str) -> int:
+        if name not in self.joints:
+            raise SceneError(f"the robot has no joint '{name}'; joints: {', '.join(self.joints)}")
+        return self.joints[name]
+
+    def _link(self, name: str) -> int:
+        if name not in self.links:
+            raise SceneError(f"the robot has no link '{name}'; links: {', '.join(self.links)}")
+        return self.links[name]
+
+    def _spawn(self, obj: SceneObject) -> int:
+        p = self.p
+        x, y = obj.position_xy
+        orn = p.getQuaternionFromEuler([0, 0, math.radians(obj.yaw_deg)])
+        if obj.shape == "mesh":
+            assert obj.urdf is not None
+            body = p.loadURDF(obj.urdf, [x, y, 0.2], orn, globalScaling=obj.scale, useFixedBase=obj.fixed)
+            p.changeVisualShape(body, -1, rgbaColor=obj.colour)
+            if not obj.fixed:
+                p.changeDynamics(body, -1, mass=obj.mass_kg)
+        else:
+            if obj.shape == "box":
+                assert obj.size is not None
+                half = [s / 2 for s in obj.size]
+                col = p.createCollisionShape(p.GEOM_BOX, halfExtents=half)
+                vis = p.createVisualShape(p.GEOM_BOX, halfExtents=half, rgbaColor=obj.colour)
+            else:
+                assert obj.radius_m is not None and obj.height_m is not None
+                col = p.createCollisionShape(p.GEOM_CYLINDER, radius=obj.radius_m, height=obj.height_m)
+                vis = p.createVisualShape(
+                    p.GEOM_CYLINDER, radius=obj.radius_m, length=obj.height_m, rgbaColor=obj.colour
+                )
+            body = p.createMultiBody(0.0 if obj.fixed else obj.mass_kg, col, vis, [x, y, 0.2], orn)
+        self._rest_on_table(body, (x, y))
+        p.changeDynamics(
+            body, -1, lateralFriction=1.0, spinningFriction=0.001, rollingFriction=0.0001, frictionAnchor=True
+        )
+        return body
+
+    def _rest_on_table(self, body: int, xy: tuple[float, float]) -> None:
+        """Put the body's footprint centre at xy and its bottom on the table top."""
+        pos, orn = self.p.getBasePositionAndOrientation(body)
+        lo, hi = self.p.getAABB(body)
+        dx, dy = xy[0] - (lo[0] + hi[0]) / 2, xy[1] - (lo[1] + hi[1]) / 2
+        self.p.resetBasePositionAndOrientation(body, [pos[0] + dx, pos[1] + dy, pos[2] - lo[2] + 0.0005], orn)
+
+    # -- state -----------------------------------------------------------------------------
+
+    def named_pose(self, name: str) -> np.ndarray:
+        """A named pose from the scene, as arm joint angles [rad] (joints by URDF name)."""
+        poses = self.scene.poses_deg
+        if name not in poses:
+            raise SceneError(f"no pose '{name}' in scene '{self.scene.name}'; poses: {', '.join(poses)}")
+        pose = poses[name]
+        unknown = [n for n in pose if n not in self.arm_joint_names]
+        if unknown:
+            raise SceneError(f"pose '{name}' names unknown joints {unknown}; arm joints: {self.arm_joint_names}")
+        return np.radians([pose.get(n, 0.0) for n in self.arm_joint_names])
+
+    def arm_q(self) -> np.ndarray:
+        """The arm's joint angles [rad], joints 1-7."""
+        return np.array([s[0] for s in self.p.getJointStates(self.robot, self.arm)])
+
+    def gripper_opening_m(self) -> float:
+        """The distance between the fingers [m]."""
+        return float(sum(s[0] for s in self.p.getJointStates(self.robot, self.fingers)))
+
+    def reset_arm(self, q: np.ndarray) -> None:
+        """Teleport the arm to q (no physics) and hold it there."""
+        for j, v in zip(self.arm, q, strict=True):
+            self.p.resetJointState(self.robot, j, float(v))
+        self.command_arm(q)
+
+    def command_arm(self, q: np.ndarray) -> None:
+        """Position targets for the arm joints (the controller's command for this tick)."""
+        self.p.setJointMotorControlArray(
+            self.robot,
+            self.arm,
+            self.pb.POSITION_CONTROL,
+            targetPositions=list(map(float, q)),
+            forces=list(self.effort * 2),
+            positionGains=[0.3] * 7,
+            velocityGains=[1.0] * 7,
+        )
+
+    def set_gripper(self, opening_m: float, force_n: float = GRIPPER_FORCE_N) -> None:
+        """Drive both fingers towards a total opening [m], with at most `force_n` each."""
+        target = min(max(opening_m / 2, 0.0), FINGER_MAX_M)
+        for j in self.fingers:
+            self.p.setJointMotorControl2(
+                self.robot, j, self.pb.POSITION_CONTROL, targetPosition=target, force=force_n, maxVelocity=0.1
+            )
+
+    def step(self, n: int = 1) -> None:
+        """Advance physics n ticks."""
+        for _ in range(n):
+            self.p.stepSimulation()
+        self.ticks += n
+
+    @property
+    def time_s(self) -> float:
+        """Simulated time since the world was built [s]."""
+        return self.ticks * self.dt
+
+    def tcp_pose(self) -> tuple[np.ndarray, np.ndarray]:
+        """The TCP position [m] and rotation matrix, from pybullet."""
+        state = self.p.getLinkState(self.robot, self.tcp_link, computeForwardKinematics=True)
+        rot = np.array(self.p.getMatrixFromQuaternion(state[5])).reshape(3, 3)
+        return np.array(state[4]), rot
+
+    def object_state(self, key: str) -> ObjectState:
+        """Where an object is now."""
+        body = self.bodies[key]
+        pos, orn = self.p.getBasePositionAndOrientation(body)
+        lo, hi = self.p.getAABB(body)
+        return ObjectState(tuple(pos), tuple(orn), tuple(lo), tuple(hi))
+
+    def object_keys(self) -> list[str]:
+        """The scene objects' lexicon keys."""
+        return [o.key for o in self.scene.objects]
+
+    def in_contact(self, a: int, b: int, link_a: int | None = None) -> bool:
+        """Whether bodies a (optionally its link) and b touch now."""
+        if link_a is None:
+            return bool(self.p.getContactPoints(bodyA=a, bodyB=b))
+        return bool(self.p.getContactPoints(bodyA=a, bodyB=b, linkIndexA=link_a))
+
+    def robot_hits(self, ignore: set[int], margin_m: float = 0.0) -> list[tuple[str, str]]:
+        """(link, body) pairs of the robot closer than margin to other bodies, ignoring `ignore` bodies."""
+        self.p.performCollisionDetection()
+        hits = []
+        names = {v: k for k, v in self.bodies.items()}
+        links = {v: k for k, v in self.links.items()}
+        for key, body in self.bodies.items():
+            if body in ignore or body == self.robot:
+                continue
+            for pt in self.p.getClosestPoints(self.robot, body, margin_m):
+                if pt[3] == -1:
+                    continue  # the fixed base stands on the table
+                hits.append((links.get(pt[3], str(pt[3])), names.get(body, key)))
+        return hits
+
+    def save(self) -> int:
+        """Save the whole physics state in memory; returns its id."""
+        return int(self.p.saveState())
+
+    def restore(self, state_id: int) -> None:
+        """Restore a state saved with `save` (bodies, joints, velocities)."""
+        self.p.restoreState(stateId=state_id)
+
+    def forget(self, state_id: int) -> None:
+        """Free a saved state."""
+        self.p.removeState(state_id)
+
+    def close(self) -> None:
+        """Disconnect the client (idempotent)."""
+        p = getattr(self, "p", None)
+        if p is not None:
+            with contextlib.suppress(Exception):  # already disconnected
+                p.disconnect()
+            self.p = None
+
+    def __enter__(self) -> Sim:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()

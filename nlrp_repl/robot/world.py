@@ -1,0 +1,77 @@
+"""World facts for replies and transcripts: what is held, where things are, what is in or on what."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from nlrp_repl.robot.sim import ObjectState, Sim
+
+CONTAINER_KINDS = ("container",)
+
+
+def _xy_inside(state: ObjectState, other: ObjectState, shrink_m: float = 0.0) -> bool:
+    cx = (state.aabb_min[0] + state.aabb_max[0]) / 2
+    cy = (state.aabb_min[1] + state.aabb_max[1]) / 2
+    return (
+        other.aabb_min[0] + shrink_m <= cx <= other.aabb_max[0] - shrink_m
+        and other.aabb_min[1] + shrink_m <= cy <= other.aabb_max[1] - shrink_m
+    )
+
+
+def relations(sim: Sim, containers: set[str], holding: str | None) -> dict[str, dict[str, str | None]]:
+    """For each object: the container it is in, and what it rests on (another object or the Table)."""
+    states = {k: sim.object_state(k) for k in sim.object_keys()}
+    out: dict[str, dict[str, str | None]] = {}
+    for key, s in states.items():
+        inside = on = None
+        if key != holding:
+            for other, o in states.items():
+                if other == key:
+                    continue
+                if other in containers and _xy_inside(s, o, 0.005) and s.aabb_min[2] < o.aabb_max[2]:
+                    inside = other
+            candidates = [
+                (abs(s.aabb_min[2] - o.aabb_max[2]), other)
+                for other, o in states.items()
+                if other != key
+                and other not in containers
+                and _xy_inside(s, o)
+                and abs(s.aabb_min[2] - o.aabb_max[2]) < 0.015
+            ]
+            if inside is not None:
+                on = inside
+            elif candidates:
+                on = min(candidates)[1]
+            elif s.aabb_min[2] < 0.01:
+                on = "Table"
+        out[key] = {"in": inside, "on": on}
+    return out
+
+
+def rpy(rotation: np.ndarray) -> list[float]:
+    """Roll, pitch, yaw [rad] of a rotation matrix (ZYX convention)."""
+    r = rotation
+    pitch = float(np.arcsin(-np.clip(r[2, 0], -1.0, 1.0)))
+    roll = float(np.arctan2(r[2, 1], r[2, 2]))
+    yaw = float(np.arctan2(r[1, 0], r[0, 0]))
+    return [roll, pitch, yaw]
+
+
+def world_facts(sim: Sim, containers: set[str], holding: str | None) -> dict[str, Any]:
+    """The `world` object of `nlrp run --json` (positions in metres, base frame)."""
+    position, rotation = sim.tcp_pose()
+    rel = relations(sim, containers, holding)
+    objects = {}
+    for key in sim.object_keys():
+        s = sim.object_state(key)
+        center = [round((a + b) / 2, 4) for a, b in zip(s.aabb_min, s.aabb_max, strict=True)]
+        objects[key] = {"position": center, **rel[key]}
+    return {
+        "holding": holding,
+        "gripper_opening_m": round(sim.gripper_opening_m(), 4),
+        "tcp": {"position": [round(float(v), 4) for v in position], "rpy": [round(v, 4) for v in rpy(rotation)]},
+        "joints_deg": [round(float(np.degrees(v)), 3) for v in sim.arm_q()],
+        "objects": objects,
+    }
