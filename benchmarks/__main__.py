@@ -7,7 +7,7 @@ import platform
 import sys
 from datetime import date
 
-SECTIONS = ["language"]
+SECTIONS = ["language", "robot"]
 
 
 def main(argv: list[str]) -> int:

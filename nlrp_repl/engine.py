@@ -178,15 +178,21 @@ class Session:
         changes: list[str] = []
         reason: str | None = None
         ticks = 0
-        for sdc in reply.parse.clauses:
+        clauses = reply.parse.clauses
+        for n_clause, sdc in enumerate(clauses):
             status, detail, n = self._carry_out(robot, sdc)
             ticks += n
             statuses.append(status)
             if status == "done":
                 changes.append(detail)
-            else:
-                reason = detail
-                break
+                continue
+            reason = detail
+            if status == "refused" and n_clause > 0:
+                # a later clause is refused: the whole command is, and the world goes back as it was
+                robot.restore(checkpoint)
+                ticks, changes = 0, []
+                reason = f"clause {n_clause + 1} of {len(clauses)} ({sdc.event}): {detail}; nothing was done"
+            break
         moved = ticks > 0
         if moved:
             self._undo.append(checkpoint)

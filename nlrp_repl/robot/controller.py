@@ -145,9 +145,8 @@ class Controller:
 
     def _ik(self, position: np.ndarray, rotation: np.ndarray, q0: np.ndarray, what: str) -> np.ndarray:
         self._reachable(position, what)
-        seeds = [q0, self.sim.named_pose("home")]
-        for seed in seeds:
-            result = self.kin.ik(position, rotation, seed)
+        for seed, restarts in ((q0, 0), (self.sim.named_pose("home"), 4)):
+            result = self.kin.ik(position, rotation, seed, restarts=restarts)
             if result.converged:
                 return result.q
         raise Unreachable(f"{what} is out of reach: no arm configuration puts the hand there within the joint limits")
@@ -213,32 +212,32 @@ class Controller:
             raise Unreachable(f"there is no {key} here; on the table: {listing(present)}")
         return key
 
+    def grasp_poses(self, key: str) -> list[GraspPose]:
+        """Ways to grasp an object, best first: its middle, across its narrow side, near its top.
+
+        A round object (as wide one way as the other) can be taken at any yaw: every 30° is offered;
+        a long one also a little off its middle along its length, so that a neighbour in the way of
+        the hand does not rule the grasp out.
+        """
+        f = self.sim.footprint(key)
+        z = max(f.top_m - 0.03, (f.top_m + f.bottom_m) / 2, f.bottom_m + 0.012)
+        round_ = f.wide_m - f.narrow_m < 0.01
+        turns = range(6) if round_ else range(1)
+        along = np.array([-math.sin(f.narrow_yaw_rad), math.cos(f.narrow_yaw_rad), 0.0])
+        reach = max(0.0, f.wide_m / 2 - 0.035)
+        shifts = [0.0] if round_ or reach < 0.01 else [0.0, reach, -reach]
+        poses = []
+        for shift in shifts:
+            for k in turns:
+                yaw = f.narrow_yaw_rad + math.pi / 2 + k * math.pi / 6  # the fingers close along the TCP's y axis
+                yaw = (yaw + math.pi / 2) % math.pi - math.pi / 2  # the hand is symmetric: keep |yaw| <= 90°
+                center = np.array([f.center[0], f.center[1], z]) + shift * along
+                poses.append(GraspPose(center, yaw, f.narrow_m, float(z - f.bottom_m)))
+        return poses
+
     def grasp_pose(self, key: str) -> GraspPose:
-        """Where to grasp an object: its middle, across its narrow side, near its top."""
-        s = self.sim.object_state(key)
-        lo, hi = np.array(s.aabb_min), np.array(s.aabb_max)
-        obj = self.sim.scene.object(key)
-        yaw_obj = float(
-            np.arctan2(
-                2 * (s.orientation[3] * s.orientation[2] + s.orientation[0] * s.orientation[1]),
-                1 - 2 * (s.orientation[1] ** 2 + s.orientation[2] ** 2),
-            )
-        )
-        if obj.shape == "box" and obj.size is not None:
-            sx, sy = obj.size[0], obj.size[1]
-            narrow_dir = yaw_obj if sx <= sy else yaw_obj + math.pi / 2
-            width = min(sx, sy)
-        elif obj.shape == "cylinder" and obj.radius_m is not None:
-            narrow_dir, width = 0.0, 2 * obj.radius_m
-        else:
-            dx, dy = hi[0] - lo[0], hi[1] - lo[1]
-            narrow_dir, width = (0.0, dx) if dx <= dy else (math.pi / 2, dy)
-        yaw = narrow_dir + math.pi / 2  # the fingers close along the TCP's y axis
-        yaw = (yaw + math.pi / 2) % math.pi - math.pi / 2  # the hand is symmetric: keep |yaw| <= 90°
-        top, bottom = hi[2], lo[2]
-        z = max(top - 0.03, (top + bottom) / 2, bottom + 0.012)
-        center = (lo + hi) / 2
-        return GraspPose(np.array([center[0], center[1], z]), yaw, float(width), float(z - bottom))
+        """The preferred grasp of an object."""
+        return self.grasp_poses(key)[0]
 
     def _grab(self, sdc: SDC) -> Plan:
         key = self._scene_object(sdc.object, "Grab")
@@ -249,9 +248,19 @@ class Controller:
         kind = self.kinds.get(key)
         if kind not in ("scene",) or self.sim.scene.object(key).fixed:
             raise Unreachable(f"the {key} cannot be picked up (it is a {kind or 'fixed'} object)")
-        g = self.grasp_pose(key)
-        if g.width_m > OPENING_M - 0.004:
-            raise Unreachable(f"the {key} is {g.width_m * 100:.1f} cm wide, too wide for the 8 cm opening")
+        poses = self.grasp_poses(key)
+        if poses[0].width_m > OPENING_M - 0.004:
+            raise Unreachable(f"the {key} is {poses[0].width_m * 100:.1f} cm wide, too wide for the 8 cm opening")
+        first_problem: Unreachable | None = None
+        for g in poses:
+            try:
+                return self._grab_with(key, g)
+            except Unreachable as exc:
+                first_problem = first_problem or exc
+        assert first_problem is not None
+        raise first_problem
+
+    def _grab_with(self, key: str, g: GraspPose) -> Plan:
         rotation = rotation_top_down(g.yaw_rad)
         above = g.position + np.array([0.0, 0.0, APPROACH_M])
         q0 = self.sim.arm_q()

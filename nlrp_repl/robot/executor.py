@@ -8,6 +8,7 @@ next tick and the rest of the plan is kept, so `resume()` reaches the same end p
 from __future__ import annotations
 
 import threading
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -39,6 +40,8 @@ class Executor:
         self._stop = threading.Event()
         self.target_q = sim.arm_q()
         self.running = threading.Event()
+        self.observers: list[Callable[[Sim], None]] = []
+        """Called after every control tick (recording a path, progress in the console)."""
 
     def stop(self) -> None:
         """Ask the arm to stop at the next control tick (thread-safe)."""
@@ -101,6 +104,8 @@ class Executor:
             return True
         self.sim.command_arm(self.target_q)
         self.sim.step()
+        for observe in self.observers:
+            observe(self.sim)
         return False
 
     def _follow(self, q: np.ndarray) -> bool:

@@ -12,8 +12,8 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-IK_POSITION_TOL_M = 1e-4
-IK_ROTATION_TOL_RAD = 1e-3
+IK_POSITION_TOL_M = 1e-6
+IK_ROTATION_TOL_RAD = 1e-5
 
 
 @dataclass(frozen=True)
@@ -70,10 +70,27 @@ class PandaKinematics:
         q0: np.ndarray,
         max_iterations: int = 200,
         damping: float = 1e-3,
+        restarts: int = 0,
     ) -> IKResult:
-        """Damped least squares from q0 towards the TCP pose (position, rotation), within joint limits."""
+        """Damped least squares from q0 towards the TCP pose (position, rotation), within joint limits.
+
+        With `restarts`, a solve that does not converge is tried again from seeded random
+        configurations (deterministic), and the best result is returned.
+        """
         target = pin.SE3(np.asarray(rotation, dtype=float), np.asarray(position, dtype=float))
-        q = np.clip(np.asarray(q0, dtype=float).copy(), self.lower, self.upper)
+        best = self._solve(target, np.asarray(q0, dtype=float), max_iterations, damping)
+        rng = np.random.default_rng(0)
+        for _ in range(restarts):
+            if best.converged:
+                break
+            seed = rng.uniform(self.lower, self.upper)
+            result = self._solve(target, seed, max_iterations, damping)
+            if (not best.converged and result.converged) or result.position_error_m < best.position_error_m:
+                best = result
+        return best
+
+    def _solve(self, target: pin.SE3, q0: np.ndarray, max_iterations: int, damping: float) -> IKResult:
+        q = np.clip(q0.copy(), self.lower, self.upper)
         model, data = self.model, self.data
         pos_err = rot_err = float("inf")
         for it in range(max_iterations):

@@ -51,6 +51,22 @@ def data_path() -> Path:
 
 
 @dataclass(frozen=True)
+class Footprint:
+    """An object's extent as the gripper sees it from above.
+
+    center: the middle of its box in the base frame [m]; narrow_yaw_rad: the direction of its
+    narrow horizontal side; narrow_m / wide_m: its horizontal extents; bottom_m / top_m: heights.
+    """
+
+    center: np.ndarray
+    narrow_yaw_rad: float
+    narrow_m: float
+    wide_m: float
+    bottom_m: float
+    top_m: float
+
+
+@dataclass(frozen=True)
 class ObjectState:
     """Where an object is: position [m], orientation (quaternion xyzw), and its AABB."""
 
@@ -95,6 +111,8 @@ class Sim:
         self.table = p.createMultiBody(0, shape, visual, [cx, cy, -sz / 2])
         p.changeDynamics(self.table, -1, lateralFriction=1.0)
         self.bodies: dict[str, int] = {"Table": self.table}
+        self.local_box: dict[str, tuple[np.ndarray, np.ndarray]] = {}
+        """Per object, its box in its own frame at spawn: (centre offset from the base, edge lengths) [m]."""
         urdf = scene.robot["urdf"]
         self.urdf_path = data_path() / urdf
         self.robot = p.loadURDF(urdf, [0, 0, 0], useFixedBase=True, flags=p.URDF_USE_INERTIA_FROM_FILE)
@@ -144,7 +162,7 @@ class Sim:
         orn = p.getQuaternionFromEuler([0, 0, math.radians(obj.yaw_deg)])
         if obj.shape == "mesh":
             assert obj.urdf is not None
-            body = p.loadURDF(obj.urdf, [x, y, 0.2], orn, globalScaling=obj.scale, useFixedBase=obj.fixed)
+            body = p.loadURDF(obj.urdf, [x, y, 0.2], [0, 0, 0, 1], globalScaling=obj.scale, useFixedBase=obj.fixed)
             p.changeVisualShape(body, -1, rgbaColor=obj.colour)
             if not obj.fixed:
                 p.changeDynamics(body, -1, mass=obj.mass_kg)
@@ -160,7 +178,11 @@ class Sim:
                 vis = p.createVisualShape(
                     p.GEOM_CYLINDER, radius=obj.radius_m, length=obj.height_m, rgbaColor=obj.colour
                 )
-            body = p.createMultiBody(0.0 if obj.fixed else obj.mass_kg, col, vis, [x, y, 0.2], orn)
+            body = p.createMultiBody(0.0 if obj.fixed else obj.mass_kg, col, vis, [x, y, 0.2])
+        pos, _ = p.getBasePositionAndOrientation(body)
+        lo, hi = p.getAABB(body)
+        self.local_box[obj.key] = ((np.array(lo) + np.array(hi)) / 2 - np.array(pos), np.array(hi) - np.array(lo))
+        p.resetBasePositionAndOrientation(body, pos, orn)
         self._rest_on_table(body, (x, y))
         p.changeDynamics(
             body, -1, lateralFriction=1.0, spinningFriction=0.001, rollingFriction=0.0001, frictionAnchor=True
@@ -173,6 +195,14 @@ class Sim:
         lo, hi = self.p.getAABB(body)
         dx, dy = xy[0] - (lo[0] + hi[0]) / 2, xy[1] - (lo[1] + hi[1]) / 2
         self.p.resetBasePositionAndOrientation(body, [pos[0] + dx, pos[1] + dy, pos[2] - lo[2] + 0.0005], orn)
+
+    def move_object(self, key: str, xy: tuple[float, float], yaw_deg: float) -> None:
+        """Teleport an object to stand on the table at xy with a yaw (for randomised trials and data)."""
+        body = self.bodies[key]
+        orn = self.p.getQuaternionFromEuler([0, 0, math.radians(yaw_deg)])
+        self.p.resetBasePositionAndOrientation(body, [xy[0], xy[1], 0.3], orn)
+        self.p.resetBaseVelocity(body, [0, 0, 0], [0, 0, 0])
+        self._rest_on_table(body, xy)
 
     # -- state -----------------------------------------------------------------------------
 
@@ -244,6 +274,26 @@ class Sim:
         pos, orn = self.p.getBasePositionAndOrientation(body)
         lo, hi = self.p.getAABB(body)
         return ObjectState(tuple(pos), tuple(orn), tuple(lo), tuple(hi))
+
+    def footprint(self, key: str) -> Footprint:
+        """The object's horizontal extent and heading now, from its own box and orientation (upright or not)."""
+        pos, orn = self.p.getBasePositionAndOrientation(self.bodies[key])
+        rot = np.array(self.p.getMatrixFromQuaternion(orn)).reshape(3, 3)
+        offset, size = self.local_box[key]
+        center = np.array(pos) + rot @ offset
+        vertical = int(np.argmax(np.abs(rot[2, :])))
+        horizontal = sorted((i for i in range(3) if i != vertical), key=lambda i: size[i])
+        narrow = horizontal[0]
+        direction = rot[:2, narrow]
+        lo, hi = self.p.getAABB(self.bodies[key])
+        return Footprint(
+            center,
+            float(math.atan2(direction[1], direction[0])),
+            float(size[narrow]),
+            float(size[horizontal[1]]),
+            float(lo[2]),
+            float(hi[2]),
+        )
 
     def object_keys(self) -> list[str]:
         """The scene objects' lexicon keys."""

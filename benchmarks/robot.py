@@ -1,0 +1,170 @@
+"""Robot figures: study task timing, render time, IK beside pybullet's, pick-and-place."""
+
+from __future__ import annotations
+
+import statistics
+import tempfile
+import time
+
+import numpy as np
+
+from nlrp_repl.engine import Session
+
+TRIALS = 50
+STUDY_TASK = "put the teddy bear in the box then put the water bottle in the box"
+
+
+def _study_task(session: Session) -> tuple[float, float, bool]:
+    session.reset()
+    t = time.perf_counter()
+    reply = session.handle(STUDY_TASK)
+    wall = time.perf_counter() - t
+    objects = session.world()["objects"]
+    ok = reply.status == "done" and objects["TeddyBear"]["in"] == "Box" and objects["Bottle"]["in"] == "Box"
+    return wall, reply.sim_time_s, ok
+
+
+def _ik_comparison(session: Session, n: int = 200) -> dict[str, list[float]]:
+    robot = session.robot
+    sim, kin, p = robot.sim, robot.kin, robot.sim.p
+    rng = np.random.default_rng(2026)
+    home = sim.named_pose("home")
+    state = sim.save()
+    out: dict[str, list[float]] = {"pin_err": [], "pin_t": [], "pb_err": [], "pb_t": []}
+    targets = 0
+    while targets < n:
+        q = np.clip(home + rng.normal(0, 0.5, 7), kin.lower, kin.upper)  # a reachable target: FK of a random q
+        pose = kin.fk(q)
+        if pose.translation[2] < 0.05:
+            continue
+        targets += 1
+        t = time.perf_counter()
+        result = kin.ik(pose.translation, pose.rotation, home)
+        out["pin_t"].append((time.perf_counter() - t) * 1000)
+        out["pin_err"].append(float(np.linalg.norm(kin.fk(result.q).translation - pose.translation)) * 1000)
+        sim.reset_arm(home)
+        quat = _quat(pose.rotation)
+        t = time.perf_counter()
+        sol = p.calculateInverseKinematics(
+            sim.robot,
+            sim.tcp_link,
+            list(pose.translation),
+            quat,
+            lowerLimits=list(kin.lower),
+            upperLimits=list(kin.upper),
+            jointRanges=list(kin.upper - kin.lower),
+            restPoses=list(home),
+            maxNumIterations=200,
+            residualThreshold=1e-5,
+        )
+        out["pb_t"].append((time.perf_counter() - t) * 1000)
+        out["pb_err"].append(float(np.linalg.norm(kin.fk(np.array(sol[:7])).translation - pose.translation)) * 1000)
+    sim.restore(state)
+    sim.forget(state)
+    return out
+
+
+def _quat(r: np.ndarray) -> list[float]:
+    w = np.sqrt(max(0.0, 1 + r[0, 0] + r[1, 1] + r[2, 2])) / 2
+    x = np.sqrt(max(0.0, 1 + r[0, 0] - r[1, 1] - r[2, 2])) / 2 * np.sign(r[2, 1] - r[1, 2] or 1)
+    y = np.sqrt(max(0.0, 1 - r[0, 0] + r[1, 1] - r[2, 2])) / 2 * np.sign(r[0, 2] - r[2, 0] or 1)
+    z = np.sqrt(max(0.0, 1 - r[0, 0] - r[1, 1] + r[2, 2])) / 2 * np.sign(r[1, 0] - r[0, 1] or 1)
+    return [float(x), float(y), float(z), float(w)]
+
+
+def random_placement(session: Session, key: str, rng: np.random.Generator) -> None:
+    """Put `key` at a random free, reachable spot on the table with a random yaw."""
+    sim = session.robot.sim
+    others = [sim.object_state(k) for k in sim.object_keys() if k != key]
+    for _ in range(200):
+        x, y = rng.uniform(0.3, 0.7), rng.uniform(-0.3, 0.35)
+        if all(
+            not (o.aabb_min[0] - 0.07 < x < o.aabb_max[0] + 0.07 and o.aabb_min[1] - 0.07 < y < o.aabb_max[1] + 0.07)
+            for o in others
+        ):
+            sim.move_object(key, (x, y), rng.uniform(-180, 180))
+            sim.step(60)
+            return
+    raise RuntimeError(f"no free spot for {key}")
+
+
+def pick_and_place(
+    session: Session, trials: int, seed: int = 7, failures: list[str] | None = None
+) -> dict[str, tuple[int, int]]:
+    """For each graspable object: successes out of `trials` seeded random placements, put into the box."""
+    rng = np.random.default_rng(seed)
+    results: dict[str, tuple[int, int]] = {}
+    for key in ("TeddyBear", "Bottle", "Cup", "Book", "Scissors"):
+        ok = 0
+        for _ in range(trials):
+            session.reset()
+            session.previous_object = None
+            random_placement(session, key, rng)
+            reply = session.handle(
+                f"put the {key} in the box" if key != "TeddyBear" else "put the teddy bear in the box"
+            )
+            success = reply.status == "done" and session.world()["objects"][key]["in"] == "Box"
+            ok += int(success)
+            if not success and failures is not None:
+                f = session.robot.sim.footprint(key)
+                failures.append(f"{key} at {np.round(f.center[:2], 3).tolist()}: {reply.status} {reply.reason or ''}")
+        results[key] = (ok, trials)
+    return results
+
+
+def run(trials: int = TRIALS) -> list[tuple[str, str]]:
+    with tempfile.TemporaryDirectory() as home:
+        session = Session(home)
+        try:
+            t = time.perf_counter()
+            session.world()
+            build = time.perf_counter() - t
+            runs = [_study_task(session) for _ in range(3)]
+            wall = statistics.median(r[0] for r in runs)
+            sim_time = statistics.median(r[1] for r in runs)
+            frames_t = []
+            for _ in range(10):
+                for cam in session.robot.scene.cameras.values():
+                    from nlrp_repl.robot.cameras import render
+
+                    t = time.perf_counter()
+                    render(session.robot.sim, cam)
+                    frames_t.append((time.perf_counter() - t) * 1000)
+            ik = _ik_comparison(session)
+            pp = pick_and_place(session, trials)
+        finally:
+            session.close()
+    total_ok = sum(v[0] for v in pp.values())
+    total = sum(v[1] for v in pp.values())
+    rows = [
+        ("world build (sim + Panda + scene)", f"{build:.2f} s"),
+        (
+            "study task (one sentence), wall",
+            f"{wall:.2f} s for {sim_time:.1f} s simulated; {sum(r[2] for r in runs)}/3 ended with both in the box",
+        ),
+        ("simulation real-time factor (study task)", f"{sim_time / wall:.1f}× real time (planning included)"),
+        (
+            "render per snapshot (320×240, TinyRenderer)",
+            f"median {statistics.median(frames_t):.1f} ms, max {max(frames_t):.1f} ms",
+        ),
+        (
+            "IK, Pinocchio DLS (200 targets)",
+            f"error median {statistics.median(ik['pin_err']):.4f} mm, max {max(ik['pin_err']):.4f} mm; "
+            f"time median {statistics.median(ik['pin_t']):.3f} ms, max {max(ik['pin_t']):.2f} ms",
+        ),
+        (
+            "IK, pybullet calculateInverseKinematics",
+            f"error median {statistics.median(ik['pb_err']):.4f} mm, max {max(ik['pb_err']):.3f} mm; "
+            f"time median {statistics.median(ik['pb_t']):.3f} ms, max {max(ik['pb_t']):.2f} ms",
+        ),
+        (
+            "IK ratio (pybullet / Pinocchio)",
+            f"error ×{statistics.median(ik['pb_err']) / max(statistics.median(ik['pin_err']), 1e-9):.0f} (median), "
+            f"time ×{statistics.median(ik['pb_t']) / statistics.median(ik['pin_t']):.2f}"
+            " (aim: ≥10× more accurate, no slower)",
+        ),
+    ]
+    for key, (ok, n) in pp.items():
+        rows.append((f"pick-and-place {key} → box", f"{ok}/{n} = {100 * ok / n:.0f} %"))
+    rows.append(("pick-and-place, all objects", f"{total_ok}/{total} = {100 * total_ok / total:.1f} % (aim ≥ 98 %)"))
+    return rows

@@ -1,0 +1,327 @@
+"""The simulated Panda at all four levels, with measured outcomes, refusals, stop/resume and snapshots."""
+
+from __future__ import annotations
+
+import math
+import threading
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from nlrp_repl.domain import SDC, Quantity
+from nlrp_repl.engine import Session
+from nlrp_repl.errors import SceneError
+from nlrp_repl.robot import Robot
+from nlrp_repl.robot.kinematics import rotation_top_down
+from nlrp_repl.scene import load_scene
+
+SCENES = Path(__file__).resolve().parent / "scenes"
+
+
+@pytest.fixture(scope="module")
+def session(tmp_path_factory: pytest.TempPathFactory) -> Session:
+    s = Session(tmp_path_factory.mktemp("lex"))
+    s.world()
+    yield s
+    s.close()
+
+
+@pytest.fixture
+def fresh(session: Session) -> Session:
+    session.reset()
+    session.previous_object = None
+    return session
+
+
+def tcp(session: Session) -> np.ndarray:
+    return np.array(session.world()["tcp"]["position"])
+
+
+def test_pinocchio_fk_matches_pybullet(fresh: Session) -> None:
+    robot = fresh.robot
+    rng = np.random.default_rng(7)
+    state = robot.sim.save()
+    errors = []
+    for _ in range(50):
+        q = rng.uniform(robot.sim.lower, robot.sim.upper)
+        robot.sim.reset_arm(q)
+        position, rotation = robot.sim.tcp_pose()
+        pose = robot.kin.fk(q)
+        errors.append(np.abs(pose.translation - position).max())
+        assert np.allclose(pose.rotation, rotation, atol=1e-6)
+    robot.sim.restore(state)
+    assert max(errors) < 1e-4  # 0.1 mm
+
+
+def test_ik_converges_within_limits_on_top_down_targets(fresh: Session) -> None:
+    kin = fresh.robot.kin
+    rng = np.random.default_rng(11)
+    home = fresh.robot.sim.named_pose("home")
+    for _ in range(30):
+        target = np.array([rng.uniform(0.3, 0.7), rng.uniform(-0.35, 0.35), rng.uniform(0.05, 0.4)])
+        result = kin.ik(target, rotation_top_down(rng.uniform(-1.5, 1.5)), home)
+        assert result.converged and result.position_error_m < 1e-3
+        assert np.all(result.q >= kin.lower - 1e-9) and np.all(result.q <= kin.upper + 1e-9)
+
+
+def test_move_forward_30_cm_is_a_straight_line(fresh: Session) -> None:
+    start = tcp(fresh)
+    path: list[np.ndarray] = []
+    observer = lambda sim: path.append(sim.tcp_pose()[0])  # noqa: E731
+    fresh.robot.executor.observers.append(observer)
+    try:
+        reply = fresh.handle("move forward 30 cm")
+    finally:
+        fresh.robot.executor.observers.remove(observer)
+    assert reply.status == "done", reply.reason
+    end = tcp(fresh)
+    assert end[0] - start[0] == pytest.approx(0.300, abs=0.003)
+    assert abs(end[1] - start[1]) < 0.002 and abs(end[2] - start[2]) < 0.002
+    off_line = [np.linalg.norm((p - start)[1:]) for p in path]
+    assert max(off_line) < 0.002
+    assert reply.changes == ("TCP moved 0.300 m forward",)
+
+
+@pytest.mark.parametrize(
+    ("text", "axis", "amount"),
+    [
+        ("move left 2 inches", 1, 0.0508),
+        ("go up a bit", 2, 0.02),
+        ("move down 5 cm", 2, -0.05),
+        ("move back 4 cm", 0, -0.04),
+    ],
+)
+def test_operational_moves_in_base_frame(fresh: Session, text: str, axis: int, amount: float) -> None:
+    start = tcp(fresh)
+    assert fresh.handle(text).status == "done"
+    delta = tcp(fresh) - start
+    assert delta[axis] == pytest.approx(amount, abs=0.003)
+    assert np.delete(np.abs(delta), axis).max() < 0.003
+
+
+def test_move_joint_3_by_15_degrees_moves_only_joint_3(fresh: Session) -> None:
+    before = np.array(fresh.world()["joints_deg"])
+    reply = fresh.handle("move joint 3 by 15 degrees")
+    assert reply.status == "done"
+    after = np.array(fresh.world()["joints_deg"])
+    delta = after - before
+    assert delta[2] == pytest.approx(15.0, abs=0.2)
+    assert np.abs(np.delete(delta, 2)).max() < 0.2
+
+
+def test_rotate_the_wrist_moves_joint_7(fresh: Session) -> None:
+    before = np.array(fresh.world()["joints_deg"])
+    assert fresh.handle("rotate the wrist by -30 degrees").status == "done"
+    delta = np.array(fresh.world()["joints_deg"]) - before
+    assert delta[6] == pytest.approx(-30.0, abs=0.2)
+
+
+def test_rotate_the_gripper_turns_about_the_vertical(fresh: Session) -> None:
+    start = fresh.world()["tcp"]
+    assert fresh.handle("rotate the gripper 30 degrees").status == "done"
+    end = fresh.world()["tcp"]
+    turned = math.degrees(end["rpy"][2] - start["rpy"][2])
+    assert (turned + 180) % 360 - 180 == pytest.approx(30.0, abs=0.5)
+    assert np.allclose(end["position"], start["position"], atol=0.002)
+
+
+def test_grab_the_teddy_bear_lifts_it(fresh: Session) -> None:
+    z0 = fresh.world()["objects"]["TeddyBear"]["position"][2]
+    reply = fresh.handle("grab the teddy bear")
+    assert reply.status == "done", reply.reason
+    world = fresh.world()
+    assert world["holding"] == "TeddyBear"
+    assert world["objects"]["TeddyBear"]["position"][2] > z0 + 0.1
+    assert world["gripper_opening_m"] < 0.08
+
+
+def test_put_it_in_the_box(fresh: Session) -> None:
+    assert fresh.handle("grab the teddy bear").status == "done"
+    reply = fresh.handle("put it in the box")
+    assert reply.status == "done", reply.reason
+    world = fresh.world()
+    assert world["holding"] is None and world["objects"]["TeddyBear"]["in"] == "Box"
+
+
+def test_place_on_another_object(fresh: Session) -> None:
+    reply = fresh.handle("put the cup on the book")
+    assert reply.status == "done", reply.reason
+    assert fresh.world()["objects"]["Cup"]["on"] == "Book"
+
+
+def test_put_the_cup_in_the_box_when_not_holding_grabs_first(fresh: Session) -> None:
+    reply = fresh.handle("put the cup in the box")
+    assert reply.status == "done", reply.reason
+    assert fresh.world()["objects"]["Cup"]["in"] == "Box"
+
+
+@pytest.mark.slow
+def test_the_study_task_in_one_sentence(fresh: Session) -> None:
+    reply = fresh.handle("put the teddy bear in the box then put the water bottle in the box")
+    assert reply.status == "done", reply.reason
+    objects = fresh.world()["objects"]
+    assert objects["TeddyBear"]["in"] == "Box" and objects["Bottle"]["in"] == "Box"
+
+
+@pytest.mark.parametrize(
+    ("setup", "text", "needle"),
+    [
+        ([], "move forward 2 m", "out of reach"),
+        ([], "move down 50 cm", "through the table"),
+        ([], "move joint 4 by 200 degrees", "past its limits"),
+        ([], "move joint 2 by 70 degrees", "would hit the"),
+        ([], "move joint 2 by 25 degrees then move down 30 cm", "through the table"),
+        ([], "place on the book", "holds nothing"),
+        (["grab the cup"], "grab the bottle", "already holding the Cup"),
+        ([], "grab the box", "cannot be picked up"),
+        ([], "put the cup in the cup", "itself"),
+    ],
+)
+def test_refusals_leave_the_world_unchanged(fresh: Session, setup: list[str], text: str, needle: str) -> None:
+    for s in setup:
+        assert fresh.handle(s).status == "done"
+    before = fresh.world()
+    reply = fresh.handle(text)
+    assert reply.status == "refused", reply
+    assert needle in (reply.reason or "")
+    after = fresh.world()
+    assert after == before
+
+
+def test_unknown_object_in_this_scene_lists_what_is_on_the_table(tmp_path: Path) -> None:
+    s = Session(tmp_path, scene=str(SCENES / "bottle_only.toml"))
+    try:
+        reply = s.handle("grab the cup")
+        assert reply.status == "refused"
+        assert reply.reason == "there is no Cup here; on the table: Bottle, Box"
+    finally:
+        s.close()
+
+
+def test_stop_then_resume_reaches_the_same_end_point(fresh: Session) -> None:
+    robot = fresh.robot
+    goal_reply = fresh.handle("move left 20 cm")
+    goal = tcp(fresh)
+    fresh.undo()
+    ticks = {"n": 0}
+
+    def stop_midway(sim: object) -> None:
+        ticks["n"] += 1
+        if ticks["n"] == 150:
+            threading.Thread(target=fresh.stop).start()
+
+    robot.executor.observers.append(stop_midway)
+    try:
+        reply = fresh.handle("move left 20 cm")
+    finally:
+        robot.executor.observers.remove(stop_midway)
+    assert goal_reply.status == "done"
+    assert reply.status == "stopped"
+    midway = tcp(fresh)
+    assert 0.01 < midway[1] - (goal[1] - 0.2) < 0.19
+    resumed = fresh.handle("resume")
+    assert resumed.status == "done"
+    assert np.linalg.norm(tcp(fresh) - goal) < 0.002
+
+
+def test_stop_is_honoured_within_one_tick(fresh: Session) -> None:
+    robot = fresh.robot
+    seen: list[int] = []
+
+    def stop_now(sim: object) -> None:
+        seen.append(robot.sim.ticks)
+        if len(seen) == 10:
+            robot.stop()
+
+    robot.executor.observers.append(stop_now)
+    try:
+        assert fresh.handle("move up 10 cm").status == "stopped"
+    finally:
+        robot.executor.observers.remove(stop_now)
+    assert len(seen) == 10  # no further tick ran after the stop
+
+
+def test_open_and_close_the_gripper(fresh: Session) -> None:
+    assert fresh.handle("close the gripper").status == "done"
+    assert fresh.world()["gripper_opening_m"] < 0.005
+    assert fresh.handle("open the gripper").status == "done"
+    assert fresh.world()["gripper_opening_m"] > 0.075
+
+
+def test_home_and_recover(fresh: Session) -> None:
+    home = fresh.world()["joints_deg"]
+    fresh.handle("move joint 1 by 20 degrees")
+    assert fresh.handle("go home").status == "done"
+    assert np.allclose(fresh.world()["joints_deg"], home, atol=0.3)
+    fresh.handle("move down 10 cm")
+    assert fresh.handle("recover").status == "done"
+    assert np.allclose(fresh.world()["joints_deg"], home, atol=0.3)
+
+
+def test_a_failed_grasp_is_an_error_until_recover(fresh: Session) -> None:
+    robot = fresh.robot
+    robot.error = "the grasp missed the Cup"
+    reply = fresh.handle("move up 5 cm")
+    assert reply.status == "refused" and "recover" in (reply.reason or "")
+    assert fresh.handle("recover").status == "done"
+    assert robot.error is None
+    assert fresh.handle("move up 5 cm").status == "done"
+
+
+def test_undo_restores_the_world(fresh: Session) -> None:
+    before = fresh.world()
+    fresh.handle("grab the bottle")
+    assert fresh.world()["holding"] == "Bottle"
+    assert fresh.undo()
+    assert fresh.world() == before
+
+
+def test_snapshots_are_pngs_that_sort_in_command_order(tmp_path: Path) -> None:
+    s = Session(tmp_path / "lex", snapshots=tmp_path / "snaps")
+    try:
+        s.handle("move up 2 cm")
+        s.handle("open the gripper")
+        files = sorted(p.name for p in (tmp_path / "snaps").iterdir())
+        assert files == ["0001-bird.png", "0001-hand.png", "0002-bird.png", "0002-hand.png"]
+        data = (tmp_path / "snaps" / "0001-bird.png").read_bytes()
+        assert data[:8] == b"\x89PNG\r\n\x1a\n" and int.from_bytes(data[16:20], "big") == 320
+        frames = s.robot.frames()
+        bird = frames["bird"]
+        assert bird.rgb.shape == (240, 320, 3) and bird.depth_m.shape == (240, 320)
+        visible = set(np.unique(bird.segmentation))
+        assert s.robot.sim.bodies["Bottle"] in visible and s.robot.sim.bodies["Box"] in visible
+        table = bird.depth_m[bird.segmentation == s.robot.sim.bodies["Table"]]
+        assert np.median(table) == pytest.approx(1.25, abs=0.05)  # the camera is 1.25 m above the table
+    finally:
+        s.close()
+
+
+def test_scene_errors_name_file_key_and_choices(tmp_path: Path) -> None:
+    text = (SCENES / "bottle_only.toml").read_text()
+    bad = tmp_path / "bad.toml"
+    bad.write_text(text.replace('shape = "cylinder"', 'shape = "blob"\ncolor = [1, 0, 0, 1]'))
+    with pytest.raises(SceneError) as err:
+        load_scene(bad)
+    message = str(err.value)
+    assert "bad.toml: objects[0] (Bottle).shape: is 'blob'; valid: box, cylinder, mesh" in message
+    assert "objects[0] (Bottle).color: unknown key" in message and "colour" in message
+    with pytest.raises(SceneError, match="available: tabletop"):
+        load_scene("kitchen")
+    wide = tmp_path / "wide.toml"
+    wide.write_text(text.replace("radius = 0.03", "radius = 0.06"))
+    with pytest.raises(SceneError, match=r"wider than the 0\.08 m gripper opening"):
+        load_scene(wide)
+
+
+def test_a_scene_object_the_lexicon_does_not_know_is_refused(tmp_path: Path, base_lexicon) -> None:
+    text = (SCENES / "bottle_only.toml").read_text().replace('key = "Bottle"', 'key = "Banana"')
+    path = tmp_path / "banana.toml"
+    path.write_text(text)
+    with pytest.raises(SceneError, match="objects the lexicon does not know: Banana"):
+        Robot(str(path), base_lexicon)
+
+
+def test_sdc_api_direct(fresh: Session) -> None:
+    plan = fresh.robot.plan(SDC("Move", "operational", place="Up", path=Quantity(0.05, "m")))
+    assert plan.summary == "TCP moved 0.050 m up"
