@@ -6,6 +6,7 @@ import argparse
 import json
 import sys
 from collections.abc import Sequence
+from pathlib import Path
 from typing import Any
 
 from nlrp_repl import __version__
@@ -95,6 +96,23 @@ def cmd_run(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_replay(args: argparse.Namespace) -> int:
+    """`nlrp replay [--update] FILE...`: replay transcripts; non-zero at the first mismatch."""
+    from nlrp_repl.transcript import replay
+
+    for path in args.files:
+        mismatches = replay(Path(path), update=args.update)
+        if args.update:
+            print(f"updated {path}")
+            continue
+        if mismatches:
+            for m in mismatches:
+                print(m)
+            return 1
+        print(f"ok {path}")
+    return 0
+
+
 def cmd_lexicon(args: argparse.Namespace) -> int:
     """`nlrp lexicon list|suggest|teach|forget`."""
     from nlrp_repl.engine import Session
@@ -164,6 +182,12 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--snapshots", metavar="DIR", help="write camera snapshots (PNG) to DIR after each command")
     sp.add_argument("text", nargs="+", metavar="TEXT", help="a command; '-' reads one per line from stdin")
     sp.set_defaults(func=cmd_run)
+
+    sp = sub.add_parser("replay", help="replay transcripts as tests (non-zero at the first mismatch)")
+    common(sp)
+    sp.add_argument("--update", action="store_true", help="rewrite the expectations from what happens now")
+    sp.add_argument("files", nargs="+", metavar="FILE")
+    sp.set_defaults(func=cmd_replay)
 
     sp = sub.add_parser("lexicon", help="list, teach, forget, or ask WordNet to suggest words")
     common(sp)

@@ -69,6 +69,12 @@ class Session:
         self._lock = threading.Lock()
         self.listeners: list[Any] = []
         """Callables told `(lexicon)` after every teach/forget (completer, speech grammar)."""
+        self.last_parse: ParseResult | None = None
+        self.last_doc: Any = None
+        from nlrp_repl.commands import Settings, core_commands
+
+        self.settings = Settings()
+        self.registry = core_commands(self, self.settings)
 
     # -- language ---------------------------------------------------------------------
 
@@ -76,6 +82,7 @@ class Session:
         """Parse `text` and apply it if it teaches or forgets a word; nothing is executed."""
         understanding = self.parser.parse(text, self.previous_object)
         result = understanding.result
+        self.last_parse, self.last_doc = result, understanding.doc
         if result.kind == "teach":
             return self._apply_teaching(text, understanding)
         if result.kind == "not_understood":
@@ -149,6 +156,14 @@ class Session:
         """Halt the arm within one control tick (safe from any thread)."""
         if self._robot is not None:
             self._robot.stop()
+
+    def take_snapshots(self) -> list[str]:
+        """Write one snapshot per camera now (to the snapshot folder, or ./snapshots)."""
+        directory = self.snapshots_dir or Path("snapshots")
+        self.commands += 1
+        paths = [str(p) for p in self.robot.snapshot(directory, self.commands)]
+        self.snapshot_paths.extend(paths)
+        return paths
 
     def world(self) -> dict[str, Any]:
         """The world facts now."""

@@ -98,6 +98,15 @@ class Controller:
         ignore_ids = {self.sim.bodies[k] for k in ignore if k in self.sim.bodies}
         if self.holding:
             ignore_ids.add(self.sim.bodies[self.holding])
+        # what already touches the hand (just let go of, or leaning on it) is where the motion starts, not a collision
+        ignore_ids |= {
+            self.sim.bodies[k]
+            for k in self.sim.object_keys()
+            if any(
+                self.sim.in_contact(self.sim.robot, self.sim.bodies[k], link)
+                for link in (*self.sim.finger_links, self.sim.hand_link)
+            )
+        }
         state = self.sim.save()
         try:
             samples = [*range(0, len(q), CHECK_EVERY), len(q) - 1]
@@ -305,6 +314,27 @@ class Controller:
                 return spot
         raise Unreachable(f"there is no free spot {self._rel_words(relation)} the {key}")
 
+    def _spot_inside(self, container: str, held: str) -> np.ndarray:
+        """The point of the container's floor farthest from what is already in it."""
+        s = self.sim.object_state(container)
+        lo, hi = np.array(s.aabb_min[:2]), np.array(s.aabb_max[:2])
+        center, quarter = (lo + hi) / 2, (hi - lo) / 4
+        contents = []
+        for other in self.sim.object_keys():
+            if other in (container, held):
+                continue
+            o = self.sim.object_state(other)
+            c = (np.array(o.aabb_min[:2]) + np.array(o.aabb_max[:2])) / 2
+            if np.all(c > lo) and np.all(c < hi) and o.aabb_min[2] < s.aabb_max[2]:
+                contents.append(c)
+        if not contents:
+            return center
+        candidates = [
+            center + quarter * np.array(d)
+            for d in ((0, 0), (1, 1), (1, -1), (-1, 1), (-1, -1), (1, 0), (-1, 0), (0, 1), (0, -1))
+        ]
+        return max(candidates, key=lambda p: min(float(np.linalg.norm(p - c)) for c in contents))
+
     def _free(self, spot: np.ndarray, radius: float, exclude: tuple[str | None, ...]) -> bool:
         for other in self.sim.object_keys():
             if other in exclude:
@@ -361,7 +391,8 @@ class Controller:
             if kind == "container":
                 s = self.sim.object_state(place)
                 floor = s.aabb_min[2] + 0.012
-                return np.array([top[0], top[1], floor + lift]), f"into the {place}"
+                spot = self._spot_inside(place, held)
+                return np.array([spot[0], spot[1], floor + lift]), f"into the {place}"
             return np.array([top[0], top[1], top[2] + lift]), f"onto the {place}"
         spot = self._beside(place, relation, half_width)
         return np.array([spot[0], spot[1], lift]), f"{self._rel_words(relation)} the {place}"
@@ -395,7 +426,14 @@ class Controller:
         above = np.array([target[0], target[1], carry_z])
         q_above = self._ik(above, current.rotation, q, f"carrying the {held} {words}")
         segments.append(self._joints_to(q, q_above, f"carrying the {held} {words}"))
-        down = self._line(q_above, target, current.rotation, f"lowering the {held} {words}", ignore=(sdc.place or "",))
+        inside = (
+            self._contents(sdc.place)
+            if sdc.place in self.sim.bodies and self.kinds.get(sdc.place) == "container"
+            else ()
+        )
+        down = self._line(
+            q_above, target, current.rotation, f"lowering the {held} {words}", ignore=(sdc.place or "", *inside)
+        )
         segments.append(down)
         segments.append(Segment("gripper", "letting go", opening_m=OPENING_M, effect="release"))
         assert down.q is not None
@@ -418,6 +456,23 @@ class Controller:
         finally:
             self.holding, self.grasp_offset_m = saved_holding, saved_offset
 
+    def _contents(self, container: str) -> tuple[str, ...]:
+        """What lies in a container now (the hand may brush it when putting another thing in)."""
+        s = self.sim.object_state(container)
+        out = []
+        for other in self.sim.object_keys():
+            if other == container:
+                continue
+            o = self.sim.object_state(other)
+            cx, cy = (o.aabb_min[0] + o.aabb_max[0]) / 2, (o.aabb_min[1] + o.aabb_max[1]) / 2
+            if (
+                s.aabb_min[0] < cx < s.aabb_max[0]
+                and s.aabb_min[1] < cy < s.aabb_max[1]
+                and o.aabb_min[2] < s.aabb_max[2]
+            ):
+                out.append(other)
+        return tuple(out)
+
     def _tallest(self) -> float:
         return max(
             (self.sim.object_state(k).aabb_max[2] for k in self.sim.object_keys() if k != self.holding), default=0.0
@@ -431,7 +486,8 @@ class Controller:
         return Plan([Segment("gripper", "opening", opening_m=OPENING_M, effect=effect)], what)
 
     def _close(self, sdc: SDC) -> Plan:
-        return Plan([Segment("gripper", "closing", opening_m=0.0)], "gripper closed")
+        """Close the fingers; if they close on an object, the hand holds it (as after a grab)."""
+        return Plan([Segment("gripper", "closing", opening_m=0.0, effect="close")], "gripper closed")
 
     def _home(self, sdc: SDC) -> Plan:
         q0 = self.sim.arm_q()

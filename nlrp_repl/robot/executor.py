@@ -64,7 +64,7 @@ class Executor:
                     return Outcome(
                         "stopped", "stopped by the user", self.sim.ticks - start, [seg, *segments[index + 1 :]]
                     )
-                failure = self._effect(seg)
+                failure = self._effect(seg) or self._still_held(seg)
                 if failure:
                     return Outcome("failed", failure, self.sim.ticks - start)
             return Outcome("done", None, self.sim.ticks - start)
@@ -133,6 +133,17 @@ class Executor:
         self.target_q = self.sim.arm_q()
         self.sim.command_arm(self.target_q)
 
+    def _still_held(self, seg: Segment) -> str | None:
+        """After a motion while holding: the object must still be between the fingers."""
+        key = self.controller.holding
+        if key is None or seg.kind == "gripper":
+            return None
+        body = self.sim.bodies[key]
+        if any(self.sim.in_contact(self.sim.robot, body, link) for link in self.sim.finger_links):
+            return None
+        self.controller.holding = None
+        return f"the {key} slipped out of the hand while {seg.label}"
+
     def _effect(self, seg: Segment) -> str | None:
         """Apply a segment's effect on what the hand holds; a reason if the grasp failed."""
         if seg.effect is None:
@@ -153,6 +164,16 @@ class Executor:
             ):
                 c.holding = None
                 return f"the {key} slipped out of the hand while lifting"
+        elif kind == "close" and c.holding is None:
+            for other in sim.object_keys():
+                body = sim.bodies[other]
+                if c.kinds.get(other) == "scene" and all(
+                    sim.in_contact(sim.robot, body, link) for link in sim.finger_links
+                ):
+                    c.holding = other
+                    tcp_z = sim.tcp_pose()[0][2]
+                    c.grasp_offset_m = float(tcp_z - sim.object_state(other).aabb_min[2])
+                    break
         elif kind == "release":
             c.holding = None
             for _ in range(int(0.3 * sim.hz)):

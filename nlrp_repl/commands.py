@@ -1,0 +1,225 @@
+"""The console's `:` commands: a registry that writes its own help, owned by a session's console state.
+
+Handlers return data (`CommandResult`), never print: the shell renders it.
+"""
+
+from __future__ import annotations
+
+import shlex
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from nlrp_repl.errors import UsageError, listing
+
+
+@dataclass(frozen=True)
+class CommandResult:
+    """What a `:` command produced: lines of text, an optional table, and whether to quit."""
+
+    lines: tuple[str, ...] = ()
+    table: tuple[tuple[str, ...], ...] = ()
+    header: tuple[str, ...] = ()
+    quit: bool = False
+    data: Any = None
+    """Anything the shell may render specially (an explanation, a replay report ...)."""
+
+
+@dataclass(frozen=True)
+class Command:
+    """One registered `:` command."""
+
+    name: str
+    usage: str
+    help: str
+    handler: Callable[[list[str]], CommandResult]
+    min_args: int = 0
+    max_args: int | None = 0
+
+
+@dataclass
+class Settings:
+    """Console switches that commands change and the shell reads."""
+
+    tree: bool = True
+    preview: bool = False
+    editing_mode: str = "emacs"
+    perception: str = "oracle"
+
+
+@dataclass
+class Registry:
+    """The `:` commands of one console; `:help` is generated from it."""
+
+    commands: dict[str, Command] = field(default_factory=dict)
+
+    def add(
+        self, name: str, usage: str, help: str, min_args: int = 0, max_args: int | None = 0
+    ) -> Callable[[Callable[[list[str]], CommandResult]], Callable[[list[str]], CommandResult]]:
+        """Register a handler (used as a decorator)."""
+
+        def register(handler: Callable[[list[str]], CommandResult]) -> Callable[[list[str]], CommandResult]:
+            self.commands[name] = Command(name, usage, help, handler, min_args, max_args)
+            return handler
+
+        return register
+
+    def names(self) -> list[str]:
+        """Every command as typed, with its colon."""
+        return [f":{n}" for n in self.commands]
+
+    def run(self, line: str) -> CommandResult:
+        """Run one `:` line; UsageError names the bad command or arguments and the valid ones."""
+        try:
+            words = shlex.split(line.strip()[1:])
+        except ValueError as exc:
+            raise UsageError(f"cannot read {line.strip()!r}: {exc}") from None
+        if not words:
+            raise UsageError(f"a command name must follow ':'; commands: {listing(self.names(), 40)}")
+        name, args = words[0].lower(), words[1:]
+        command = self.commands.get(name)
+        if command is None:
+            raise UsageError(f"unknown command ':{name}'; commands: {listing(self.names(), 40)}")
+        if len(args) < command.min_args or (command.max_args is not None and len(args) > command.max_args):
+            raise UsageError(f"usage: {command.usage}")
+        return command.handler(args)
+
+    def help(self) -> CommandResult:
+        """The help table, from the registry itself."""
+        rows = tuple((c.usage, c.help) for c in self.commands.values())
+        return CommandResult(
+            lines=("Type a command in English (e.g. 'pick up the teddy bear'), or one of these:",),
+            header=("command", "what it does"),
+            table=rows,
+        )
+
+
+def on_off(args: list[str], what: str) -> bool:
+    """Read 'on' or 'off' (UsageError otherwise)."""
+    value = args[0].lower()
+    if value not in ("on", "off"):
+        raise UsageError(f"{what} takes 'on' or 'off', not '{args[0]}'")
+    return value == "on"
+
+
+def parse_path(arg: str) -> Path:
+    """A user-given path, with ~ expanded."""
+    return Path(arg).expanduser()
+
+
+def core_commands(session: Any, settings: Settings) -> Registry:
+    """The registry of a session's console, with every command that needs only the engine."""
+    from nlrp_repl.lexicon import CATEGORIES
+
+    reg = Registry()
+
+    @reg.add("help", ":help", "this list")
+    def _help(args: list[str]) -> CommandResult:
+        return reg.help()
+
+    @reg.add("lexicon", ":lexicon [CATEGORY]", f"the words the console knows ({', '.join(CATEGORIES)})", 0, 1)
+    def _lexicon(args: list[str]) -> CommandResult:
+        cats = args or list(CATEGORIES)
+        for c in cats:
+            if c not in CATEGORIES:
+                raise UsageError(f"unknown category '{c}'; valid: {', '.join(CATEGORIES)}")
+        rows = []
+        for c in cats:
+            for key, entry in session.lexicon.category(c).items():
+                taught = f" (taught: {', '.join(entry.learned)})" if entry.learned else ""
+                rows.append((f"{c}.{key}", ", ".join(entry.words) + taught))
+        return CommandResult(header=("entry", "words"), table=tuple(rows))
+
+    @reg.add(
+        "teach", ":teach WORD MEANING", "teach a word the meaning of a known one (like 'yank means grab')", 2, None
+    )
+    def _teach(args: list[str]) -> CommandResult:
+        return CommandResult(data=session.handle(f"{' '.join(args[:-1])} means {args[-1]}"))
+
+    @reg.add("forget", ":forget WORD", "forget a taught word", 1, None)
+    def _forget(args: list[str]) -> CommandResult:
+        return CommandResult(data=session.handle(f"forget {' '.join(args)}"))
+
+    @reg.add("suggest", ":suggest WORD", "WordNet synonyms of a word or category not yet known", 1, 1)
+    def _suggest(args: list[str]) -> CommandResult:
+        from nlrp_repl.nlu.wordnet import suggest
+
+        key, words = suggest(args[0], session.lexicon)
+        what = f" ({key})" if key else ""
+        found = ", ".join(words) if words else "no WordNet synonyms that are not already known"
+        hint = f"; teach one with ':teach {words[0]} {args[0]}'" if words else ""
+        return CommandResult(lines=(f"{args[0]}{what}: {found}{hint}",))
+
+    @reg.add("scene", ":scene [NAME]", "list the scenes, or load one", 0, 1)
+    def _scene(args: list[str]) -> CommandResult:
+        from nlrp_repl.scene import available
+
+        if not args:
+            return CommandResult(lines=(f"scene: {session.scene_name}; available: {', '.join(available())}",))
+        session.load_scene(args[0])
+        return CommandResult(lines=(f"loaded scene '{args[0]}'",))
+
+    @reg.add("objects", ":objects", "what is on the table, and where")
+    def _objects(args: list[str]) -> CommandResult:
+        world = session.world()
+        rows = tuple(
+            (k, " ".join(f"{v:+.3f}" for v in o["position"]), o["in"] or "", o["on"] or "")
+            for k, o in world["objects"].items()
+        )
+        return CommandResult(header=("object", "position x y z [m]", "in", "on"), table=rows)
+
+    @reg.add("reset", ":reset", "put the world back as the scene started")
+    def _reset(args: list[str]) -> CommandResult:
+        session.reset()
+        return CommandResult(lines=("the world is as the scene started",))
+
+    @reg.add("undo", ":undo", "restore the world before the last command that moved something")
+    def _undo(args: list[str]) -> CommandResult:
+        return CommandResult(lines=("undone",) if session.undo() else ("nothing to undo",))
+
+    @reg.add("snapshot", ":snapshot", "write camera snapshots now")
+    def _snapshot(args: list[str]) -> CommandResult:
+        return CommandResult(lines=tuple(f"snapshot: {p}" for p in session.take_snapshots()))
+
+    @reg.add("preview", ":preview on|off", "show a small picture of the bird's-eye view after each command", 1, 1)
+    def _preview(args: list[str]) -> CommandResult:
+        settings.preview = on_off(args, ":preview")
+        return CommandResult(lines=(f"preview {'on' if settings.preview else 'off'}",))
+
+    @reg.add("tree", ":tree on|off", "show or hide the dependency tree", 1, 1)
+    def _tree(args: list[str]) -> CommandResult:
+        settings.tree = on_off(args, ":tree")
+        return CommandResult(lines=(f"tree {'on' if settings.tree else 'off'}",))
+
+    @reg.add("set", ":set emacs|vi", "the line-editing mode", 1, 1)
+    def _set(args: list[str]) -> CommandResult:
+        mode = args[0].lower()
+        if mode not in ("emacs", "vi"):
+            raise UsageError(f"editing mode '{args[0]}' is not known; valid: emacs, vi")
+        settings.editing_mode = mode
+        return CommandResult(lines=(f"editing mode: {mode}",))
+
+    @reg.add("svg", ":svg [FILE]", "write the last dependency tree as a displaCy SVG", 0, 1)
+    def _svg(args: list[str]) -> CommandResult:
+        doc = session.last_doc
+        if doc is None:
+            raise UsageError("no sentence parsed yet: type a command first")
+        from spacy import displacy
+
+        path = parse_path(args[0]) if args else Path("nlrp-tree.svg")
+        path.write_text(displacy.render(doc, style="dep", jupyter=False), encoding="utf-8")
+        return CommandResult(lines=(f"wrote {path}",))
+
+    @reg.add("explain", ":explain", "walk through the rules for the last command (or end a command with '?')")
+    def _explain(args: list[str]) -> CommandResult:
+        last = session.last_parse
+        if last is None:
+            raise UsageError("nothing to explain yet: type a command first")
+        return CommandResult(data=last)
+
+    @reg.add("quit", ":quit", "leave the console (taught words are already saved)")
+    def _quit(args: list[str]) -> CommandResult:
+        return CommandResult(lines=("bye",), quit=True)
+
+    return reg

@@ -1,0 +1,301 @@
+"""Transcripts: recorded sessions that replay as tests.
+
+A transcript is plain text, readable and diffable: the scene, then each input (after `> `, or a
+`:` command) with its expected outcome indented under it — structured facts, not terminal text:
+
+    # Teach a word, use it at once.
+    scene: tabletop
+
+    > yank means grab
+      status: taught
+      taught: yank = Grab (events)
+
+    > yank the bottle then put it in the box
+      status: done
+      clause: Grab object=Bottle
+      clause: Place object=Bottle place=Box relation=In
+      in: Bottle Box
+      holding: none
+
+Facts: `status`, `clause` (event and its fields; path as 0.3m / 15deg), `taught`, `reason`
+(`~text` means "contains"), `holding`, `in: OBJECT CONTAINER`, `on: OBJECT SUPPORT`,
+`tcp: x y z ±tol` [m].  An input may end with `[stop after 0.5 s]` (stop the motion after that
+much simulated time, as a user typing `stop` would), or start with `(spoken)` (the text came from
+speech: replay needs no audio).  `:restart` starts a new session on the same learned words.
+"""
+
+from __future__ import annotations
+
+import re
+import tempfile
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from nlrp_repl.commands import CommandResult
+from nlrp_repl.domain import SDC
+from nlrp_repl.engine import Reply, Session
+from nlrp_repl.errors import NlrpError
+
+_STOP = re.compile(r"\s*\[stop after ([\d.]+) s\]\s*$")
+_SPOKEN = "(spoken) "
+TCP_TOLERANCE_M = 0.01
+
+
+@dataclass
+class Turn:
+    """One input line and the facts expected after it (each with its line number)."""
+
+    line: int
+    text: str
+    spoken: bool = False
+    stop_after_s: float | None = None
+    expects: list[tuple[int, str, str]] = field(default_factory=list)
+
+    def header(self) -> str:
+        """The input line as written in the file."""
+        prefix = _SPOKEN if self.spoken else ""
+        marker = "" if self.text.startswith(":") else "> "
+        suffix = f"  [stop after {self.stop_after_s:g} s]" if self.stop_after_s is not None else ""
+        return f"{prefix}{marker}{self.text}{suffix}"
+
+
+@dataclass
+class Transcript:
+    """A parsed transcript file: leading comments, the scene, the turns."""
+
+    path: Path
+    scene: str = "tabletop"
+    comments: list[str] = field(default_factory=list)
+    turns: list[Turn] = field(default_factory=list)
+
+
+@dataclass(frozen=True)
+class Mismatch:
+    """A fact that replay did not reproduce: where it is, what was expected, what happened."""
+
+    path: Path
+    line: int
+    expected: str
+    actual: str
+
+    def __str__(self) -> str:
+        return f"{self.path}:{self.line}: expected {self.expected!r}, got {self.actual!r}"
+
+
+def parse(path: Path) -> Transcript:
+    """Read a transcript file (NlrpError naming file:line for a line it cannot read)."""
+    t = Transcript(Path(path))
+    for n, raw in enumerate(Path(path).read_text(encoding="utf-8").splitlines(), 1):
+        line = raw.rstrip()
+        stripped = line.strip()
+        if not stripped:
+            continue
+        if stripped.startswith("#"):
+            if not t.turns:
+                t.comments.append(stripped)
+            continue
+        if line.startswith("scene:") and not t.turns:
+            t.scene = line.split(":", 1)[1].strip()
+            continue
+        if not line.startswith((" ", "\t")):
+            spoken = line.startswith(_SPOKEN)
+            body = line[len(_SPOKEN) :] if spoken else line
+            stop = _STOP.search(body)
+            stop_after = float(stop.group(1)) if stop else None
+            body = body[: stop.start()] if stop else body
+            if body.startswith("> "):
+                t.turns.append(Turn(n, body[2:].strip(), spoken, stop_after))
+            elif body.startswith(":"):
+                t.turns.append(Turn(n, body.strip(), spoken, stop_after))
+            else:
+                raise NlrpError(f"{path}:{n}: an input starts with '> ' or ':', a fact is indented; got {line!r}")
+            continue
+        if not t.turns or ":" not in stripped:
+            raise NlrpError(f"{path}:{n}: a fact is 'key: value' under an input; got {stripped!r}")
+        key, value = (s.strip() for s in stripped.split(":", 1))
+        t.turns[-1].expects.append((n, key, value))
+    return t
+
+
+def clause_fact(c: SDC) -> str:
+    """A clause as one fact line: the event and the fields that are set."""
+    parts = [c.event]
+    for name in ("object", "place", "relation", "joint"):
+        value = getattr(c, name)
+        if value is not None:
+            parts.append(f"{name}={value}")
+    if c.path is not None and "path" not in c.defaults:
+        parts.append(f"path={c.path.value:.4g}{c.path.unit}")
+    return " ".join(parts)
+
+
+def facts(reply: Reply | None, result: CommandResult | None, world: dict[str, Any] | None) -> list[tuple[str, str]]:
+    """The facts recorded (and compared) for one turn."""
+    out: list[tuple[str, str]] = []
+    if result is not None and reply is None:
+        if result.lines:
+            out.append(("output", result.lines[0]))
+    if reply is not None:
+        out.append(("status", reply.status))
+        out.extend(("clause", clause_fact(c)) for c in reply.parse.clauses)
+        taught = reply.parse.taught
+        if reply.status == "taught" and taught is not None:
+            value = (
+                f"{taught.word} = {taught.meaning} ({taught.category})" if taught.meaning else f"forgot {taught.word}"
+            )
+            out.append(("taught", value))
+        if reply.reason:
+            out.append(("reason", "~" + reply.reason[:60]))
+    if world is not None:
+        out.append(("holding", world["holding"] or "none"))
+        for key, o in world["objects"].items():
+            if o["in"]:
+                out.append(("in", f"{key} {o['in']}"))
+            elif o["on"] and o["on"] != "Table":
+                out.append(("on", f"{key} {o['on']}"))
+        x, y, z = world["tcp"]["position"]
+        out.append(("tcp", f"{x:.3f} {y:.3f} {z:.3f} ±{TCP_TOLERANCE_M}"))
+    return out
+
+
+def _matches(key: str, expected: str, actual: list[str]) -> bool:
+    if key == "reason" and expected.startswith("~"):
+        return any(expected[1:].strip() in a.lstrip("~") for a in actual)
+    if key == "output" and expected.startswith("~"):
+        return any(expected[1:].strip() in a for a in actual)
+    if key == "tcp":
+        want = [float(v) for v in expected.replace("±", " ").split()]
+        tol = want[3] if len(want) > 3 else TCP_TOLERANCE_M
+        for a in actual:
+            got = [float(v) for v in a.replace("±", " ").split()[:3]]
+            if all(abs(g - w) <= tol for g, w in zip(got, want[:3], strict=True)):
+                return True
+        return False
+    return expected in actual
+
+
+class Player:
+    """Runs a transcript's turns through a real Session (in a temporary lexicon dir)."""
+
+    def __init__(self, scene: str, lexicon_dir: Path) -> None:
+        self.scene, self.lexicon_dir = scene, lexicon_dir
+        self.session = Session(lexicon_dir, scene=scene)
+
+    def restart(self) -> None:
+        """A new session on the same learned words (as if the console were started again)."""
+        self.session.close()
+        self.session = Session(self.lexicon_dir, scene=self.scene)
+
+    def play(self, turn: Turn) -> list[tuple[str, str]]:
+        """Run one turn; the facts it produced."""
+        s = self.session
+        if turn.text == ":restart":
+            self.restart()
+            return [("output", "restarted")]
+        if turn.text.startswith(":"):
+            try:
+                result = s.registry.run(turn.text)
+            except NlrpError as exc:
+                return [("error", str(exc))]
+            reply = result.data if isinstance(result.data, Reply) else None
+            world = s.world() if reply is not None and reply.world is not None else None
+            return facts(reply, result, world)
+        stopper = _stop_after(s, turn.stop_after_s) if turn.stop_after_s is not None else None
+        try:
+            reply = s.handle(turn.text)
+        finally:
+            if stopper is not None:
+                s.robot.executor.observers.remove(stopper)
+        return facts(reply, None, reply.world)
+
+    def close(self) -> None:
+        """Free the simulator."""
+        self.session.close()
+
+
+def _stop_after(session: Session, seconds: float) -> Callable[[Any], None]:
+    robot = session.robot
+    start = robot.sim.ticks
+
+    def observer(sim: Any) -> None:
+        if (sim.ticks - start) * sim.dt >= seconds:
+            robot.stop()
+
+    robot.executor.observers.append(observer)
+    return observer
+
+
+def replay(path: Path, update: bool = False) -> list[Mismatch]:
+    """Replay a transcript; every expected fact not reproduced (or, with `update`, rewrite the file)."""
+    t = parse(path)
+    mismatches: list[Mismatch] = []
+    with tempfile.TemporaryDirectory(prefix="nlrp-replay-") as home:
+        player = Player(t.scene, Path(home))
+        try:
+            for turn in t.turns:
+                actual = player.play(turn)
+                if update:
+                    turn.expects = [(0, k, v) for k, v in actual]
+                    continue
+                by_key: dict[str, list[str]] = {}
+                for k, v in actual:
+                    by_key.setdefault(k, []).append(v)
+                for line, key, expected in turn.expects:
+                    got = by_key.get(key, [])
+                    if not _matches(key, expected, got):
+                        mismatches.append(
+                            Mismatch(
+                                t.path, line, f"{key}: {expected}", "; ".join(f"{key}: {g}" for g in got) or f"no {key}"
+                            )
+                        )
+        finally:
+            player.close()
+    if update:
+        write(t)
+    return mismatches
+
+
+def format_transcript(t: Transcript) -> str:
+    """The text of a transcript file."""
+    lines = [*t.comments, f"scene: {t.scene}", ""]
+    for turn in t.turns:
+        lines.append(turn.header())
+        lines.extend(f"  {k}: {v}" for _, k, v in turn.expects)
+        lines.append("")
+    return "\n".join(lines)
+
+
+def write(t: Transcript) -> None:
+    """Write a transcript atomically (a crash never leaves half a file)."""
+    tmp = t.path.with_suffix(t.path.suffix + ".tmp")
+    tmp.write_text(format_transcript(t), encoding="utf-8")
+    tmp.replace(t.path)
+
+
+class Recorder:
+    """Records a live session turn by turn (`:record FILE`); the file is rewritten after every turn."""
+
+    def __init__(self, path: Path, scene: str, comment: str = "# Recorded in the nlrp console.") -> None:
+        self.transcript = Transcript(Path(path), scene, [comment])
+        write(self.transcript)
+
+    def add(
+        self,
+        text: str,
+        reply: Reply | None,
+        result: CommandResult | None,
+        world: dict[str, Any] | None,
+        spoken: bool = False,
+        stop_after_s: float | None = None,
+    ) -> None:
+        """Append one turn with the facts it produced, and save."""
+        turn = Turn(0, text, spoken, stop_after_s, [(0, k, v) for k, v in facts(reply, result, world)])
+        self.transcript.turns.append(turn)
+        write(self.transcript)
+
+
+def transcripts(directory: Path) -> Iterator[Path]:
+    """The transcript files of a folder, in name order."""
+    yield from sorted(Path(directory).glob("*.nlrp"))
