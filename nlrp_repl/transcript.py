@@ -134,9 +134,8 @@ def clause_fact(c: SDC) -> str:
 def facts(reply: Reply | None, result: CommandResult | None, world: dict[str, Any] | None) -> list[tuple[str, str]]:
     """The facts recorded (and compared) for one turn."""
     out: list[tuple[str, str]] = []
-    if result is not None and reply is None:
-        if result.lines:
-            out.append(("output", result.lines[0]))
+    if result is not None and reply is None and result.lines:
+        out.append(("output", result.lines[0]))
     if reply is not None:
         out.append(("status", reply.status))
         out.extend(("clause", clause_fact(c)) for c in reply.parse.clauses)
