@@ -30,6 +30,19 @@ def _console() -> Any:
     return Console(soft_wrap=False)
 
 
+def cmd_console(args: argparse.Namespace) -> int:
+    """`nlrp` with no command: the teaching console."""
+    from nlrp_repl.engine import Session
+    from nlrp_repl.shell import Shell, history_file
+
+    session = Session(args.lexicon_dir, scene=args.scene, snapshots=args.snapshots)
+    if args.vi:
+        session.settings.editing_mode = "vi"
+    session.warm_up()
+    shell = Shell(session, console=_console(), history_path=history_file(session.lexicon_dir))
+    return shell.run()
+
+
 def cmd_parse(args: argparse.Namespace) -> int:
     """`nlrp parse`: show (or print as JSON) how each text is understood; teaching sentences teach."""
     from nlrp_repl.engine import Session
@@ -164,6 +177,9 @@ def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="nlrp", description="Natural Language Robot Programming console.")
     p.add_argument("--version", action="version", version=f"nlrp {__version__}")
     p.add_argument("--lexicon-dir", help="where taught words are kept (default $NLRP_HOME or the user data dir)")
+    p.add_argument("--scene", default="tabletop", help="the console's scene (default: tabletop)")
+    p.add_argument("--snapshots", metavar="DIR", help="the console writes camera snapshots to DIR after each command")
+    p.add_argument("--vi", action="store_true", help="vi editing keys in the console (default: emacs)")
     sub = p.add_subparsers(dest="command")
 
     def common(sp: argparse.ArgumentParser) -> None:
@@ -206,8 +222,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     from nlrp_repl.errors import NlrpError
 
     if args.command is None:
-        parser.print_help()
-        return 0
+        args.func = cmd_console
     try:
         return int(args.func(args))
     except NlrpError as exc:

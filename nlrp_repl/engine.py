@@ -67,6 +67,7 @@ class Session:
         self.previous_object: str | None = None
         self.history: list[Reply] = []
         self._lock = threading.Lock()
+        self._robot_lock = threading.RLock()
         self.listeners: list[Any] = []
         """Callables told `(lexicon)` after every teach/forget (completer, speech grammar)."""
         self.last_parse: ParseResult | None = None
@@ -126,11 +127,25 @@ class Session:
     @property
     def robot(self) -> Any:
         """The simulated robot, built on first use."""
-        if self._robot is None:
-            from nlrp_repl.robot import Robot
+        with self._robot_lock:
+            if self._robot is None:
+                from nlrp_repl.robot import Robot
 
-            self._robot = Robot(self.scene_name, self.lexicon)
-        return self._robot
+                self._robot = Robot(self.scene_name, self.lexicon)
+            return self._robot
+
+    def warm_up(self) -> threading.Thread:
+        """Load the spaCy pipeline and build the world on a background thread (fast first prompt)."""
+
+        def work() -> None:
+            from nlrp_repl.nlu import pipeline
+
+            pipeline.nlp()
+            self.robot  # noqa: B018 - built for its side effect
+
+        thread = threading.Thread(target=work, name="nlrp-warm-up", daemon=True)
+        thread.start()
+        return thread
 
     def load_scene(self, name: str) -> None:
         """Replace the world with a fresh one of scene `name` (SceneError if there is none)."""
@@ -179,15 +194,37 @@ class Session:
 
     def handle(self, text: str) -> Reply:
         """Understand one input and carry it out; never raises for anything the user typed."""
+        reply = self.understand(text)
+        return self.carry_out(reply) if reply.status == "parsed" else self._remember(reply)
+
+    def carry_out(self, reply: Reply) -> Reply:
+        """Execute an understood command (from `understand`) in the world; one at a time."""
         with self._lock:
-            reply = self.understand(text)
-            if reply.status == "parsed":
-                reply = self._execute(reply)
-            self.history.append(reply)
-            return reply
+            return self._remember(self._execute(reply))
+
+    def _remember(self, reply: Reply) -> Reply:
+        self.history.append(reply)
+        return reply
+
+    def explain(self, text: str) -> ParseResult:
+        """How `text` would be understood, without teaching or doing anything."""
+        result = self.parser.parse(text, self.previous_object).result
+        self.last_parse = result
+        return result
+
+    def is_stop(self, text: str) -> bool:
+        """Whether the text is just a stop trigger ("stop", "halt!", "freeze now")."""
+        from nlrp_repl.lexicon.model import phrase_key
+
+        words = [w for w in phrase_key(text) if w.isalnum()]
+        fillers = {phrase_key(f) for f in self.lexicon.triggers.filler}
+        words = [w for w in words if (w,) not in fillers]
+        return bool(words) and phrase_key(" ".join(words)) in {phrase_key(s) for s in self.lexicon.triggers.stop}
 
     def _execute(self, reply: Reply) -> Reply:
         robot = self.robot
+        if not any(c.event == "Stop" for c in reply.parse.clauses):
+            robot.executor.clear_stop()  # a stop typed from now on, even while planning, halts this command
         checkpoint = robot.checkpoint()
         statuses: list[str] = []
         changes: list[str] = []

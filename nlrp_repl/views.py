@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
+import numpy as np
 from rich.console import Group, RenderableType
 from rich.table import Table
 from rich.text import Text
@@ -135,3 +136,43 @@ def status_line(status: str, reason: str | None, changes: Sequence[str]) -> Text
     if detail:
         text.append(f": {detail}")
     return text
+
+
+def half_block(rgb: np.ndarray, width: int = 60) -> Text:
+    """A small in-terminal picture: each character shows two pixels (upper half block, fg over bg)."""
+    h, w, _ = rgb.shape
+    cols = max(8, min(width, w))
+    rows = max(2, int(h / w * cols / 2) * 2)
+    ys = (np.arange(rows) * h / rows).astype(int)
+    xs = (np.arange(cols) * w / cols).astype(int)
+    small = rgb[ys][:, xs]
+    text = Text()
+    for r in range(0, rows, 2):
+        for c in range(cols):
+            top, bottom = small[r, c], small[r + 1, c]
+            text.append("▀", style=f"rgb({top[0]},{top[1]},{top[2]}) on rgb({bottom[0]},{bottom[1]},{bottom[2]})")
+        text.append("\n")
+    return text
+
+
+def reply_outcome(
+    status: str, reason: str | None, changes: Sequence[str], snapshots: Sequence[str], sim_time_s: float
+) -> RenderableType:
+    """The outcome of a command: the status line, and the snapshot files written."""
+    parts: list[RenderableType] = [status_line(status, reason, changes)]
+    if sim_time_s:
+        parts[0].append(f"  ({sim_time_s:.1f} s simulated)", style="dim")  # type: ignore[union-attr]
+    for path in snapshots:
+        parts.append(Text(f"  snapshot: {path}", style="dim"))
+    return Group(*parts)
+
+
+def command_result(lines: Sequence[str], header: Sequence[str], rows: Sequence[Sequence[str]]) -> RenderableType:
+    """What a `:` command printed: lines, then a table if it has one."""
+    parts: list[RenderableType] = [Text(line) for line in lines]
+    if rows:
+        table = Table(*header, show_lines=False)
+        for row in rows:
+            table.add_row(*row)
+        parts.append(table)
+    return Group(*parts)

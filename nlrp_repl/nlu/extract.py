@@ -357,6 +357,13 @@ class _Filler:
                     continue
                 m.role = "object"
                 objects.append((m, key))
+                head = doc[m.end - 1]
+                if m.has("objects"):
+                    st.note(
+                        m.text,
+                        "object",
+                        f"{key}: an object word, {head.dep_} of '{head.head.text}' ({head.pos_})",
+                    )
                 continue
             if m.has("directions"):
                 if (
@@ -371,6 +378,7 @@ class _Filler:
                 m.role = "place"
                 if direction is None:
                     direction = (m, m.key("directions"))
+                    st.note(m.text, "place", f"{direction[1]}: a direction word ({tok.pos_}, {tok.dep_})")
                 continue
             if m.has("events"):
                 m.role = "ignored"
@@ -428,7 +436,6 @@ class _Filler:
             )
         elif direction is not None:
             pl_key, pl_text = direction[1], direction[0].text
-            st.note(pl_text, "place", f"{pl_key}: a direction word")
         elif implied_place:
             pl_key, pl_text = implied_place, None
             st.note(ev_m.text, "place", f"{implied_place}: implied by the verb '{ev_m.text}'")

@@ -47,9 +47,12 @@ class Executor:
         """Ask the arm to stop at the next control tick (thread-safe)."""
         self._stop.set()
 
+    def clear_stop(self) -> None:
+        """Forget an earlier stop: called when a new command begins (before it is planned)."""
+        self._stop.clear()
+
     def run(self, segments: list[Segment]) -> Outcome:
         """Execute the segments in order; returns at the end, on stop, or on a failed grasp."""
-        self._stop.clear()
         self.running.set()
         start = self.sim.ticks
         try:

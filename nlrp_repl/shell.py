@@ -1,0 +1,314 @@
+"""The teaching console: a prompt-toolkit loop that reads, dispatches to the engine, and renders with rich.
+
+Motion runs on a worker thread while the prompt stays live: a stop word (or Ctrl-C) halts the
+arm within one control tick.  The loop's error policy: EOF exits; Ctrl-C clears the line or stops
+motion; an NlrpError prints as a message; anything else prints a short traceback; the loop goes on.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+import threading
+import traceback
+from collections.abc import Iterable
+from pathlib import Path
+from typing import Any
+
+from prompt_toolkit import PromptSession
+from prompt_toolkit.auto_suggest import AutoSuggestFromHistory
+from prompt_toolkit.completion import Completer, Completion, DynamicCompleter
+from prompt_toolkit.document import Document
+from prompt_toolkit.enums import EditingMode
+from prompt_toolkit.history import FileHistory, InMemoryHistory
+from prompt_toolkit.patch_stdout import patch_stdout
+from rich.console import Console
+
+from nlrp_repl import views
+from nlrp_repl.commands import CommandResult
+from nlrp_repl.engine import Reply, Session
+from nlrp_repl.errors import NlrpError
+from nlrp_repl.lexicon import Lexicon
+from nlrp_repl.transcript import Recorder, replay
+
+
+def completion_words(lexicon: Lexicon, scene_objects: Iterable[str], commands: Iterable[str]) -> list[str]:
+    """Every word worth completing: events, the scene's objects, places, units, and `:` commands."""
+    words: list[str] = []
+    for category in ("events", "directions", "relations", "units"):
+        words.extend(lexicon.words(category))
+    objects = lexicon.category("objects")
+    for key in scene_objects:
+        if key in objects:
+            words.extend(objects[key].words)
+    for entry in objects.values():
+        if entry.get("kind") in ("robot", "joint"):
+            words.extend(entry.words)
+    return list(dict.fromkeys([*commands, *words]))
+
+
+WORLD_COMMANDS = {"scene", "objects", "reset", "undo", "snapshot", "replay"}
+"""Commands that touch the simulator, refused while the worker thread is moving the arm."""
+
+
+class LexiconCompleter(Completer):
+    """Completes the word being typed from a fixed list (rebuilt, not mutated, after teaching)."""
+
+    def __init__(self, words: list[str]) -> None:
+        self.words = words
+
+    def get_completions(self, document: Document, complete_event: Any) -> Iterable[Completion]:
+        """Words starting with the one before the cursor (`:` commands at the start of a line)."""
+        text = document.text_before_cursor
+        if text.lstrip().startswith(":") and " " not in text.strip():
+            prefix = text.strip()
+            for w in self.words:
+                if w.startswith(":") and w.startswith(prefix):
+                    yield Completion(w, -len(prefix))
+            return
+        prefix = document.get_word_before_cursor(WORD=True).lower()
+        if not prefix:
+            return
+        for w in self.words:
+            if not w.startswith(":") and w.lower().startswith(prefix) and w.lower() != prefix:
+                yield Completion(w, -len(prefix))
+
+
+class Shell:
+    """One console on one Session; input and output injectable for tests."""
+
+    def __init__(
+        self,
+        session: Session,
+        console: Console | None = None,
+        input: Any = None,
+        output: Any = None,
+        history_path: Path | None = None,
+        background: bool = True,
+    ) -> None:
+        self.session = session
+        self.console = console or Console()
+        self.background = background
+        self.worker: threading.Thread | None = None
+        self.recorder: Recorder | None = None
+        self.motion = "idle"
+        self.last = "—"
+        self.world: dict[str, Any] | None = None
+        self.completer = LexiconCompleter(self._words(session.lexicon))
+        session.listeners.append(self._lexicon_changed)
+        history = FileHistory(str(history_path)) if history_path else InMemoryHistory()
+        self.prompt: PromptSession[str] = PromptSession(
+            history=history,
+            auto_suggest=AutoSuggestFromHistory(),
+            completer=DynamicCompleter(lambda: self.completer),
+            complete_while_typing=False,
+            bottom_toolbar=self.toolbar,
+            input=input,
+            output=output,
+            editing_mode=EditingMode.VI if session.settings.editing_mode == "vi" else EditingMode.EMACS,
+        )
+        self._register_shell_commands()
+
+    # -- completion and toolbar ---------------------------------------------------------------
+
+    def _words(self, lexicon: Lexicon) -> list[str]:
+        objects = (
+            [o.key for o in self.session.robot.scene.objects]
+            if self.session._robot is not None
+            else list(lexicon.category("objects"))
+        )
+        return completion_words(lexicon, objects, self.session.registry.names())
+
+    def _lexicon_changed(self, lexicon: Lexicon) -> None:
+        self.completer = LexiconCompleter(self._words(lexicon))  # swap, don't mutate
+
+    def toolbar(self) -> str:
+        """The bottom line: scene, what the hand holds, gripper, motion state, last result."""
+        w = self.world
+        holding = (w["holding"] or "nothing") if w else "nothing"
+        gripper = (
+            ("open" if w["gripper_opening_m"] > 0.07 else "closed" if w["gripper_opening_m"] < 0.01 else "part open")
+            if w
+            else "open"
+        )
+        scene = self.session.scene_name
+        return f" scene: {scene} │ holding: {holding} │ gripper: {gripper} │ {self.motion} │ last: {self.last}"
+
+    # -- the loop -----------------------------------------------------------------------------
+
+    @property
+    def moving(self) -> bool:
+        """Whether a command is being carried out on the worker thread."""
+        return self.worker is not None and self.worker.is_alive()
+
+    def run(self) -> int:
+        """Read and dispatch until EOF or :quit; returns the exit status."""
+        self.console.print(
+            "[bold]nlrp[/] — Natural Language Robot Programming. Type a command in English, "
+            "[bold]:help[/] for the console's commands, Ctrl-D to leave."
+        )
+        for warning in self.session.warnings:
+            self.console.print(f"[yellow]warning:[/] {warning}")
+        try:
+            with patch_stdout(raw=True) if self._real_terminal() else _nothing():
+                while True:
+                    try:
+                        text = self.prompt.prompt("nlrp> ", editing_mode=self._mode())
+                    except KeyboardInterrupt:
+                        if self.moving:
+                            self.session.stop()
+                            self.console.print("[yellow]stopping[/]")
+                        continue
+                    except EOFError:
+                        break
+                    if not self.dispatch(text):
+                        break
+        finally:
+            self.close()
+        return 0
+
+    def _mode(self) -> EditingMode:
+        return EditingMode.VI if self.session.settings.editing_mode == "vi" else EditingMode.EMACS
+
+    def _real_terminal(self) -> bool:
+        return (
+            self.prompt.input is not None
+            and self.prompt.output is not None
+            and sys.stdout.isatty()
+            and (type(self.prompt.output).__name__ != "DummyOutput")
+        )
+
+    def dispatch(self, text: str) -> bool:
+        """Handle one line; False to leave.  Never raises for what the user typed."""
+        text = text.strip()
+        if not text:
+            return True
+        try:
+            if self.moving and self.session.is_stop(text):
+                self.session.stop()
+                self.console.print("[yellow]stopping[/]")
+                return True
+            if text.startswith(":"):
+                name = text[1:].split(maxsplit=1)[0].lower() if text[1:].strip() else ""
+                if self.moving and name in WORLD_COMMANDS:
+                    self.console.print(
+                        f"[yellow]the arm is moving:[/] ':{name}' waits until it is done (or say 'stop')"
+                    )
+                    return True
+                return self._command(text)
+            if text.endswith("?") and len(text) > 1:
+                result = self.session.explain(text.rstrip("?"))
+                self.console.print(views.parse_result(result, tree=self.session.settings.tree))
+                self.console.print(views.explanation(result.explanation))
+                return True
+            if self.moving:
+                self.console.print("[yellow]the arm is moving:[/] say 'stop' first, or wait until it is done")
+                return True
+            self._english(text)
+        except NlrpError as exc:
+            self.console.print(f"[bold red]error:[/] {exc}")
+        except Exception as exc:  # the loop goes on; nothing learned or done is lost
+            self.console.print(f"[bold red]internal error:[/] {exc!r}")
+            self.console.print("".join(traceback.format_exception(exc, limit=-3)), style="dim", markup=False)
+        return True
+
+    def _english(self, text: str) -> None:
+        reply = self.session.understand(text)
+        self.console.print(views.parse_result(reply.parse, tree=self.session.settings.tree))
+        if reply.status != "parsed":
+            self._finished(text, reply, shown=True)
+            return
+        self.motion = "moving"
+        if self.background:
+            self.worker = threading.Thread(target=self._carry_out, args=(text, reply), daemon=True)
+            self.worker.start()
+        else:
+            self._carry_out(text, reply)
+
+    def _carry_out(self, text: str, reply: Reply) -> None:
+        try:
+            done = self.session.carry_out(reply)
+        except Exception as exc:
+            self.motion = "error"
+            self.console.print(f"[bold red]internal error while moving:[/] {exc!r}")
+            return
+        self._finished(text, done)
+
+    def _finished(self, text: str, reply: Reply, shown: bool = False) -> None:
+        """Show the outcome (`shown`: the parse view already said why it was not understood)."""
+        if reply.world is not None:
+            self.world = reply.world
+        self.motion = {"stopped": "stopped", "failed": "error"}.get(reply.status, "idle")
+        self.last = reply.status.replace("_", " ")
+        if not (shown and reply.status == "not_understood"):
+            self.console.print(
+                views.reply_outcome(reply.status, reply.reason, reply.changes, reply.snapshots, reply.sim_time_s)
+            )
+        if reply.parse.suggestions and reply.status == "not_understood":
+            self.console.print(f"  try: {' | '.join(reply.parse.suggestions[:3])}", style="dim")
+        if self.session.settings.preview and reply.world is not None:
+            self.console.print(views.half_block(self.session.robot.frames()["bird"].rgb, 56))
+        if self.recorder is not None:
+            self.recorder.add(text, reply, None, reply.world)
+
+    def _command(self, text: str) -> bool:
+        result = self.session.registry.run(text)
+        if isinstance(result.data, Reply):
+            self.console.print(views.parse_result(result.data.parse, tree=False))
+            self._finished(text, result.data)
+            return True
+        if result.data is not None and hasattr(result.data, "explanation"):
+            self.console.print(views.explanation(result.data.explanation))
+        self.console.print(views.command_result(result.lines, result.header, result.table))
+        if self.recorder is not None and not text.startswith((":record", ":stop-recording")):
+            self.recorder.add(text, None, result, None)
+        return not result.quit
+
+    def _register_shell_commands(self) -> None:
+        reg = self.session.registry
+
+        @reg.add("record", ":record FILE", "record this session as a transcript (a test that replays)", 1, 1)
+        def _record(args: list[str]) -> CommandResult:
+            self.recorder = Recorder(Path(args[0]).expanduser(), self.session.scene_name)
+            return CommandResult(lines=(f"recording to {args[0]}",))
+
+        @reg.add("stop-recording", ":stop-recording", "stop recording (the transcript is saved after every command)")
+        def _stop(args: list[str]) -> CommandResult:
+            if self.recorder is None:
+                return CommandResult(lines=("not recording",))
+            path, self.recorder = self.recorder.transcript.path, None
+            return CommandResult(lines=(f"saved {path}",))
+
+        @reg.add("replay", ":replay FILE", "replay a transcript and report any mismatch", 1, 1)
+        def _replay(args: list[str]) -> CommandResult:
+            mismatches = replay(Path(args[0]).expanduser())
+            if not mismatches:
+                return CommandResult(lines=(f"{args[0]}: replays exactly",))
+            return CommandResult(lines=tuple(str(m) for m in mismatches))
+
+    def close(self) -> None:
+        """Wait for (or stop) the motion, then close the simulator."""
+        if self.moving:
+            self.session.stop()
+            assert self.worker is not None
+            self.worker.join(timeout=5)
+        self.session.close()
+
+
+class _nothing:
+    def __enter__(self) -> None:
+        return None
+
+    def __exit__(self, *exc: object) -> None:
+        return None
+
+
+def history_file(lexicon_dir: Path) -> Path:
+    """Where the prompt history is kept (beside the learned words)."""
+    lexicon_dir.mkdir(parents=True, exist_ok=True)
+    return lexicon_dir / "history"
+
+
+def no_colour() -> bool:
+    """NO_COLOR set, or not a terminal."""
+    return bool(os.environ.get("NO_COLOR")) or not sys.stdout.isatty()
