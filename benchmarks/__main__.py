@@ -7,7 +7,7 @@ import platform
 import sys
 from datetime import date
 
-SECTIONS = ["language", "robot"]
+SECTIONS = ["language", "robot", "console"]
 
 
 def main(argv: list[str]) -> int:

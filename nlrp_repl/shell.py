@@ -7,11 +7,12 @@ motion; an NlrpError prints as a message; anything else prints a short traceback
 
 from __future__ import annotations
 
+import contextlib
 import os
 import sys
 import threading
 import traceback
-from collections.abc import Iterable
+from collections.abc import Iterable, Iterator
 from pathlib import Path
 from typing import Any
 
@@ -21,7 +22,7 @@ from prompt_toolkit.completion import Completer, Completion, DynamicCompleter
 from prompt_toolkit.document import Document
 from prompt_toolkit.enums import EditingMode
 from prompt_toolkit.history import FileHistory, InMemoryHistory
-from prompt_toolkit.patch_stdout import patch_stdout
+from prompt_toolkit.patch_stdout import StdoutProxy
 from rich.console import Console
 
 from nlrp_repl import views
@@ -88,6 +89,8 @@ class Shell:
     ) -> None:
         self.session = session
         self.console = console or Console()
+        self.bg_console = self.console
+        """Where the worker thread prints: above the prompt while it is live."""
         self.background = background
         self.worker: threading.Thread | None = None
         self.recorder: Recorder | None = None
@@ -150,7 +153,7 @@ class Shell:
         for warning in self.session.warnings:
             self.console.print(f"[yellow]warning:[/] {warning}")
         try:
-            with patch_stdout(raw=True) if self._real_terminal() else _nothing():
+            with self._background_output() if self._real_terminal() else contextlib.nullcontext():
                 while True:
                     try:
                         text = self.prompt.prompt("nlrp> ", editing_mode=self._mode())
@@ -166,6 +169,27 @@ class Shell:
         finally:
             self.close()
         return 0
+
+    @contextlib.contextmanager
+    def _background_output(self) -> Iterator[None]:
+        """Give the worker thread a console that prints above the live prompt.
+
+        The main thread prints straight to the terminal (the prompt is not drawn then), so the
+        SDC appears at once; only output from the background goes through prompt-toolkit's proxy.
+        """
+        with StdoutProxy(raw=True) as proxy:
+            main = self.console
+            self.bg_console = Console(
+                file=proxy,  # type: ignore[arg-type]
+                force_terminal=main.is_terminal,
+                color_system=main.color_system,  # type: ignore[arg-type]
+                width=main.width,
+                no_color=main.no_color,
+            )
+            try:
+                yield
+            finally:
+                self.bg_console = main
 
     def _mode(self) -> EditingMode:
         return EditingMode.VI if self.session.settings.editing_mode == "vi" else EditingMode.EMACS
@@ -226,28 +250,30 @@ class Shell:
             self._carry_out(text, reply)
 
     def _carry_out(self, text: str, reply: Reply) -> None:
+        out = self.bg_console if self.background else self.console
         try:
             done = self.session.carry_out(reply)
         except Exception as exc:
             self.motion = "error"
-            self.console.print(f"[bold red]internal error while moving:[/] {exc!r}")
+            out.print(f"[bold red]internal error while moving:[/] {exc!r}")
             return
-        self._finished(text, done)
+        self._finished(text, done, out=out)
 
-    def _finished(self, text: str, reply: Reply, shown: bool = False) -> None:
+    def _finished(self, text: str, reply: Reply, shown: bool = False, out: Console | None = None) -> None:
         """Show the outcome (`shown`: the parse view already said why it was not understood)."""
+        console = out or self.console
         if reply.world is not None:
             self.world = reply.world
         self.motion = {"stopped": "stopped", "failed": "error"}.get(reply.status, "idle")
         self.last = reply.status.replace("_", " ")
         if not (shown and reply.status == "not_understood"):
-            self.console.print(
+            console.print(
                 views.reply_outcome(reply.status, reply.reason, reply.changes, reply.snapshots, reply.sim_time_s)
             )
         if reply.parse.suggestions and reply.status == "not_understood":
-            self.console.print(f"  try: {' | '.join(reply.parse.suggestions[:3])}", style="dim")
+            console.print(f"  try: {' | '.join(reply.parse.suggestions[:3])}", style="dim")
         if self.session.settings.preview and reply.world is not None:
-            self.console.print(views.half_block(self.session.robot.frames()["bird"].rgb, 56))
+            console.print(views.half_block(self.session.robot.frames()["bird"].rgb, 56))
         if self.recorder is not None:
             self.recorder.add(text, reply, None, reply.world)
 
@@ -293,14 +319,6 @@ class Shell:
             assert self.worker is not None
             self.worker.join(timeout=5)
         self.session.close()
-
-
-class _nothing:
-    def __enter__(self) -> None:
-        return None
-
-    def __exit__(self, *exc: object) -> None:
-        return None
 
 
 def history_file(lexicon_dir: Path) -> Path:
