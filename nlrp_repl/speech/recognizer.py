@@ -1,0 +1,108 @@
+"""The offline recogniser: pocketsphinx with the lexicon's grammar first, its full language model as fallback.
+
+One decoder holds two searches: the command grammar (see `grammar`; regenerated the moment a word
+is taught or forgotten) and the US English language model shipped in the pocketsphinx wheel.  Every utterance
+is decoded with both; the grammar's words are taken unless the acoustic evidence says the
+utterance lies outside it, and then the language model's text is returned, marked less certain.
+"""
+
+from __future__ import annotations
+
+import math
+import tempfile
+from collections.abc import Iterable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from nlrp_repl.lexicon.model import Lexicon
+from nlrp_repl.speech import grammar
+from nlrp_repl.speech.pronounce import pronounce
+
+GRAMMAR = "nlrp_grammar"
+LANGUAGE_WEIGHT = 12.0
+"""Trust in the word model over the acoustics (pocketsphinx's default is 6.5): a small closed grammar earns more."""
+OUT_OF_GRAMMAR_SCORE_PER_FRAME = 40.0
+"""A grammar path scoring this much worse per frame than the free language model is taken as wrong."""
+
+
+@dataclass(frozen=True)
+class Heard:
+    """What the recogniser heard: the text, which search produced it, and how sure it is (0-1)."""
+
+    text: str
+    source: str
+    confidence: float
+    seconds: float = 0.0
+    decode_s: float = 0.0
+
+    def to_json(self) -> dict[str, Any]:
+        """The `heard` field of `nlrp parse --json --audio`."""
+        return {"text": self.text, "source": self.source, "confidence": round(self.confidence, 3)}
+
+
+class Recognizer:
+    """Speech to text for one lexicon snapshot; `update` swaps in the grammar of a new snapshot."""
+
+    def __init__(self, lexicon: Lexicon, related: Iterable[str] = ()) -> None:
+        from pocketsphinx import Decoder
+
+        self.decoder = Decoder(loglevel="FATAL", lw=LANGUAGE_WEIGHT)
+        self.lm_search = self.decoder.current_search()
+        self.approximate: dict[str, str] = {}
+        """Words whose pronunciation came from a fallback, and which one."""
+        self.related = list(related)
+        self.update(lexicon)
+
+    def update(self, lexicon: Lexicon) -> None:
+        """Regenerate the grammar (and pronunciations) from a lexicon snapshot."""
+        g = grammar.build(lexicon, self.related)
+        for word in sorted(g.words):
+            if self.decoder.lookup_word(word) is None:
+                phones, how = pronounce(word, self.decoder.lookup_word)
+                if phones:
+                    self.decoder.add_word(word, phones, False)
+                    self.approximate[word] = how
+        with tempfile.TemporaryDirectory(prefix="nlrp-lm-") as tmp:
+            path = Path(tmp) / "commands.arpa"
+            path.write_text(g.arpa, encoding="ascii")
+            self.decoder.add_lm_file(GRAMMAR, str(path))
+        self.grammar = g
+
+    def speakable(self, word: str) -> tuple[bool, str]:
+        """Whether a taught word can be spoken, and how its pronunciation was found."""
+        how = self.approximate.get(word.lower())
+        in_grammar = all(w in self.grammar.words for w in word.lower().split())
+        return in_grammar, how or "dictionary"
+
+    def _decode(self, search: str, audio: np.ndarray) -> tuple[str, float, int]:
+        d = self.decoder
+        d.activate_search(search)
+        d.start_utt()
+        d.process_raw(audio.tobytes(), no_search=False, full_utt=True)
+        d.end_utt()
+        hyp = d.hyp()
+        frames = max(1, d.n_frames())
+        if hyp is None:
+            return "", -math.inf, frames
+        return hyp.hypstr.strip(), float(hyp.best_score), frames
+
+    def recognize(self, audio: np.ndarray) -> Heard:
+        """The text of one utterance (16 kHz mono int16)."""
+        import time
+
+        t = time.perf_counter()
+        text, score, frames = self._decode(GRAMMAR, audio)
+        lm_text, lm_score, _ = self._decode(self.lm_search, audio)
+        decode_s = time.perf_counter() - t
+        seconds = audio.size / 16000
+        gap = (lm_score - score) / frames if text else math.inf
+        if text and gap < OUT_OF_GRAMMAR_SCORE_PER_FRAME:
+            lm_words = set(lm_text.split())
+            words = text.split()
+            overlap = sum(w in lm_words for w in words) / len(words)
+            confidence = max(0.5, min(1.0, 0.6 + 0.4 * overlap))
+            return Heard(text, "grammar", confidence, seconds, decode_s)
+        return Heard(lm_text, "language_model", 0.3 if lm_text else 0.0, seconds, decode_s)

@@ -1,0 +1,102 @@
+"""Speech foundations: audio in (any WAV, clear errors), pronunciations, and the grammar built from the lexicon.
+
+The recogniser itself (pocketsphinx decoding) is not tested here: its accuracy on synthetic speech is
+not yet good enough to assert on (see issue 6's note).
+"""
+
+from __future__ import annotations
+
+import wave
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from nlrp_repl.errors import SpeechError
+from nlrp_repl.lexicon import LearnedOverlay
+from nlrp_repl.lexicon.teach import teach
+from nlrp_repl.speech import audio
+from nlrp_repl.speech.grammar import build, sentences, trigram_arpa
+from nlrp_repl.speech.pronounce import letter_rules, pronounce
+
+
+def write_wav(path: Path, samples: np.ndarray, rate: int, width: int = 2) -> None:
+    channels = 1 if samples.ndim == 1 else samples.shape[1]
+    with wave.open(str(path), "wb") as w:
+        w.setnchannels(channels)
+        w.setsampwidth(width)
+        w.setframerate(rate)
+        if width == 1:
+            w.writeframes((samples / 256 + 128).astype(np.uint8).tobytes())
+        else:
+            w.writeframes(samples.astype(np.int16).tobytes())
+
+
+def tone(seconds: float, rate: int, amplitude: float = 8000.0) -> np.ndarray:
+    t = np.arange(int(seconds * rate)) / rate
+    return amplitude * np.sin(2 * np.pi * 440 * t)
+
+
+@pytest.mark.parametrize(("rate", "channels", "width"), [(16000, 1, 2), (22050, 1, 2), (44100, 2, 2), (8000, 1, 1)])
+def test_any_common_wav_becomes_16k_mono(tmp_path: Path, rate: int, channels: int, width: int) -> None:
+    x = tone(1.0, rate)
+    if channels == 2:
+        x = np.stack([x, x], axis=1)
+    path = tmp_path / "a.wav"
+    write_wav(path, x, rate, width)
+    out = audio.read_wav(path)
+    assert out.dtype == np.int16 and out.ndim == 1
+    assert abs(out.size - 16000) <= 2
+    assert 4000 < np.abs(out).max() < 9000
+
+
+def test_silent_corrupt_and_missing_files_say_so(tmp_path: Path) -> None:
+    silent = tmp_path / "silent.wav"
+    write_wav(silent, np.zeros(16000), 16000)
+    with pytest.raises(SpeechError, match="silent"):
+        audio.read_wav(silent)
+    junk = tmp_path / "junk.wav"
+    junk.write_bytes(b"RIFF....not a wave at all")
+    with pytest.raises(SpeechError, match=r"junk\.wav is not a readable WAV file"):
+        audio.read_wav(junk)
+    with pytest.raises(SpeechError, match="no audio file"):
+        audio.read_wav(tmp_path / "missing.wav")
+    short = tmp_path / "short.wav"
+    write_wav(short, tone(0.02, 16000), 16000)
+    with pytest.raises(SpeechError, match="too short"):
+        audio.read_wav(short)
+
+
+def test_no_microphone_is_a_clear_message() -> None:
+    with pytest.raises(SpeechError, match=r"no microphone|PortAudio|heard nothing"):
+        audio.record_utterance(max_s=0.2)
+
+
+def test_pronunciations_fall_back_in_order() -> None:
+    cmu = {"meters": "M IY T ER Z", "clock": "K L AA K", "wise": "W AY Z"}.get
+    assert pronounce("meters", cmu) == ("M IY T ER Z", "dictionary")
+    assert pronounce("metres", cmu) == ("M IY T ER Z", "dictionary (American spelling)")
+    assert pronounce("clockwise", cmu) == ("K L AA K W AY Z", "two dictionary words")
+    assert pronounce("scooch", cmu) == ("S K UW CH", "letter rules (rough)")
+    assert letter_rules("yank") == "Y AE NG K"
+
+
+def test_grammar_covers_the_lexicon_and_taught_words(tmp_path: Path, base_lexicon) -> None:
+    g = build(base_lexicon)
+    for word in ("grab", "teddy", "bear", "forward", "centimetres", "degrees", "joint", "then", "means", "thirty"):
+        assert word in g.words
+    assert "zorblax" not in g.words
+    _, taught = teach(LearnedOverlay(tmp_path), base_lexicon, "zorblax", "grab", "zorblax means grab")
+    after = build(taught)
+    assert "zorblax" in after.words
+    assert any(s.startswith("zorblax ") for s in sentences(taught, n=200))
+
+
+def test_the_trigram_model_is_a_valid_backoff_model() -> None:
+    arpa, vocab = trigram_arpa(["move forward ten centimetres", "move up ten centimetres", "grab the cup"])
+    assert vocab == {"move", "forward", "ten", "centimetres", "up", "grab", "the", "cup"}
+    lines = arpa.splitlines()
+    assert lines[0] == "\\data\\" and lines[-1] == "\\end\\"
+    unigrams = [ln.split("\t") for ln in lines[lines.index("\\1-grams:") + 1 : lines.index("\\2-grams:") - 1]]
+    total = sum(10 ** float(parts[0]) for parts in unigrams if parts[1] != "<s>")
+    assert total == pytest.approx(1.0, abs=1e-4)  # log probabilities are written to 5 decimals
