@@ -182,3 +182,31 @@ def test_end_to_end_in_a_pseudo_terminal(tmp_path: Path) -> None:
     finally:
         child.close()
     assert child.exitstatus == 0
+
+
+def test_views_degrade_cleanly_narrow_and_without_colour(tmp_path: Path, parser) -> None:
+    from nlrp_repl import views
+
+    result = parser.parse("move forward by 30 centimetres then open the gripper").result
+    out = io.StringIO()
+    Console(file=out, width=40, color_system=None).print(views.parse_result(result))
+    text = out.getvalue()
+    assert "\x1b[" not in text  # no colour codes
+    assert max(len(line) for line in text.splitlines()) <= 40 and "Forward" in text and "Open" in text
+
+
+def test_preview_and_svg(tmp_path: Path) -> None:
+    from nlrp_repl import views
+
+    with create_pipe_input() as pipe:
+        shell, out = make_shell(tmp_path, pipe)
+        shell.dispatch(":preview on")
+        shell.dispatch("move up 1 cm")
+        svg = tmp_path / "tree.svg"
+        shell.dispatch(f":svg {svg}")
+        rgb = shell.session.robot.frames()["bird"].rgb
+        shell.close()
+    picture = views.half_block(rgb, 40)
+    assert picture.plain.count("▀") == 40 * (len(picture.plain.splitlines()))
+    assert "▀" in out.getvalue()
+    assert svg.read_text().startswith("<svg") and "move" in svg.read_text()
