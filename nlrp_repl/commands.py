@@ -45,7 +45,6 @@ class Settings:
     tree: bool = True
     preview: bool = False
     editing_mode: str = "emacs"
-    perception: str = "oracle"
 
 
 @dataclass

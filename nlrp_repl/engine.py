@@ -38,6 +38,8 @@ class Reply:
 
 STATUS_RANK = {"done": 0, "taught": 0, "stopped": 1, "refused": 2, "failed": 3, "not_understood": 4}
 ALWAYS_ALLOWED = ("Recover", "Home", "Open", "Stop", "Start")
+"""Events the arm still takes in an error state."""
+UNDO_DEPTH = 20
 
 
 class Session:
@@ -248,7 +250,8 @@ class Session:
         moved = ticks > 0
         if moved:
             self._undo.append(checkpoint)
-            del self._undo[:-20]
+            while len(self._undo) > UNDO_DEPTH:
+                robot.sim.forget(self._undo.pop(0).state_id)
         else:
             robot.sim.forget(checkpoint.state_id)
         self._remember_object(reply.parse.clauses)
