@@ -167,6 +167,7 @@ def split(doc: Any, mentions: list[Mention]) -> list[Clause]:
             continue
         current.append(m)
     clauses.append(Clause(start, len(doc), current, connector))
+    clauses = [piece for c in clauses for piece in _split_at_second_verb(doc, c)]
     if leading is not None:
         clauses[0].leading = leading
     merged: list[Clause] = []
@@ -192,6 +193,33 @@ def split(doc: Any, mentions: list[Mention]) -> list[Clause]:
         merged[0].start = first.start
         merged[0].leading = first.leading
     return merged or [Clause(0, len(doc), [])]
+
+
+CLAUSE_HEADS = ("ROOT", "conj", "ccomp", "dep", "parataxis")
+
+
+def _split_at_second_verb(doc: Any, c: Clause) -> list[Clause]:
+    """Split where a second event verb heads its own clause ("grab the bottle put it in the box")."""
+    events = [m for m in c.mentions if m.has("events") and not m.has("objects")]
+    if len(events) < 2:
+        return [c]
+    first = c.mentions.index(events[0])
+    for m in events[1:]:
+        k = c.mentions.index(m)
+        tok = doc[m.start]
+        between = c.mentions[first + 1 : k]
+        if (
+            tok.pos_ == "VERB"
+            and tok.dep_ in CLAUSE_HEADS
+            and m.start > 0
+            and doc[m.start - 1].lower_ != "to"
+            and any(x.has("objects") or x.has("directions") or x.has("number") for x in between)
+        ):
+            return [
+                Clause(c.start, m.start, c.mentions[:k], c.connector),
+                *_split_at_second_verb(doc, Clause(m.start, c.end, c.mentions[k:])),
+            ]
+    return [c]
 
 
 def order(clauses: list[Clause], state: _State) -> list[Clause]:
@@ -468,7 +496,7 @@ class _Filler:
         """What "it" means for this event: the latest object it can act on, else its default object."""
         for key in reversed(recent):
             kind = self.lex.entry("objects", key).get("kind") if key in self.lex.category("objects") else "joint"
-            if entry.get("default_object") or kind in ("scene", "container"):
+            if entry.get("default_object") or entry.get("level") != "task" or kind in ("scene", "container"):
                 return key
         return entry.get("default_object")
 
