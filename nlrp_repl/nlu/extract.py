@@ -438,6 +438,12 @@ class _Filler:
                     st.note(obj_text, "object", f"{obj_key}: joint {joint} of the Panda")
             for extra, extra_key in objects[1:]:
                 st.note(extra.text, "ignored", f"a second object ({extra_key}); one object per clause")
+        is_joint = obj_kind == "joint"
+        if bare_numbers and path is None and self._quantity(entry, is_joint) == "angle":
+            b = bare_numbers.pop(0)  # a turn by a bare number: angles are said in degrees
+            assert b.value is not None
+            path = (_si(lex, {"value": b.value, "unit": "deg"}), b.text)
+            st.note(b.text, "path", f"{b.value:g}°: a number with no unit in a turn is read in degrees")
         if bare_numbers:
             b = bare_numbers[0]
             st.fail(
