@@ -87,7 +87,11 @@ class Mismatch:
 def parse(path: Path) -> Transcript:
     """Read a transcript file (NlrpError naming file:line for a line it cannot read)."""
     t = Transcript(Path(path))
-    for n, raw in enumerate(Path(path).read_text(encoding="utf-8").splitlines(), 1):
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise NlrpError(f"cannot read transcript {path}: {exc.strerror if isinstance(exc, OSError) else exc}") from None
+    for n, raw in enumerate(text.splitlines(), 1):
         line = raw.rstrip()
         stripped = line.strip()
         if not stripped:
@@ -269,8 +273,11 @@ def format_transcript(t: Transcript) -> str:
 def write(t: Transcript) -> None:
     """Write a transcript atomically (a crash never leaves half a file)."""
     tmp = t.path.with_suffix(t.path.suffix + ".tmp")
-    tmp.write_text(format_transcript(t), encoding="utf-8")
-    tmp.replace(t.path)
+    try:
+        tmp.write_text(format_transcript(t), encoding="utf-8")
+        tmp.replace(t.path)
+    except OSError as exc:
+        raise NlrpError(f"cannot write transcript {t.path}: {exc.strerror}") from None
 
 
 class Recorder:

@@ -210,3 +210,16 @@ def test_preview_and_svg(tmp_path: Path) -> None:
     assert picture.plain.count("▀") == 40 * (len(picture.plain.splitlines()))
     assert "▀" in out.getvalue()
     assert svg.read_text().startswith("<svg") and "move" in svg.read_text()
+
+
+def test_bad_paths_for_transcripts_are_clear_messages(tmp_path: Path) -> None:
+    with create_pipe_input() as pipe:
+        shell, out = make_shell(tmp_path, pipe)
+        shell.dispatch(f":replay {tmp_path / 'missing.nlrp'}")
+        shell.dispatch(f":record {tmp_path / 'no' / 'such' / 'dir.nlrp'}")
+        shell.dispatch(":scene kitchen")
+        shell.close()
+    text = out.getvalue()
+    assert "error: cannot read transcript" in text and "error: cannot write transcript" in text
+    assert "no scene 'kitchen'; available: heavy, tabletop" in text
+    assert "internal error" not in text
