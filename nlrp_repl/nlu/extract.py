@@ -282,6 +282,18 @@ def _unknown_noun(doc: Any, c: Clause, after: int, taken: set[int]) -> Any:
     return None
 
 
+@dataclass
+class _Roles:
+    """What the scan of one clause found, before joints, defaults and checks."""
+
+    objects: list[tuple[Mention, str]]
+    place: tuple[Mention, str, str | None, Mention | None] | None
+    """(object mention, object key, relation, relation mention)."""
+    direction: tuple[Mention, str] | None
+    path: tuple[Quantity, str] | None
+    bare_numbers: list[Mention]
+
+
 class _Filler:
     """Fills one clause's SDC from its mentions (pass 3) and checks it (pass 4)."""
 
@@ -321,11 +333,117 @@ class _Filler:
             lemma = doc[ev_m.start].lemma_.lower()
             implied_place = next((p for w, p in implied.items() if phrase_key(w) == (lemma,)), None)
 
+        roles = self._scan(c, ev_m, entry, previous_object)
+        objects, place, direction, path, bare_numbers = (
+            roles.objects,
+            roles.place,
+            roles.direction,
+            roles.path,
+            roles.bare_numbers,
+        )
+        joint: int | None = None
+        resolved = self._resolve_object(c, roles)
+        if resolved is None:
+            return None
+        obj_key, obj_text, obj_kind, joint = resolved
+        is_joint = obj_kind == "joint"
+        if bare_numbers and path is None and self._quantity(entry, is_joint) == "angle":
+            b = bare_numbers.pop(0)  # a turn by a bare number: angles are said in degrees
+            assert b.value is not None
+            path = (_si(lex, {"value": b.value, "unit": "deg"}), b.text)
+            st.note(b.text, "path", f"{b.value:g}°: a number with no unit in a turn is read in degrees")
+        if bare_numbers:
+            b = bare_numbers[0]
+            st.fail(
+                f"'{b.text}' has no unit: say e.g. '{b.text} cm', '{b.text} mm' or '{b.text} degrees'",
+                [f"{b.text} cm", f"{b.text} degrees"],
+            )
+            return None
+        if obj_key is None and entry.get("default_object"):
+            obj_key = entry.get("default_object")
+            st.note("", "object", f"{obj_key}: the default object of {event}")
+        level: Level = entry.get("level")
+        by_kind = (entry.get("object_levels") or {}).get(obj_kind)
+        if by_kind and (by_kind != "task" or place is not None):
+            level = by_kind
+        # place: direction or relation+object; implied by the verb when absent
+        pl_key: str | None = None
+        rel: str | None = None
+        pl_text: str | None = None
+        if place is not None and (direction is None or entry.get("level") != "operational"):
+            pl_key, rel, pl_text = (
+                place[1],
+                place[2],
+                self.doc[place[3].start : place[0].end].text if place[3] else place[0].text,
+            )
+        elif direction is not None:
+            pl_key, pl_text = direction[1], direction[0].text
+        elif implied_place:
+            pl_key, pl_text = implied_place, None
+            st.note(ev_m.text, "place", f"{implied_place}: implied by the verb '{ev_m.text}'")
+        sdc = SDC(
+            event=event,
+            level=level,
+            object=obj_key,
+            object_text=obj_text,
+            place=pl_key,
+            relation=rel,
+            place_text=pl_text,
+            path=path[0] if path else None,
+            path_text=path[1] if path else None,
+            joint=joint,
+        )
+        sdc = self._defaults(sdc, entry)
+        if not self._check(sdc, entry, c, taken | {i for m in c.mentions for i in range(m.start, m.end)}):
+            return None
+        extra_objects = [key for _, key in objects[1:]] if self._conjoined(objects) else []
+        self.extra = [replace(sdc, object=k, object_text=m.text) for (m, k) in objects[1:] if k in extra_objects]
+        return sdc
+
+    def _resolve_object(self, c: Clause, roles: _Roles) -> tuple[str | None, str | None, str | None, int | None] | None:
+        """The clause's object (key, words, kind) and joint — "joint 3", "the third joint", "the wrist".
+
+        None when a joint is named without a valid number (the problem is recorded).
+        """
+        lex, st = self.lex, self.state
+        objects, bare_numbers = roles.objects, roles.bare_numbers
+        joint: int | None = None
+        obj_key, obj_text, obj_kind = None, None, None
+        if objects:
+            obj_m, obj_key = objects[0]
+            obj_text = obj_m.text
+            if obj_key in lex.category("objects"):
+                oentry = lex.entry("objects", obj_key)
+                obj_kind = oentry.get("kind")
+                if oentry.get("numbered"):
+                    joint = self._joint_number(c, obj_m, bare_numbers)
+                    if joint is None:
+                        st.fail(
+                            f"which joint? say 'joint 1' to 'joint 7' — '{obj_m.text}' has no number",
+                            ["move joint 3 by 15 degrees"],
+                        )
+                        return None
+                    if not 1 <= joint <= 7:
+                        st.fail(f"there is no joint {joint}: the Panda has joints 1 to 7", ["joint 1", "joint 7"])
+                        return None
+                    obj_key = f"Joint{joint}"
+                    obj_text = self._joint_text
+                    st.note(obj_text, "object", f"{obj_key}: a numbered joint")
+                elif oentry.get("joint"):
+                    joint = int(oentry.get("joint"))
+                    st.note(obj_text, "object", f"{obj_key}: joint {joint} of the Panda")
+            for extra, extra_key in objects[1:]:
+                st.note(extra.text, "ignored", f"a second object ({extra_key}); one object per clause")
+        return obj_key, obj_text, obj_kind, joint
+
+    def _scan(self, c: Clause, ev_m: Mention, entry: Any, previous_object: str | None) -> _Roles:
+        """Walk the clause's mentions after the event: objects, places, paths, and numbers without units."""
+        doc, lex, st = self.doc, self.lex, self.state
+        event = entry.key
         objects: list[tuple[Mention, str]] = []
         place: tuple[Mention, str, str | None, Mention | None] | None = None  # (mention, key, relation, rel_m)
         direction: tuple[Mention, str] | None = None
         path: tuple[Quantity, str] | None = None
-        joint: int | None = None
         bare_numbers: list[Mention] = []
         ms = [m for m in c.mentions if m is not ev_m and m.role == ""]
         k = 0
@@ -411,86 +529,7 @@ class _Filler:
             if m.has("events"):
                 m.role = "ignored"
                 st.note(m.text, "ignored", f"a second action word; the clause's event is already {event}")
-        # joints: "joint 3", "the third joint", "the wrist"
-        obj_key, obj_text, obj_kind = None, None, None
-        if objects:
-            obj_m, obj_key = objects[0]
-            obj_text = obj_m.text
-            if obj_key in lex.category("objects"):
-                oentry = lex.entry("objects", obj_key)
-                obj_kind = oentry.get("kind")
-                if oentry.get("numbered"):
-                    joint = self._joint_number(c, obj_m, bare_numbers)
-                    if joint is None:
-                        st.fail(
-                            f"which joint? say 'joint 1' to 'joint 7' — '{obj_m.text}' has no number",
-                            ["move joint 3 by 15 degrees"],
-                        )
-                        return None
-                    if not 1 <= joint <= 7:
-                        st.fail(f"there is no joint {joint}: the Panda has joints 1 to 7", ["joint 1", "joint 7"])
-                        return None
-                    obj_key = f"Joint{joint}"
-                    obj_text = self._joint_text
-                    st.note(obj_text, "object", f"{obj_key}: a numbered joint")
-                elif oentry.get("joint"):
-                    joint = int(oentry.get("joint"))
-                    st.note(obj_text, "object", f"{obj_key}: joint {joint} of the Panda")
-            for extra, extra_key in objects[1:]:
-                st.note(extra.text, "ignored", f"a second object ({extra_key}); one object per clause")
-        is_joint = obj_kind == "joint"
-        if bare_numbers and path is None and self._quantity(entry, is_joint) == "angle":
-            b = bare_numbers.pop(0)  # a turn by a bare number: angles are said in degrees
-            assert b.value is not None
-            path = (_si(lex, {"value": b.value, "unit": "deg"}), b.text)
-            st.note(b.text, "path", f"{b.value:g}°: a number with no unit in a turn is read in degrees")
-        if bare_numbers:
-            b = bare_numbers[0]
-            st.fail(
-                f"'{b.text}' has no unit: say e.g. '{b.text} cm', '{b.text} mm' or '{b.text} degrees'",
-                [f"{b.text} cm", f"{b.text} degrees"],
-            )
-            return None
-        if obj_key is None and entry.get("default_object"):
-            obj_key = entry.get("default_object")
-            st.note("", "object", f"{obj_key}: the default object of {event}")
-        level: Level = entry.get("level")
-        by_kind = (entry.get("object_levels") or {}).get(obj_kind)
-        if by_kind and (by_kind != "task" or place is not None):
-            level = by_kind
-        # place: direction or relation+object; implied by the verb when absent
-        pl_key: str | None = None
-        rel: str | None = None
-        pl_text: str | None = None
-        if place is not None and (direction is None or entry.get("level") != "operational"):
-            pl_key, rel, pl_text = (
-                place[1],
-                place[2],
-                self.doc[place[3].start : place[0].end].text if place[3] else place[0].text,
-            )
-        elif direction is not None:
-            pl_key, pl_text = direction[1], direction[0].text
-        elif implied_place:
-            pl_key, pl_text = implied_place, None
-            st.note(ev_m.text, "place", f"{implied_place}: implied by the verb '{ev_m.text}'")
-        sdc = SDC(
-            event=event,
-            level=level,
-            object=obj_key,
-            object_text=obj_text,
-            place=pl_key,
-            relation=rel,
-            place_text=pl_text,
-            path=path[0] if path else None,
-            path_text=path[1] if path else None,
-            joint=joint,
-        )
-        sdc = self._defaults(sdc, entry)
-        if not self._check(sdc, entry, c, taken | {i for m in c.mentions for i in range(m.start, m.end)}):
-            return None
-        extra_objects = [key for _, key in objects[1:]] if self._conjoined(objects) else []
-        self.extra = [replace(sdc, object=k, object_text=m.text) for (m, k) in objects[1:] if k in extra_objects]
-        return sdc
+        return _Roles(objects, place, direction, path, bare_numbers)
 
     def _conjoined(self, objects: list[tuple[Mention, str]]) -> bool:
         if len(objects) < 2:
