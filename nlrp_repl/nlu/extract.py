@@ -767,8 +767,18 @@ def extract(doc: Any, lexicon: Lexicon, text: str | None = None, previous_object
 def tree_tokens(doc: Any, mentions: Sequence[Mention]) -> tuple[TreeToken, ...]:
     """The parse as plain data, each token marked with the lexicon category that recognised it."""
     label: dict[int, str] = {}
+    used = {"event": "events", "object": "objects", "relation": "relations", "joint": "number"}
     for m in mentions:
-        reading = next((r for r in m.readings if r[0] != "trigger"), m.readings[0])
+        if m.role in ("", "ignored") and not any(c == "trigger" for c, _ in m.readings):
+            continue  # recognised, but no rule used it ("by" before a number is no relation)
+        wanted = used.get(m.role.split(":")[0])
+        if m.role == "place":
+            wanted = "directions" if m.has("directions") else "objects"
+        elif m.role == "path":
+            wanted = "number" if m.has("number") else "units" if m.has("units") else "vague"
+        reading = next((r for r in m.readings if r[0] == wanted), None) or next(
+            (r for r in m.readings if r[0] != "trigger"), m.readings[0]
+        )
         name = reading[0] if reading[0] in ("number", "vague") else f"{reading[0]}:{reading[1]}"
         for k in range(m.start, m.end):
             label[k] = name
