@@ -160,7 +160,8 @@ class Session:
     def reset(self) -> None:
         """Put the world back as it was when the scene was loaded."""
         self.robot.restore(self.robot.initial)
-        self._undo.clear()
+        while self._undo:
+            self.robot.sim.forget(self._undo.pop().state_id)
 
     def undo(self) -> bool:
         """Restore the world before the last command that moved anything; False if there is none."""

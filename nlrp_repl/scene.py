@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
@@ -250,8 +249,3 @@ def load_scene(name_or_path: str | Path, directory: Path = SCENES_DIR) -> Scene:
         objects=tuple(objects),
         cameras=cameras,
     )
-
-
-def yaw_rad(obj: SceneObject) -> float:
-    """The object's yaw in radians."""
-    return math.radians(obj.yaw_deg)

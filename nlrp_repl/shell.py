@@ -8,7 +8,6 @@ motion; an NlrpError prints as a message; anything else prints a short traceback
 from __future__ import annotations
 
 import contextlib
-import os
 import sys
 import threading
 import traceback
@@ -92,6 +91,7 @@ class Shell:
         self.bg_console = self.console
         """Where the worker thread prints: above the prompt while it is live."""
         self.background = background
+        self.injected = input is not None or output is not None
         self.worker: threading.Thread | None = None
         self.recorder: Recorder | None = None
         self.motion = "idle"
@@ -195,12 +195,8 @@ class Shell:
         return EditingMode.VI if self.session.settings.editing_mode == "vi" else EditingMode.EMACS
 
     def _real_terminal(self) -> bool:
-        return (
-            self.prompt.input is not None
-            and self.prompt.output is not None
-            and sys.stdout.isatty()
-            and (type(self.prompt.output).__name__ != "DummyOutput")
-        )
+        """Whether the prompt draws on this process's terminal (not an injected test input/output)."""
+        return not self.injected and sys.stdout.isatty()
 
     def dispatch(self, text: str) -> bool:
         """Handle one line; False to leave.  Never raises for what the user typed."""
@@ -325,8 +321,3 @@ def history_file(lexicon_dir: Path) -> Path:
     """Where the prompt history is kept (beside the learned words)."""
     lexicon_dir.mkdir(parents=True, exist_ok=True)
     return lexicon_dir / "history"
-
-
-def no_colour() -> bool:
-    """NO_COLOR set, or not a terminal."""
-    return bool(os.environ.get("NO_COLOR")) or not sys.stdout.isatty()

@@ -28,7 +28,7 @@ from __future__ import annotations
 
 import re
 import tempfile
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -300,8 +300,3 @@ class Recorder:
         turn = Turn(0, text, spoken, stop_after_s, [(0, k, v) for k, v in facts(reply, result, world)])
         self.transcript.turns.append(turn)
         write(self.transcript)
-
-
-def transcripts(directory: Path) -> Iterator[Path]:
-    """The transcript files of a folder, in name order."""
-    yield from sorted(Path(directory).glob("*.nlrp"))

@@ -88,12 +88,3 @@ def suggest(word: str, lexicon: Lexicon) -> tuple[str | None, list[str]]:
             if not lexicon.lookup(name) and name not in out:
                 out.append(name)
     return key, out
-
-
-def teachable_synonyms(lexicon: Lexicon) -> list[str]:
-    """Single-word first-sense synonyms of every event and object: words a person is likely to teach."""
-    out: list[str] = []
-    for category, pos in (("events", "v"), ("objects", "n")):
-        for entry in lexicon.category(category).values():
-            out.extend(w for w in first_sense_synonyms(entry.words[0], pos) if " " not in w and w not in out)
-    return out

@@ -319,20 +319,11 @@ class Controller:
         s = self.sim.object_state(container)
         lo, hi = np.array(s.aabb_min[:2]), np.array(s.aabb_max[:2])
         center, quarter = (lo + hi) / 2, (hi - lo) / 4
-        contents = []
-        for other in self.sim.object_keys():
-            if other in (container, held):
-                continue
-            o = self.sim.object_state(other)
-            c = (np.array(o.aabb_min[:2]) + np.array(o.aabb_max[:2])) / 2
-            if np.all(c > lo) and np.all(c < hi) and o.aabb_min[2] < s.aabb_max[2]:
-                contents.append(c)
+        contents = [self._top_of(k)[:2] for k in self._contents(container) if k != held]
         if not contents:
             return center
-        candidates = [
-            center + quarter * np.array(d)
-            for d in ((0, 0), (1, 1), (1, -1), (-1, 1), (-1, -1), (1, 0), (-1, 0), (0, 1), (0, -1))
-        ]
+        offsets = ((0, 0), (1, 1), (1, -1), (-1, 1), (-1, -1), (1, 0), (-1, 0), (0, 1), (0, -1))
+        candidates = [center + quarter * np.array(d) for d in offsets]
         return max(candidates, key=lambda p: min(float(np.linalg.norm(p - c)) for c in contents))
 
     def _free(self, spot: np.ndarray, radius: float, exclude: tuple[str | None, ...]) -> bool:

@@ -141,8 +141,7 @@ class Executor:
         key = self.controller.holding
         if key is None or seg.kind == "gripper":
             return None
-        body = self.sim.bodies[key]
-        if any(self.sim.in_contact(self.sim.robot, body, link) for link in self.sim.finger_links):
+        if any(self.sim.fingers_touching(key)):
             return None
         self.controller.holding = None
         return f"the {key} slipped out of the hand while {seg.label}"
@@ -154,25 +153,19 @@ class Executor:
         c, sim = self.controller, self.sim
         kind, _, key = seg.effect.partition(":")
         if kind == "grasp":
-            body = sim.bodies[key]
-            touching = [sim.in_contact(sim.robot, body, link) for link in sim.finger_links]
+            touching = sim.fingers_touching(key)
             if not all(touching):
                 return f"the grasp missed the {key}: {'one finger' if any(touching) else 'no finger'} touches it"
             c.holding = key
             c.grasp_offset_m = c.pending_grasp_offset
         elif kind == "lift":
             state = sim.object_state(key)
-            if state.aabb_min[2] < 0.03 or not any(
-                sim.in_contact(sim.robot, sim.bodies[key], link) for link in sim.finger_links
-            ):
+            if state.aabb_min[2] < 0.03 or not any(sim.fingers_touching(key)):
                 c.holding = None
                 return f"the {key} slipped out of the hand while lifting"
         elif kind == "close" and c.holding is None:
             for other in sim.object_keys():
-                body = sim.bodies[other]
-                if c.kinds.get(other) == "scene" and all(
-                    sim.in_contact(sim.robot, body, link) for link in sim.finger_links
-                ):
+                if c.kinds.get(other) == "scene" and all(sim.fingers_touching(other)):
                     c.holding = other
                     tcp_z = sim.tcp_pose()[0][2]
                     c.grasp_offset_m = float(tcp_z - sim.object_state(other).aabb_min[2])

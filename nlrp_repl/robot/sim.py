@@ -305,6 +305,11 @@ class Sim:
             return bool(self.p.getContactPoints(bodyA=a, bodyB=b))
         return bool(self.p.getContactPoints(bodyA=a, bodyB=b, linkIndexA=link_a))
 
+    def fingers_touching(self, key: str) -> list[bool]:
+        """For each finger, whether it touches the object `key` now."""
+        body = self.bodies[key]
+        return [self.in_contact(self.robot, body, link) for link in self.finger_links]
+
     def robot_hits(self, ignore: set[int], margin_m: float = 0.0) -> list[tuple[str, str]]:
         """(link, body) pairs of the robot closer than margin to other bodies, ignoring `ignore` bodies."""
         self.p.performCollisionDetection()

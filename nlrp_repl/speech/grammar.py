@@ -20,7 +20,7 @@ from collections import Counter, defaultdict
 from collections.abc import Iterable
 from dataclasses import dataclass
 
-from nlrp_repl.lexicon.model import CATEGORIES, Lexicon
+from nlrp_repl.lexicon.model import Lexicon
 from nlrp_repl.numberwords import TENS, UNITS
 from nlrp_repl.paths import BASE_LEXICON_DIR
 
@@ -112,7 +112,7 @@ class _Templates:
         self.learn = speakable(lexicon.triggers.learn)
         self.fillers = speakable(settings["fillers"])
         self.anaphora = speakable(lexicon.triggers.anaphora)
-        self.known = speakable(w for c in CATEGORIES for w in lexicon.words(c))
+        self.known = speakable(lexicon.all_words())
         self.new = speakable([*settings["teachable"], *(lw.word for lw in lexicon.learned), *related])
 
     def pick(self, options: list[str]) -> str:
