@@ -242,11 +242,12 @@ class Session:
                 changes.append(detail)
                 continue
             reason = detail
-            if status == "refused" and n_clause > 0:
+            if status == "refused" and (n_clause > 0 or ticks > 0):
                 # a later clause is refused: the whole command is, and the world goes back as it was
                 robot.restore(checkpoint)
                 ticks, changes = 0, []
-                reason = f"clause {n_clause + 1} of {len(clauses)} ({sdc.event}): {detail}; nothing was done"
+                where = f"clause {n_clause + 1} of {len(clauses)} ({sdc.event}): " if len(clauses) > 1 else ""
+                reason = f"{where}{detail}; nothing was done"
             break
         moved = ticks > 0
         if moved:
@@ -291,7 +292,7 @@ class Session:
         outcome = robot.execute(plan)
         if outcome.status == "done" and sdc.event == "Recover":
             robot.error = None
-        return outcome.status, outcome.reason or plan.summary, outcome.ticks
+        return outcome.status, outcome.reason or "; ".join(outcome.done) or plan.summary, outcome.ticks
 
     def _remember_object(self, clauses: tuple[SDC, ...]) -> None:
         held = self._robot.holding if self._robot is not None else None

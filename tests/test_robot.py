@@ -325,3 +325,28 @@ def test_a_scene_object_the_lexicon_does_not_know_is_refused(tmp_path: Path, bas
 def test_sdc_api_direct(fresh: Session) -> None:
     plan = fresh.robot.plan(SDC("Move", "operational", place="Up", path=Quantity(0.05, "m")))
     assert plan.summary == "TCP moved 0.050 m up"
+
+
+def test_an_implied_grab_reports_both_changes(fresh: Session) -> None:
+    reply = fresh.handle("put the cup in the box")
+    assert reply.changes == ("holding Cup; Cup put into the Box",)
+
+
+def test_a_place_refused_after_its_implied_grab_leaves_the_world_unchanged(fresh: Session, monkeypatch) -> None:
+    from nlrp_repl.errors import Unreachable
+
+    controller = fresh.robot.controller
+    original = controller.release_target
+    calls = {"n": 0}
+
+    def second_call_refuses(sdc, held):  # the precheck passes; the full check after the grab does not
+        calls["n"] += 1
+        if calls["n"] > 1:
+            raise Unreachable("the box moved out of reach")
+        return original(sdc, held)
+
+    monkeypatch.setattr(controller, "release_target", second_call_refuses)
+    before = fresh.world()
+    reply = fresh.handle("put the cup in the box")
+    assert reply.status == "refused" and reply.reason == "the box moved out of reach; nothing was done"
+    assert fresh.world() == before

@@ -7,7 +7,7 @@ from pathlib import Path
 from typing import Any
 
 from nlrp_repl.domain import SDC
-from nlrp_repl.errors import SceneError, listing
+from nlrp_repl.errors import SceneError, Unreachable, listing
 from nlrp_repl.lexicon.model import Lexicon
 from nlrp_repl.robot.cameras import Frame, render, write_png
 from nlrp_repl.robot.controller import Controller
@@ -69,14 +69,20 @@ class Robot:
     def execute(self, plan: Plan) -> Outcome:
         """Run a plan and its follow-ups (e.g. the place after an implied grab)."""
         outcome = self.executor.run(plan.segments)
-        ticks = outcome.ticks
+        ticks, done = outcome.ticks, [plan.summary] if outcome.status == "done" else []
         followups = list(plan.followups)
         while outcome.status == "done" and followups:
             nxt = followups.pop(0)
             assert isinstance(nxt, SDC)
-            outcome = self.executor.run(self.controller.plan(nxt).segments)
+            try:
+                follow = self.controller.plan(nxt)
+            except Unreachable as exc:  # e.g. the place became unreachable once the object was in hand
+                outcome = Outcome("refused", str(exc))
+                break
+            outcome = self.executor.run(follow.segments)
             ticks += outcome.ticks
-        outcome.ticks = ticks
+            done += [follow.summary] if outcome.status == "done" else []
+        outcome.ticks, outcome.done = ticks, done
         self._after(outcome)
         return outcome
 

@@ -30,6 +30,8 @@ class Outcome:
     reason: str | None = None
     ticks: int = 0
     remaining: list[Segment] = field(default_factory=list)
+    done: list[str] = field(default_factory=list)
+    """What each finished plan changed ("holding Cup", "Cup put into the Box")."""
 
 
 class Executor:
