@@ -7,7 +7,7 @@ import platform
 import sys
 from datetime import date
 
-SECTIONS = ["language", "robot", "console"]
+SECTIONS = ["language", "robot", "console", "speech", "perception"]
 
 
 def main(argv: list[str]) -> int:

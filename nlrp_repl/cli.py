@@ -24,6 +24,23 @@ def _inputs(texts: Sequence[str]) -> list[str]:
     return out
 
 
+def _heard(session: Any, files: Sequence[str] | None) -> list[Any]:
+    """Each audio file recognised in order (all are read first, so a bad file stops before anything is done)."""
+    if not files:
+        return []
+    from nlrp_repl.speech.audio import read_wav
+
+    utterances = [read_wav(f) for f in files]
+    return [session.hear(audio) for audio in utterances]
+
+
+def _require_input(args: argparse.Namespace) -> None:
+    if not args.text and not args.audio:
+        from nlrp_repl.errors import UsageError
+
+        raise UsageError(f"nlrp {args.command}: give a TEXT, '-' for standard input, or --audio FILE.wav")
+
+
 def _console() -> Any:
     from rich.console import Console
 
@@ -35,7 +52,7 @@ def cmd_console(args: argparse.Namespace) -> int:
     from nlrp_repl.engine import Session
     from nlrp_repl.shell import Shell, history_file
 
-    session = Session(args.lexicon_dir, scene=args.scene, snapshots=args.snapshots)
+    session = Session(args.lexicon_dir, scene=args.scene, snapshots=args.snapshots, perception=args.perception)
     if args.vi:
         session.settings.editing_mode = "vi"
     session.warm_up()
@@ -47,53 +64,68 @@ def cmd_parse(args: argparse.Namespace) -> int:
     """`nlrp parse`: show (or print as JSON) how each text is understood; teaching sentences teach."""
     from nlrp_repl.engine import Session
 
+    _require_input(args)
     session = Session(args.lexicon_dir)
     console = None if args.json else _console()
     for warning in session.warnings:
         print(f"warning: {warning}", file=sys.stderr)
-    for text in _inputs(args.text):
+    inputs = [(heard.text, heard) for heard in _heard(session, args.audio)] + [(t, None) for t in _inputs(args.text)]
+    for text, heard in inputs:
         reply = session.understand(text)
         if args.json:
-            print(json.dumps(reply.parse.to_json(), ensure_ascii=False), flush=True)
+            obj = reply.parse.to_json()
+            if heard is not None:
+                obj["heard"] = heard.to_json()
+            print(json.dumps(obj, ensure_ascii=False), flush=True)
         else:
             from nlrp_repl import views
 
             assert console is not None
+            if heard is not None:
+                console.print(views.heard(heard))
             console.print(views.parse_result(reply.parse))
             if reply.status == "taught":
                 console.print(views.status_line(reply.status, reply.reason, reply.changes))
     return 0
 
 
-def step_json(reply: Any) -> dict[str, Any]:
+def step_json(reply: Any, heard: Any = None) -> dict[str, Any]:
     """One step of `nlrp run --json`."""
     status = reply.status if reply.status != "parsed" else "done"
-    return {
+    step = {
         "text": reply.text,
         "clauses": [c.to_json() for c in reply.parse.clauses],
         "status": status,
         "reason": reply.reason,
         "sim_time_s": reply.sim_time_s,
     }
+    if heard is not None:
+        step["heard"] = heard.to_json()
+    return step
 
 
 def cmd_run(args: argparse.Namespace) -> int:
     """`nlrp run`: carry out each text in order in one session; report steps, world and snapshots."""
     from nlrp_repl.engine import Session
 
-    session = Session(args.lexicon_dir, scene=args.scene, snapshots=args.snapshots)
+    _require_input(args)
+    session = Session(args.lexicon_dir, scene=args.scene, snapshots=args.snapshots, perception=args.perception)
     console = None if args.json else _console()
     steps = []
     try:
         for warning in session.warnings:
             print(f"warning: {warning}", file=sys.stderr)
         session.world()  # build the world before the first command, so scene errors come first
-        for text in _inputs(args.text):
-            reply = session.handle(text)
-            steps.append(step_json(reply))
+        heard_inputs = _heard(session, args.audio)
+        inputs = [(h.text, h) for h in heard_inputs] + [(t, None) for t in _inputs(args.text)]
+        for text, heard in inputs:
+            reply = session.handle(text) if heard is None or heard.certain else session.unsure(heard)
+            steps.append(step_json(reply, heard))
             if console is not None:
                 from nlrp_repl import views
 
+                if heard is not None:
+                    console.print(views.heard(heard))
                 console.print(views.parse_result(reply.parse, tree=False))
                 console.print(views.status_line(reply.status, reply.reason, reply.changes))
                 for path in reply.snapshots:
@@ -106,6 +138,62 @@ def cmd_run(args: argparse.Namespace) -> int:
             console.print_json(json.dumps(world))
     finally:
         session.close()
+    return 0
+
+
+def cmd_listen(args: argparse.Namespace) -> int:
+    """`nlrp listen [FILE...]`: what each recording says (or one utterance from the microphone)."""
+    from nlrp_repl.engine import Session
+
+    session = Session(args.lexicon_dir)
+    if args.files:
+        heard = _heard(session, args.files)
+    else:
+        from nlrp_repl.speech.audio import record_utterance
+
+        print("listening... (say a command)", file=sys.stderr)
+        heard = [session.hear(record_utterance())]
+    for h in heard:
+        if args.json:
+            print(json.dumps(h.to_json(), ensure_ascii=False), flush=True)
+        else:
+            print(f"{h.text or '(nothing)'}\t[{h.source}, confidence {h.confidence:.2f}]")
+    return 0
+
+
+def cmd_train_segmenter(args: argparse.Namespace) -> int:
+    """`nlrp train-segmenter`: render randomised scenes, train the U-Net, print per-class IoU, save."""
+    from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
+    from rich.table import Table
+
+    from nlrp_repl.perception.train import BATCH, train, write_card
+
+    console = _console()
+    renders = args.images + args.validation
+    steps = args.epochs * -(-args.images // BATCH)
+    columns = (TextColumn("{task.description}"), BarColumn(), TextColumn("{task.completed}/{task.total}"))
+    with Progress(*columns, TimeElapsedColumn(), TimeRemainingColumn(), console=console) as progress:
+        tasks = {
+            "render": progress.add_task("rendering scenes", total=renders),
+            "train": progress.add_task(f"training ({args.epochs} epochs)", total=steps),
+        }
+        card = train(
+            args.scenes,
+            args.images,
+            args.epochs,
+            args.seed,
+            Path(args.out) if args.out else None,
+            lambda task, n: progress.advance(tasks[task], n),
+            args.validation,
+        )
+    table = Table("class", "IoU (validation scenes)", title=f"per-class IoU, seed {args.seed}")
+    for name, iou in card["iou"].items():
+        table.add_row(name, f"{iou:.3f}")
+    console.print(table)
+    card_path = write_card(card, Path(args.out) if args.out else None)
+    console.print(
+        f"trained in {card['train_s']:.0f} s; checkpoint and card: {card_path.with_suffix('.pt')}, {card_path}"
+    )
     return 0
 
 
@@ -180,6 +268,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--scene", default="tabletop", help="the console's scene (default: tabletop)")
     p.add_argument("--snapshots", metavar="DIR", help="the console writes camera snapshots to DIR after each command")
     p.add_argument("--vi", action="store_true", help="vi editing keys in the console (default: emacs)")
+    perception = {"choices": ["net", "oracle"], "default": "net", "help": "how objects are found in the camera images"}
+    p.add_argument("--perception", **perception)  # type: ignore[arg-type]
     sub = p.add_subparsers(dest="command")
 
     def common(sp: argparse.ArgumentParser) -> None:
@@ -188,7 +278,8 @@ def build_parser() -> argparse.ArgumentParser:
     sp = sub.add_parser("parse", help="show how each TEXT is understood (dependency tree and SDCs)")
     common(sp)
     sp.add_argument("--json", action="store_true", help="one JSON object per input, one per line")
-    sp.add_argument("text", nargs="+", metavar="TEXT", help="a command; '-' reads one per line from stdin")
+    sp.add_argument("text", nargs="*", metavar="TEXT", help="a command; '-' reads one per line from stdin")
+    sp.add_argument("--audio", nargs="+", metavar="FILE.wav", help="recognise these recordings first, in order")
     sp.set_defaults(func=cmd_parse)
 
     sp = sub.add_parser("run", help="carry out each TEXT in order in one simulated session")
@@ -196,8 +287,25 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--scene", default="tabletop", help="the scene to load (default: tabletop)")
     sp.add_argument("--json", action="store_true", help="print one JSON object at the end: steps, world, snapshots")
     sp.add_argument("--snapshots", metavar="DIR", help="write camera snapshots (PNG) to DIR after each command")
-    sp.add_argument("text", nargs="+", metavar="TEXT", help="a command; '-' reads one per line from stdin")
+    sp.add_argument("--perception", **perception)  # type: ignore[arg-type]
+    sp.add_argument("text", nargs="*", metavar="TEXT", help="a command; '-' reads one per line from stdin")
+    sp.add_argument("--audio", nargs="+", metavar="FILE.wav", help="recognise these recordings first, in order")
     sp.set_defaults(func=cmd_run)
+
+    sp = sub.add_parser("listen", help="print what each recording says (no FILE: one utterance from the microphone)")
+    common(sp)
+    sp.add_argument("--json", action="store_true", help="one JSON object per recording: text, source, confidence")
+    sp.add_argument("files", nargs="*", metavar="FILE.wav")
+    sp.set_defaults(func=cmd_listen)
+
+    sp = sub.add_parser("train-segmenter", help="render randomised scenes and train the perception network")
+    sp.add_argument("--scenes", nargs="+", default=["tabletop"], metavar="SCENE", help="scenes to randomise")
+    sp.add_argument("--images", type=int, default=1000, help="training images (default 1000)")
+    sp.add_argument("--validation", type=int, default=100, help="validation images, from other scenes (default 100)")
+    sp.add_argument("--epochs", type=int, default=10, help="passes over the training images (default 10)")
+    sp.add_argument("--seed", type=int, default=0, help="makes the data and the training reproducible")
+    sp.add_argument("--out", metavar="FILE.pt", help="checkpoint to write (default: the shipped one)")
+    sp.set_defaults(func=cmd_train_segmenter)
 
     sp = sub.add_parser("replay", help="replay transcripts as tests (non-zero at the first mismatch)")
     common(sp)
@@ -219,12 +327,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     if not hasattr(args, "lexicon_dir"):
         args.lexicon_dir = None
-    from nlrp_repl.errors import NlrpError
+    from nlrp_repl.errors import NlrpError, UsageError
 
     if args.command is None:
         args.func = cmd_console
     try:
         return int(args.func(args))
+    except UsageError as exc:
+        print(f"nlrp: {exc}", file=sys.stderr)
+        return 2
     except NlrpError as exc:
         print(f"nlrp: {exc}", file=sys.stderr)
         return 1

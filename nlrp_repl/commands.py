@@ -159,14 +159,37 @@ def core_commands(session: Any, settings: Settings) -> Registry:
         session.load_scene(args[0])
         return CommandResult(lines=(f"loaded scene '{args[0]}'",))
 
-    @reg.add("objects", ":objects", "what is on the table, and where")
+    @reg.add("objects", ":objects [bird|hand]", "what perception sees (class, position, size, confidence)", 0, 1)
     def _objects(args: list[str]) -> CommandResult:
-        world = session.world()
+        camera = args[0] if args else "bird"
+        cameras = list(session.robot.scene.cameras)
+        if camera not in cameras:
+            raise UsageError(f"no camera '{camera}'; cameras: {', '.join(cameras)}")
+        seen = session.look(camera)
         rows = tuple(
-            (k, " ".join(f"{v:+.3f}" for v in o["position"]), o["in"] or "", o["on"] or "")
-            for k, o in world["objects"].items()
+            (
+                d.key,
+                " ".join(f"{v:+.3f}" for v in d.center),
+                f"{d.narrow_m * 100:.1f} × {d.wide_m * 100:.1f} × {d.top_m * 100:.1f}",
+                f"{d.confidence:.2f}",
+                d.problem or "yes",
+            )
+            for d in sorted(seen.detections, key=lambda d: d.key)
         )
-        return CommandResult(header=("object", "position x y z [m]", "in", "on"), table=rows)
+        note = f"{session.perception.name} perception, {camera} camera, {seen.seconds * 1000:.0f} ms"
+        header = ("object", "centre x y z [m]", "size [cm]", "confidence", "graspable")
+        return CommandResult(lines=(note,) if rows else (note, "nothing I know is in view"), header=header, table=rows)
+
+    @reg.add("perception", ":perception [net|oracle]", "show or choose how objects are found in the images", 0, 1)
+    def _perception(args: list[str]) -> CommandResult:
+        if args:
+            session.set_perception(args[0].lower())
+        return CommandResult(
+            lines=(
+                f"perception: {session.perception_name} (net = the trained network, oracle = "
+                "the simulator's segmentation)",
+            )
+        )
 
     @reg.add("reset", ":reset", "put the world back as the scene started")
     def _reset(args: list[str]) -> CommandResult:

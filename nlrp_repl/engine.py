@@ -12,7 +12,7 @@ from pathlib import Path
 from typing import Any
 
 from nlrp_repl.domain import SDC, ParseResult
-from nlrp_repl.errors import NlrpError, Unreachable
+from nlrp_repl.errors import NlrpError, Unreachable, listing
 from nlrp_repl.lexicon import LearnedOverlay, Lexicon, load_lexicon
 from nlrp_repl.lexicon.teach import forget, teach
 from nlrp_repl.nlu import Parser, Understanding
@@ -54,6 +54,7 @@ class Session:
         base_lexicon: Path = BASE_LEXICON_DIR,
         scene: str = "tabletop",
         snapshots: str | Path | None = None,
+        perception: str = "oracle",
     ) -> None:
         self.lexicon_dir = user_dir(lexicon_dir)
         self.base_lexicon = base_lexicon
@@ -61,6 +62,11 @@ class Session:
         self.snapshots_dir = Path(snapshots) if snapshots else None
         self.snapshot_paths: list[str] = []
         self._robot: Any = None
+        self._recognizer: Any = None
+        from nlrp_repl.perception.segmenters import check_backend
+
+        self.perception_name = check_backend(perception)
+        self._perception: Any = None
         self._undo: list[Any] = []
         self.commands = 0
         self.overlay = LearnedOverlay(self.lexicon_dir)
@@ -70,6 +76,7 @@ class Session:
         self.history: list[Reply] = []
         self._lock = threading.Lock()
         self._robot_lock = threading.RLock()
+        self._lock_speech = threading.RLock()
         self.listeners: list[Any] = []
         """Callables told `(lexicon)` after every teach/forget (completer, speech grammar)."""
         self.last_parse: ParseResult | None = None
@@ -124,6 +131,89 @@ class Session:
         lexicon, self.warnings = load_lexicon(self.lexicon_dir, self.base_lexicon)
         self._swap_lexicon(lexicon)
 
+    # -- speech -------------------------------------------------------------------------------
+
+    @property
+    def recognizer(self) -> Any:
+        """The speech recogniser for this lexicon, built on first use and regenerated after every teach/forget."""
+        with self._lock_speech:
+            if self._recognizer is None:
+                from nlrp_repl.speech import Recognizer
+
+                self._recognizer = Recognizer(self.lexicon)
+                self.listeners.append(self._speech_lexicon_changed)
+            return self._recognizer
+
+    def _speech_lexicon_changed(self, lexicon: Lexicon) -> None:
+        with self._lock_speech:
+            self._recognizer.update(lexicon)
+
+    def hear(self, audio: Any) -> Any:
+        """The text of one utterance (16 kHz mono int16): a `speech.Heard`; nothing is understood or done."""
+        recognizer = self.recognizer
+        with self._lock_speech:
+            return recognizer.recognize(audio)
+
+    def unsure(self, heard: Any) -> Reply:
+        """An utterance only the general language model heard: shown, not acted on, until someone confirms it."""
+        result = self.explain(heard.text)
+        reason = (
+            f"heard '{heard.text}' only with the general language model (less certain), so nothing was done; "
+            "say it again, or type it"
+        )
+        return self._remember(
+            Reply(heard.text, replace(result, kind="not_understood", reason=reason), "not_understood", reason)
+        )
+
+    # -- perception ---------------------------------------------------------------------------
+
+    def _with_perception(self, robot: Any) -> Any:
+        """Grasps find their object through the cameras, not from the simulator's poses."""
+        robot.controller.locate = self._locate
+        self._perception = None  # built for this robot's bodies on first use
+        return robot
+
+    @property
+    def perception(self) -> Any:
+        """The perception backend in use (built on first use)."""
+        if self._perception is None:
+            from nlrp_repl.perception import Perception
+
+            sim = self.robot.sim
+            bodies = {k: sim.bodies[k] for k in sim.object_keys()}
+            self._perception = Perception.create(self.perception_name, bodies, sim.robot)
+        return self._perception
+
+    def set_perception(self, name: str) -> None:
+        """Switch the backend ("net" or "oracle"); UsageError names the valid ones."""
+        from nlrp_repl.perception.segmenters import check_backend
+
+        self.perception_name, self._perception = check_backend(name), None
+
+    def look(self, camera: str = "bird") -> Any:
+        """What perception sees now from one camera (a `perception.Seen`)."""
+        return self.perception.look(self.robot.frames([camera])[camera])
+
+    def _locate(self, key: str) -> Any:
+        """Where an object to grasp is, from the bird's-eye camera, else the hand camera; Unreachable if unseen."""
+        from nlrp_repl.robot.sim import Footprint
+
+        looks = []
+        for camera in ("bird", "hand"):
+            seen = self.look(camera)
+            looks.append(seen)
+            found = [d for d in seen.of(key) if d.graspable] or seen.of(key)
+            if found:
+                d = found[0]
+                if d.problem:
+                    raise Unreachable(f"the {key} cannot be grasped from what the {camera} camera sees: {d.problem}")
+                return Footprint(d.center, d.narrow_yaw_rad, d.narrow_m, d.wide_m, d.bottom_m, d.top_m)
+        seen_keys = sorted({d.key for s in looks for d in s.detections})
+        raise Unreachable(
+            f"I cannot see the {key} from the bird's-eye or the hand camera ({self.perception_name} perception);"
+            f" I see: {listing(seen_keys) if seen_keys else 'nothing I know'}"
+        )
+
     # -- the world --------------------------------------------------------------------------
 
     @property
@@ -133,7 +223,7 @@ class Session:
             if self._robot is None:
                 from nlrp_repl.robot import Robot
 
-                self._robot = Robot(self.scene_name, self.lexicon)
+                self._robot = self._with_perception(Robot(self.scene_name, self.lexicon))
             return self._robot
 
     def warm_up(self) -> threading.Thread:
@@ -153,7 +243,7 @@ class Session:
         """Replace the world with a fresh one of scene `name` (SceneError if there is none)."""
         from nlrp_repl.robot import Robot
 
-        robot = Robot(name, self.lexicon)
+        robot = self._with_perception(Robot(name, self.lexicon))
         self.close()
         self._robot, self.scene_name, self._undo = robot, name, []
 
@@ -177,11 +267,21 @@ class Session:
 
     def take_snapshots(self) -> list[str]:
         """Write one snapshot per camera now (to the snapshot folder, or ./snapshots)."""
-        directory = self.snapshots_dir or Path("snapshots")
         self.commands += 1
+        return list(self._snapshot(self.snapshots_dir or Path("snapshots")))
+
+    def _snapshot(self, directory: Path, chosen: str | None = None) -> tuple[str, ...]:
+        """One PNG per camera, and what perception sees from the bird's-eye camera, annotated."""
+        from nlrp_repl.perception.annotate import annotate
+        from nlrp_repl.robot.cameras import write_png
+
         paths = [str(p) for p in self.robot.snapshot(directory, self.commands)]
+        seen = self.look("bird")
+        annotated = Path(directory) / f"{self.commands:04d}-seen.png"
+        write_png(annotated, annotate(seen.frame.rgb, seen.detections, seen.classes, chosen))
+        paths.append(str(annotated))
         self.snapshot_paths.extend(paths)
-        return paths
+        return tuple(paths)
 
     def world(self) -> dict[str, Any]:
         """The world facts now."""
@@ -261,8 +361,8 @@ class Session:
         self.commands += 1
         snapshots: tuple[str, ...] = ()
         if self.snapshots_dir is not None:
-            snapshots = tuple(str(p) for p in robot.snapshot(self.snapshots_dir, self.commands))
-            self.snapshot_paths.extend(snapshots)
+            grabbed = [c.object for c in reply.parse.clauses if c.event == "Grab"]
+            snapshots = self._snapshot(self.snapshots_dir, grabbed[-1] if grabbed else None)
         return replace(
             reply,
             status=status,

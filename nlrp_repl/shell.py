@@ -21,6 +21,7 @@ from prompt_toolkit.completion import Completer, Completion, DynamicCompleter
 from prompt_toolkit.document import Document
 from prompt_toolkit.enums import EditingMode
 from prompt_toolkit.history import FileHistory, InMemoryHistory
+from prompt_toolkit.key_binding import KeyBindings
 from prompt_toolkit.patch_stdout import StdoutProxy
 from rich.console import Console
 
@@ -29,6 +30,7 @@ from nlrp_repl.commands import CommandResult
 from nlrp_repl.engine import Reply, Session
 from nlrp_repl.errors import NlrpError
 from nlrp_repl.lexicon import Lexicon
+from nlrp_repl.speech.recognizer import Heard
 from nlrp_repl.transcript import Recorder, replay
 
 
@@ -97,6 +99,8 @@ class Shell:
         self.motion = "idle"
         self.last = "—"
         self.world: dict[str, Any] | None = None
+        self.suggested = ""
+        """Text put on the next prompt for the user to confirm (speech that was not certain)."""
         self.completer = LexiconCompleter(self._words(session.lexicon))
         session.listeners.append(self._lexicon_changed)
         history = FileHistory(str(history_path)) if history_path else InMemoryHistory()
@@ -109,6 +113,7 @@ class Shell:
             input=input,
             output=output,
             editing_mode=EditingMode.VI if session.settings.editing_mode == "vi" else EditingMode.EMACS,
+            key_bindings=self._keys(),
         )
         self._register_shell_commands()
 
@@ -137,6 +142,17 @@ class Shell:
         scene = self.session.scene_name
         return f" scene: {scene} │ holding: {holding} │ gripper: {gripper} │ {self.motion} │ last: {self.last}"
 
+    @staticmethod
+    def _keys() -> KeyBindings:
+        keys = KeyBindings()
+
+        @keys.add("f2")
+        def _listen(event: Any) -> None:
+            """F2: listen for one spoken command."""
+            event.app.exit(result=":listen")
+
+        return keys
+
     # -- the loop -----------------------------------------------------------------------------
 
     @property
@@ -156,7 +172,8 @@ class Shell:
             with self._background_output() if self._real_terminal() else contextlib.nullcontext():
                 while True:
                     try:
-                        text = self.prompt.prompt("nlrp> ", editing_mode=self._mode())
+                        default, self.suggested = self.suggested, ""
+                        text = self.prompt.prompt("nlrp> ", editing_mode=self._mode(), default=default)
                     except KeyboardInterrupt:
                         if self.moving:
                             self.session.stop()
@@ -198,8 +215,8 @@ class Shell:
         """Whether the prompt draws on this process's terminal (not an injected test input/output)."""
         return not self.injected and sys.stdout.isatty()
 
-    def dispatch(self, text: str) -> bool:
-        """Handle one line; False to leave.  Never raises for what the user typed."""
+    def dispatch(self, text: str, spoken: bool = False) -> bool:
+        """Handle one line (`spoken`: it came from speech); False to leave.  Never raises for what the user typed."""
         text = text.strip()
         if not text:
             return True
@@ -224,7 +241,7 @@ class Shell:
             if self.moving:
                 self.console.print("[yellow]the arm is moving:[/] say 'stop' first, or wait until it is done")
                 return True
-            self._english(text)
+            self._english(text, spoken)
         except NlrpError as exc:
             self.console.print(f"[bold red]error:[/] {exc}")
         except Exception as exc:  # the loop goes on; nothing learned or done is lost
@@ -232,20 +249,20 @@ class Shell:
             self.console.print("".join(traceback.format_exception(exc, limit=-3)), style="dim", markup=False)
         return True
 
-    def _english(self, text: str) -> None:
+    def _english(self, text: str, spoken: bool = False) -> None:
         reply = self.session.understand(text)
         self.console.print(views.parse_result(reply.parse, tree=self.session.settings.tree))
         if reply.status != "parsed":
-            self._finished(text, reply, shown=True)
+            self._finished(text, reply, shown=True, spoken=spoken)
             return
         self.motion = "moving"
         if self.background:
-            self.worker = threading.Thread(target=self._carry_out, args=(text, reply), daemon=True)
+            self.worker = threading.Thread(target=self._carry_out, args=(text, reply, spoken), daemon=True)
             self.worker.start()
         else:
-            self._carry_out(text, reply)
+            self._carry_out(text, reply, spoken)
 
-    def _carry_out(self, text: str, reply: Reply) -> None:
+    def _carry_out(self, text: str, reply: Reply, spoken: bool) -> None:
         out = self.bg_console if self.background else self.console
         try:
             done = self.session.carry_out(reply)
@@ -253,9 +270,23 @@ class Shell:
             self.motion = "error"
             out.print(f"[bold red]internal error while moving:[/] {exc!r}")
             return
-        self._finished(text, done, out=out)
+        self._finished(text, done, out=out, spoken=spoken)
 
-    def _finished(self, text: str, reply: Reply, shown: bool = False, out: Console | None = None) -> None:
+    def _heard(self, heard: Heard) -> bool:
+        """Speech in: certain text is handled as if typed; uncertain text waits on the prompt for a yes."""
+        self.console.print(views.heard(heard))
+        if heard.certain:
+            return self.dispatch(heard.text, spoken=True)
+        if heard.text:
+            self.suggested = heard.text
+            self.console.print("  not sure: press Enter to run it, edit it first, or Ctrl-U to drop it", style="dim")
+        else:
+            self.console.print("  nothing recognised: say it again (F2 or :listen), or type it", style="dim")
+        return True
+
+    def _finished(
+        self, text: str, reply: Reply, shown: bool = False, out: Console | None = None, spoken: bool = False
+    ) -> None:
         """Show the outcome (`shown`: the parse view already said why it was not understood)."""
         console = out or self.console
         if reply.world is not None:
@@ -271,10 +302,12 @@ class Shell:
         if self.session.settings.preview and reply.world is not None:
             console.print(views.half_block(self.session.robot.frames()["bird"].rgb, 56))
         if self.recorder is not None:
-            self.recorder.add(text, reply, None, reply.world)
+            self.recorder.add(text, reply, None, reply.world, spoken=spoken)
 
     def _command(self, text: str) -> bool:
         result = self.session.registry.run(text)
+        if isinstance(result.data, Heard):
+            return self._heard(result.data)
         if isinstance(result.data, Reply):
             self.console.print(views.parse_result(result.data.parse, tree=False))
             self._finished(text, result.data)
@@ -300,6 +333,27 @@ class Shell:
                 return CommandResult(lines=("not recording",))
             path, self.recorder = self.recorder.transcript.path, None
             return CommandResult(lines=(f"saved {path}",))
+
+        @reg.add(
+            "hear", ":hear FILE.wav", "recognise a recording (any rate, any channels) and handle it as if typed", 1, 1
+        )
+        def _hear(args: list[str]) -> CommandResult:
+            from nlrp_repl.speech.audio import read_wav
+
+            return CommandResult(data=self.session.hear(read_wav(Path(args[0]).expanduser())))
+
+        @reg.add("listen", ":listen", "say one command to the microphone (also F2); it ends at a pause")
+        def _listen(args: list[str]) -> CommandResult:
+            from nlrp_repl.speech.audio import record_utterance
+
+            self.session.recognizer  # noqa: B018 - built before listening, so the start of speech is not lost
+            self.console.print("listening... (speak; a pause ends it)", style="dim")
+            meter = views.LevelMeter(self.console.file)
+            try:
+                audio = record_utterance(on_level=meter.show)
+            finally:
+                meter.done()
+            return CommandResult(data=self.session.hear(audio))
 
         @reg.add("replay", ":replay FILE", "replay a transcript and report any mismatch", 1, 1)
         def _replay(args: list[str]) -> CommandResult:

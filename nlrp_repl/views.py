@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 from rich.console import Group, RenderableType
@@ -11,6 +12,7 @@ from rich.text import Text
 from rich.tree import Tree
 
 from nlrp_repl.domain import SDC, ParseResult, Step, TreeToken
+from nlrp_repl.speech.recognizer import Heard
 
 CATEGORY_STYLE = {
     "events": "bold magenta",
@@ -127,6 +129,36 @@ def parse_result(result: ParseResult, tree: bool = True) -> RenderableType:
     else:
         parts.append(Text(f"not understood: {result.reason}", style="bold yellow"))
     return Group(*parts)
+
+
+def heard(h: Heard) -> Text:
+    """What speech recognition heard, and how sure it is."""
+    out = Text("heard: ", style="bold")
+    out.append(h.text or "(nothing)", style="green" if h.certain else "yellow")
+    note = "command grammar" if h.certain else "general language model: less certain"
+    out.append(f"   [{note}, confidence {h.confidence:.2f}]", style="dim")
+    return out
+
+
+class LevelMeter:
+    """A one-line microphone level bar, redrawn in place while listening."""
+
+    WIDTH = 30
+    FULL_RMS = 4000.0
+
+    def __init__(self, file: Any) -> None:
+        self.file = file
+
+    def show(self, rms: float) -> None:
+        """Redraw the bar for one block's RMS level (16-bit units)."""
+        n = min(self.WIDTH, int(self.WIDTH * rms / self.FULL_RMS))
+        self.file.write(f"\r  level [{'#' * n}{' ' * (self.WIDTH - n)}]")
+        self.file.flush()
+
+    def done(self) -> None:
+        """Clear the bar's line."""
+        self.file.write("\r" + " " * (self.WIDTH + 12) + "\r")
+        self.file.flush()
 
 
 def status_line(status: str, reason: str | None, changes: Sequence[str]) -> Text:

@@ -1,7 +1,6 @@
 """Speech foundations: audio in (any WAV, clear errors), pronunciations, and the grammar built from the lexicon.
 
-The recogniser itself (pocketsphinx decoding) is not tested here: its accuracy on synthetic speech is
-not yet good enough to assert on (see issue 6's note).
+Recognition itself (pocketsphinx on espeak-ng speech) is in test_speech_recognition.py.
 """
 
 from __future__ import annotations

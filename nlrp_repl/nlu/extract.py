@@ -124,6 +124,9 @@ def tag(doc: Any, lexicon: Lexicon) -> list[Mention]:
                 i += length
                 continue
         length, readings = _lookup(lexicon, lowers, lemmas, i)
+        if readings == (("trigger", "anaphora"),) and length == 1 and doc[i].dep_ == "det" and doc[i].head.i > i:
+            i += 1  # "that cup", "this box": a determiner of the noun that follows, not a pronoun
+            continue
         if length:
             after_number = bool(mentions) and mentions[-1].has("number") and mentions[-1].end == i
             if any(c == "units" for c, _ in readings):

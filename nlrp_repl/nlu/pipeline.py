@@ -15,10 +15,23 @@ _GLUED_UNIT = re.compile(r"(?<=\d)(?=(?:mm|cm|m|deg|rad|in|ft|°)\b)", re.IGNORE
 
 @lru_cache(maxsize=1)
 def nlp() -> Any:
-    """The English pipeline (tagger, parser, lemmatizer); NER is not needed and stays off."""
-    import spacy
+    """The English pipeline (tagger, parser, lemmatizer); NER is not needed and stays off.
 
-    return spacy.load(MODEL, exclude=["ner"])
+    spaCy's thinc imports torch whenever it is installed (2 s, for GPU and transformer support this
+    pipeline does not use).  torch is kept out while spaCy loads; perception imports it on first use.
+    """
+    import sys
+
+    hidden = "torch" not in sys.modules
+    if hidden:
+        sys.modules["torch"] = None  # type: ignore[assignment]  # `import torch` raises ImportError
+    try:
+        import spacy
+
+        return spacy.load(MODEL, exclude=["ner"])
+    finally:
+        if hidden and sys.modules.get("torch", 0) is None:
+            del sys.modules["torch"]
 
 
 def clean(text: str) -> str:

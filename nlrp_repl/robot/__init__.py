@@ -112,9 +112,10 @@ class Robot:
         """The world facts (see `nlrp run --json`)."""
         return world_facts(self.sim, self.containers, self.holding)
 
-    def frames(self) -> dict[str, Frame]:
-        """Render every camera of the scene."""
-        return {name: render(self.sim, cam) for name, cam in self.scene.cameras.items()}
+    def frames(self, names: list[str] | None = None) -> dict[str, Frame]:
+        """Render the named cameras (default: every camera of the scene)."""
+        cams = self.scene.cameras
+        return {name: render(self.sim, cams[name]) for name in (names or list(cams))}
 
     def snapshot(self, directory: Path, index: int) -> list[Path]:
         """Write one PNG per camera, named so that they sort in command order (0001-hand.png ...)."""

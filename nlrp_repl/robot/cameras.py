@@ -6,6 +6,7 @@ import struct
 import zlib
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -41,8 +42,8 @@ def _view(sim: Sim, cam: Camera) -> tuple[list[float], list[float], list[float]]
     return list(eye), list(eye + forward * 0.1), list(up)
 
 
-def render(sim: Sim, cam: Camera) -> Frame:
-    """Render one camera with pybullet's TinyRenderer (CPU)."""
+def render(sim: Sim, cam: Camera, light: dict[str, Any] | None = None) -> Frame:
+    """Render one camera with pybullet's TinyRenderer (CPU); `light`: getCameraImage's light arguments."""
     p = sim.p
     eye, target, up = _view(sim, cam)
     view = p.computeViewMatrix(eye, target, up)
@@ -55,6 +56,7 @@ def render(sim: Sim, cam: Camera) -> Frame:
         proj,
         renderer=sim.pb.ER_TINY_RENDERER,
         flags=sim.pb.ER_SEGMENTATION_MASK_OBJECT_AND_LINKINDEX,
+        **(light or {}),
     )
     rgba = np.reshape(np.asarray(rgba, dtype=np.uint8), (cam.height, cam.width, 4))
     zbuf = np.reshape(np.asarray(depth, dtype=np.float64), (cam.height, cam.width))

@@ -21,7 +21,7 @@ from nlrp_repl.lexicon.model import Lexicon
 from nlrp_repl.robot import trajectory as traj
 from nlrp_repl.robot.kinematics import PandaKinematics, rotation_top_down
 from nlrp_repl.robot.plan import Plan, Segment
-from nlrp_repl.robot.sim import Sim
+from nlrp_repl.robot.sim import Footprint, Sim
 
 REACH_M = 0.855
 SHOULDER = np.array([0.0, 0.0, 0.333])
@@ -60,6 +60,8 @@ class Controller:
         """For the held object: the TCP's height above the object's bottom [m]."""
         self.pending_grasp_offset = 0.0
         """The grasp offset of the grab being executed (becomes grasp_offset_m when it closes)."""
+        self.locate: Callable[[str], Footprint] = sim.footprint
+        """Where an object to grasp is: the simulator's own pose, unless perception is plugged in (see engine)."""
 
     # -- entry point ------------------------------------------------------------------------
 
@@ -228,7 +230,7 @@ class Controller:
         a long one also a little off its middle along its length, so that a neighbour in the way of
         the hand does not rule the grasp out.
         """
-        f = self.sim.footprint(key)
+        f = self.locate(key)
         z = max(f.top_m - 0.03, (f.top_m + f.bottom_m) / 2, f.bottom_m + 0.012)
         round_ = f.wide_m - f.narrow_m < 0.01
         turns = range(6) if round_ else range(1)

@@ -19,13 +19,20 @@ SILENCE_RMS = 60.0
 
 
 def to_16k_mono(samples: np.ndarray, rate: int) -> np.ndarray:
-    """Mix to mono and resample to 16 kHz (linear interpolation), as int16."""
+    """Mix to mono and resample to 16 kHz, as int16.
+
+    Resampling is band-limited (the spectrum cut or zero-padded, as scipy's `resample`): plain
+    interpolation folds the 8-11 kHz content of 22 kHz speech onto the band the acoustic model
+    hears, and cost a third of the words in tests.
+    """
     x = samples.astype(np.float64)
     if x.ndim == 2:
         x = x.mean(axis=1)
     if rate != RATE and len(x) > 1:
         n = round(len(x) * RATE / rate)
-        x = np.interp(np.linspace(0, len(x) - 1, n), np.arange(len(x)), x)
+        spectrum = np.fft.rfft(x)
+        keep = min(len(spectrum), n // 2 + 1)
+        x = np.fft.irfft(spectrum[:keep], n) * (n / len(x))
     return np.clip(x, -32768, 32767).astype(np.int16)
 
 

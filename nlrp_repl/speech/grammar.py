@@ -20,7 +20,7 @@ from collections import Counter, defaultdict
 from collections.abc import Iterable
 from dataclasses import dataclass
 
-from nlrp_repl.lexicon.model import Lexicon
+from nlrp_repl.lexicon.model import Entry, Lexicon
 from nlrp_repl.numberwords import TENS, UNITS
 from nlrp_repl.paths import BASE_LEXICON_DIR
 
@@ -77,6 +77,10 @@ def spoken_number(rng: random.Random, low: int = 1, high: int = 99) -> str:
     return words
 
 
+Words = list[list[str]]
+"""A category's entries, each its speakable words with the common one first."""
+
+
 class _Templates:
     """Sentence templates over the lexicon's categories."""
 
@@ -84,49 +88,46 @@ class _Templates:
         settings = speech_settings()
         self.rng = rng
         objects = lexicon.category("objects")
-
-        def event_words(key: str) -> list[str]:
-            return speakable(events[key].words) if key in events else []
-
-        def interleave(entries: Iterable[object]) -> list[str]:
-            """Each entry's first word, then each one's second ... (common words first)."""
-            lists = [speakable(e.words) for e in entries]  # type: ignore[attr-defined]
-            return [w for i in range(max(map(len, lists), default=0)) for ws in lists if i < len(ws) for w in [ws[i]]]
-
-        kinds: dict[str, list[str]] = defaultdict(list)
-        for kind in {str(e.get("kind")) for e in objects.values()}:
-            kinds[kind] = interleave(e for e in objects.values() if e.get("kind") == kind)
         events = lexicon.category("events")
 
-        self.by_event = {key: event_words(key) for key in events}
-        self.things = kinds["scene"] + kinds["container"]
-        self.parts = kinds["robot"]
-        self.joints = [w for w in kinds["joint"] if w not in ("joint", "axis", "motor", "servo")]
-        self.directions = interleave(lexicon.category("directions").values())
-        self.relations = interleave(lexicon.category("relations").values())
+        def entries(values: Iterable[Entry]) -> Words:
+            return [ws for ws in (speakable(e.words) for e in values) if ws]
+
+        def of_kind(*kinds: str) -> Words:
+            return entries(e for e in objects.values() if e.get("kind") in kinds)
+
         units = lexicon.category("units")
-        self.lengths = interleave(e for e in units.values() if e.get("quantity") == "length")
-        self.angles = interleave(e for e in units.values() if e.get("quantity") == "angle")
-        self.vague = speakable(lexicon.vague.get("words", []))
-        self.split = speakable([*lexicon.triggers.split, *lexicon.triggers.reverse])
-        self.learn = speakable(lexicon.triggers.learn)
-        self.fillers = speakable(settings["fillers"])
-        self.anaphora = speakable(lexicon.triggers.anaphora)
+        self.by_event = {key: speakable(e.words) for key, e in events.items()}
+        self.things = of_kind("scene", "container")
+        self.places = of_kind("scene", "container", "surface")
+        self.parts = of_kind("robot")
+        self.joints = [[w for w in ws if w not in ("joint", "axis", "motor", "servo")] for ws in of_kind("joint")]
+        self.joints = [ws for ws in self.joints if ws]
+        self.directions = entries(lexicon.category("directions").values())
+        self.relations = entries(lexicon.category("relations").values())
+        self.lengths = entries(e for e in units.values() if e.get("quantity") == "length")
+        self.angles = entries(e for e in units.values() if e.get("quantity") == "angle")
+        self.vague = [speakable(lexicon.vague.get("words", []))]
+        self.split = [speakable([*lexicon.triggers.split, *lexicon.triggers.reverse])]
+        self.learn = [speakable(lexicon.triggers.learn)]
+        self.fillers = [speakable(settings["fillers"])]
+        self.anaphora = [speakable(lexicon.triggers.anaphora)]
         self.known = speakable(lexicon.all_words())
         self.new = speakable([*settings["teachable"], *(lw.word for lw in lexicon.learned), *related])
 
-    def pick(self, options: list[str]) -> str:
-        """A word of a list, the first ones (the common words of each entry) far more often."""
+    def pick(self, words: Words) -> str:
+        """An entry at random, then one of its words, the first (common) ones far more often."""
+        options = self.rng.choice(words) if words else []
         if not options:
             return ""
         weights = [1.0 / (i + 1) for i in range(len(options))]
         return self.rng.choices(options, weights)[0]
 
     def event(self, *keys: str) -> str:
-        return self.pick([w for k in keys for w in self.by_event.get(k, [])])
+        return self.pick([self.by_event[k] for k in keys if self.by_event.get(k)])
 
     def det(self) -> str:
-        return self.pick(["the", "the", "the", "a", "my", "your", "that"])
+        return self.rng.choices(["the", "a", "that", "this", "my", "your"], [12, 2, 1, 1, 1, 1])[0]
 
     def thing(self) -> str:
         return f"{self.det()} {self.pick(self.things)}" if self.rng.random() < 0.85 else self.pick(self.anaphora)
@@ -143,35 +144,37 @@ class _Templates:
     def clause(self) -> str:
         r = self.rng.random()
         by = "by " if self.rng.random() < 0.4 else ""
-        if r < 0.2:
+        if r < 0.16:
             return f"{self.event('Grab')} {self.thing()}"
-        if r < 0.38:
-            where = f"{self.pick(self.relations)} {self.det()} {self.pick(self.things)}"
+        if r < 0.32:
+            where = f"{self.pick(self.relations)} {self.det()} {self.pick(self.places)}"
             return f"{self.event('Place', 'Move')} {self.thing()} {where}"
-        if r < 0.55:
+        if r < 0.48:
             part = f"the {self.pick(self.parts)} " if self.rng.random() < 0.3 else ""
             if self.rng.random() < 0.5:
                 return f"{self.event('Move')} {part}{self.pick(self.directions)} {by}{self.length()}"
             return f"{self.event('Move')} {part}{by}{self.length()} {self.pick(self.directions)}"
-        if r < 0.7:
+        if r < 0.62:
             joint = (
                 f"joint {spoken_number(self.rng, 1, 7)}" if self.rng.random() < 0.6 else f"the {self.pick(self.joints)}"
             )
             return f"{self.event('Move', 'Rotate')} {joint} {by}{self.angle()}"
-        if r < 0.76:
+        if r < 0.68:
             return f"{self.event('Rotate')} the {self.pick(self.parts)} {self.pick(self.directions)} {by}{self.angle()}"
-        if r < 0.82:
+        if r < 0.74:
             return f"{self.pick(self.directions)} {self.length()}"
-        if r < 0.9:
+        if r < 0.8:
+            return f"{self.event('Move', 'Place')} {self.thing()} {self.pick(self.directions)}"
+        if r < 0.88:
             return f"{self.event('Open', 'Close')} the {self.pick(self.parts)}"
         return self.event("Stop", "Start", "Recover", "Home", "Open", "Close")
 
     def sentence(self) -> str:
         r = self.rng.random()
         if r < 0.06:
-            return f"{self.pick(self.new)} {self.pick(self.learn)} {self.pick(self.known)}"
+            return f"{self.rng.choice(self.new)} {self.pick(self.learn)} {self.rng.choice(self.known)}"
         if r < 0.08:
-            return f"forget {self.pick(self.new)}"
+            return f"forget {self.rng.choice(self.new)}"
         parts = [self.clause()]
         while self.rng.random() < 0.3 and len(parts) < 4:
             parts.append(f"{self.pick(self.split)} {self.clause()}")

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 import tempfile
+import time
 from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
@@ -19,13 +20,30 @@ import numpy as np
 
 from nlrp_repl.lexicon.model import Lexicon
 from nlrp_repl.speech import grammar
+from nlrp_repl.speech.audio import RATE
 from nlrp_repl.speech.pronounce import pronounce
 
 GRAMMAR = "nlrp_grammar"
-LANGUAGE_WEIGHT = 12.0
-"""Trust in the word model over the acoustics (pocketsphinx's default is 6.5): a small closed grammar earns more."""
+LANGUAGE_WEIGHT = 8.0
+"""Trust in the word model over the acoustics (pocketsphinx's default is 6.5).
+Of 8, 12 and 20, 8 heard the most benchmark commands right."""
 OUT_OF_GRAMMAR_SCORE_PER_FRAME = 40.0
 """A grammar path scoring this much worse per frame than the free language model is taken as wrong."""
+DITHER_RMS = 8.0
+"""Noise (16-bit units) added before decoding.  Synthesised or edited audio holds runs of exact zeros
+between words; their log energy is minus infinity to the feature extractor, which then labels the
+following words silence ("open the gripper" was heard as "open").  A microphone never gives exact
+zeros; the noise is 50 dB below speech and seeded, so a file always decodes the same way."""
+
+
+@dataclass(frozen=True)
+class Decoding:
+    """One search's result: its text, path score, frames decoded and decoding time."""
+
+    text: str
+    score: float
+    frames: int
+    seconds: float
 
 
 @dataclass(frozen=True)
@@ -37,6 +55,11 @@ class Heard:
     confidence: float
     seconds: float = 0.0
     decode_s: float = 0.0
+
+    @property
+    def certain(self) -> bool:
+        """Whether the command grammar heard it (act on it); otherwise show it and ask first."""
+        return self.source == "grammar" and bool(self.text)
 
     def to_json(self) -> dict[str, Any]:
         """The `heard` field of `nlrp parse --json --audio`."""
@@ -77,32 +100,37 @@ class Recognizer:
         in_grammar = all(w in self.grammar.words for w in word.lower().split())
         return in_grammar, how or "dictionary"
 
-    def _decode(self, search: str, audio: np.ndarray) -> tuple[str, float, int]:
+    def decode(self, audio: np.ndarray, search: str = GRAMMAR) -> Decoding:
+        """One search over one utterance (16 kHz mono int16): GRAMMAR, or `lm_search` (the full language model)."""
+        t = time.perf_counter()
         d = self.decoder
         d.activate_search(search)
         d.start_utt()
-        d.process_raw(audio.tobytes(), no_search=False, full_utt=True)
+        d.process_raw(dithered(audio).tobytes(), no_search=False, full_utt=True)
         d.end_utt()
         hyp = d.hyp()
         frames = max(1, d.n_frames())
+        seconds = time.perf_counter() - t
         if hyp is None:
-            return "", -math.inf, frames
-        return hyp.hypstr.strip(), float(hyp.best_score), frames
+            return Decoding("", -math.inf, frames, seconds)
+        return Decoding(hyp.hypstr.strip(), float(hyp.best_score), frames, seconds)
 
     def recognize(self, audio: np.ndarray) -> Heard:
         """The text of one utterance (16 kHz mono int16)."""
-        import time
-
-        t = time.perf_counter()
-        text, score, frames = self._decode(GRAMMAR, audio)
-        lm_text, lm_score, _ = self._decode(self.lm_search, audio)
-        decode_s = time.perf_counter() - t
-        seconds = audio.size / 16000
-        gap = (lm_score - score) / frames if text else math.inf
-        if text and gap < OUT_OF_GRAMMAR_SCORE_PER_FRAME:
-            lm_words = set(lm_text.split())
-            words = text.split()
+        g = self.decode(audio, GRAMMAR)
+        lm = self.decode(audio, self.lm_search)
+        seconds = audio.size / RATE
+        gap = (lm.score - g.score) / g.frames if g.text else math.inf
+        if g.text and gap < OUT_OF_GRAMMAR_SCORE_PER_FRAME:
+            lm_words = set(lm.text.split())
+            words = g.text.split()
             overlap = sum(w in lm_words for w in words) / len(words)
             confidence = max(0.5, min(1.0, 0.6 + 0.4 * overlap))
-            return Heard(text, "grammar", confidence, seconds, decode_s)
-        return Heard(lm_text, "language_model", 0.3 if lm_text else 0.0, seconds, decode_s)
+            return Heard(g.text, "grammar", confidence, seconds, g.seconds + lm.seconds)
+        return Heard(lm.text, "language_model", 0.3 if lm.text else 0.0, seconds, g.seconds + lm.seconds)
+
+
+def dithered(audio: np.ndarray) -> np.ndarray:
+    """The audio with DITHER_RMS of seeded noise added (see DITHER_RMS)."""
+    noise = np.random.default_rng(0).normal(0.0, DITHER_RMS, audio.size)
+    return np.clip(audio.astype(np.float64) + noise, -32768, 32767).astype(np.int16)

@@ -1,0 +1,129 @@
+"""Training data rendered by the project itself: domain-randomised scenes, labelled by the simulator.
+
+Labels come from pybullet's segmentation buffer, mapped to lexicon object keys.
+
+Randomised per image: where each object stands and its yaw, its colour (within its own range), the
+table's colour, the light (direction, colour, ambient/diffuse/specular, shadows), distractor shapes
+(labelled background), the arm's pose, and the bird's-eye camera's position and aim.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Iterator
+from dataclasses import dataclass
+
+import numpy as np
+
+from nlrp_repl.perception.segmenters import OracleSegmenter
+from nlrp_repl.robot.cameras import Frame, render
+from nlrp_repl.robot.sim import Sim
+from nlrp_repl.scene import Scene
+
+COLOUR_JITTER = 0.12
+"""How far each colour channel may stray from the object's own colour."""
+DISTRACTORS = 3
+AREA = ((0.22, 0.78), (-0.5, 0.5))
+"""Where objects are put (x, y ranges in the base frame [m])."""
+
+
+@dataclass(frozen=True)
+class Example:
+    """One rendered image with its label image (class indices) and the frame it came from."""
+
+    rgb: np.ndarray
+    labels: np.ndarray
+    frame: Frame
+
+
+class Randomiser:
+    """Renders randomised examples of one scene (reproducible from its seed)."""
+
+    def __init__(self, scene: Scene, seed: int) -> None:
+        self.scene = scene
+        self.rng = np.random.default_rng(seed)
+        self.sim = Sim(scene)
+        self.keys = self.sim.object_keys()
+        self.oracle = OracleSegmenter({k: self.sim.bodies[k] for k in self.keys}, self.sim.robot)
+        self.distractors = [self._distractor() for _ in range(DISTRACTORS)]
+
+    @property
+    def classes(self) -> list[str]:
+        """Class names by index (background, the robot, then the scene's objects)."""
+        return self.oracle.classes
+
+    def _distractor(self) -> int:
+        p = self.sim.p
+        if self.rng.random() < 0.5:
+            shape = p.createVisualShape(p.GEOM_BOX, halfExtents=list(self.rng.uniform(0.01, 0.04, 3)))
+        else:
+            shape = p.createVisualShape(p.GEOM_SPHERE, radius=float(self.rng.uniform(0.01, 0.03)))
+        return int(p.createMultiBody(baseMass=0, baseVisualShapeIndex=shape, basePosition=[0, 0, -1]))
+
+    def _place_all(self) -> None:
+        spots: list[tuple[float, float]] = []
+        for key in self.keys:
+            for _ in range(100):
+                xy = (float(self.rng.uniform(*AREA[0])), float(self.rng.uniform(*AREA[1])))
+                if all(math.dist(xy, s) > 0.14 for s in spots):
+                    break
+            spots.append(xy)
+            self.sim.move_object(key, xy, float(self.rng.uniform(-180, 180)))
+        p = self.sim.p
+        for body in self.distractors:
+            xy = (float(self.rng.uniform(0.0, 0.9)), float(self.rng.uniform(-0.7, 0.7)))
+            if self.rng.random() < 0.3 or any(math.dist(xy, s) < 0.08 for s in spots):
+                xy = (5.0, 5.0)  # out of sight this time
+            p.resetBasePositionAndOrientation(body, [xy[0], xy[1], 0.03], p.getQuaternionFromEuler([0, 0, 0]))
+            p.changeVisualShape(body, -1, rgbaColor=[*self.rng.uniform(0, 1, 3), 1.0])
+
+    def _colours(self) -> None:
+        p = self.sim.p
+        for obj in self.scene.objects:
+            base = np.array(obj.colour[:3])
+            colour = np.clip(base + self.rng.uniform(-COLOUR_JITTER, COLOUR_JITTER, 3), 0, 1)
+            p.changeVisualShape(self.sim.bodies[obj.key], -1, rgbaColor=[*colour, 1.0])
+        table = np.clip(np.array(self.scene.table_colour[:3]) + self.rng.uniform(-0.25, 0.25, 3), 0, 1)
+        p.changeVisualShape(self.sim.table, -1, rgbaColor=[*table, 1.0])
+
+    def _arm(self) -> None:
+        home = self.sim.named_pose("home" if self.rng.random() < 0.5 else "view")
+        self.sim.reset_arm(home + self.rng.normal(0, 0.25, home.size))
+
+    def _light(self) -> dict[str, object]:
+        direction = [*self.rng.uniform(-1, 1, 2), float(self.rng.uniform(0.5, 1.5))]
+        return {
+            "lightDirection": direction,
+            "lightColor": list(self.rng.uniform(0.8, 1.0, 3)),
+            "lightAmbientCoeff": float(self.rng.uniform(0.3, 0.7)),
+            "lightDiffuseCoeff": float(self.rng.uniform(0.3, 0.7)),
+            "lightSpecularCoeff": float(self.rng.uniform(0.0, 0.3)),
+            "shadow": int(self.rng.random() < 0.5),
+        }
+
+    def _camera(self, name: str = "bird") -> object:
+        cam = self.scene.cameras[name]
+        if cam.eye is None or cam.target is None:
+            return cam
+        eye = np.array(cam.eye) + self.rng.normal(0, [0.03, 0.03, 0.05])
+        target = np.array(cam.target) + self.rng.normal(0, 0.03, 3)
+        return dataclasses.replace(cam, eye=tuple(eye), target=tuple(target))
+
+    def example(self) -> Example:
+        """One new randomised image and its labels."""
+        self._place_all()
+        self._colours()
+        self._arm()
+        frame = render(self.sim, self._camera(), self._light())  # type: ignore[arg-type]
+        labels, _ = self.oracle.segment(frame)
+        return Example(frame.rgb, labels, frame)
+
+    def examples(self, n: int) -> Iterator[Example]:
+        """N new randomised images."""
+        for _ in range(n):
+            yield self.example()
+
+    def close(self) -> None:
+        """Free the simulator."""
+        self.sim.close()

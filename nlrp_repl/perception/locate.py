@@ -1,0 +1,98 @@
+"""From a label image and depth to objects on the table: OpenCV on each mask, deprojection to the base frame.
+
+Each connected region of one class is one object.  Its pixels are deprojected with the camera
+intrinsics and pose; a minimum-area rectangle of their base-frame x, y gives the centre, the heading
+of the narrow side and both extents; the top is the 99th percentile of their heights (objects rest on
+the table, z = 0).  A region too small is dropped; one cut by the image border is marked, so that
+it is not grasped from a partial view (the controller refuses objects wider than the opening).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+MIN_PIXELS = 40
+"""Fewer pixels than this is noise, not an object (from the bird's-eye camera a pixel is about 5 mm)."""
+TABLE_Z_M = 0.0
+
+
+@dataclass(frozen=True)
+class Detection:
+    """One object perception found: its class, where it is, how big, and whether and how it can be grasped.
+
+    center: middle of its box in the base frame [m]; narrow_yaw_rad: direction of its narrow side;
+    pixels: its mask (H×W bool) in the image it came from; confidence: the mean class probability
+    over the mask (1.0 for the oracle); problem: why it cannot be grasped, or None.
+    """
+
+    key: str
+    center: np.ndarray
+    narrow_yaw_rad: float
+    narrow_m: float
+    wide_m: float
+    bottom_m: float
+    top_m: float
+    confidence: float
+    pixels: np.ndarray
+    rect_px: tuple[tuple[float, float], tuple[float, float], float]
+    problem: str | None = None
+
+    @property
+    def graspable(self) -> bool:
+        """Whether nothing rules out a grasp."""
+        return self.problem is None
+
+
+def deproject(frame: Any, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
+    """Pixels (row, col) with the frame's depth → points in the base frame (N×3)."""
+    fx, fy, cx, cy = frame.intrinsics
+    z = frame.depth_m[rows, cols]
+    x = (cols + 0.5 - cx) / fx * z
+    y = -(rows + 0.5 - cy) / fy * z
+    cam = np.stack([x, y, -z, np.ones_like(z)], axis=0)  # OpenGL camera: looks along -z, y up
+    return (frame.camera_to_base @ cam)[:3].T
+
+
+def locate(frame: Any, labels: np.ndarray, probability: np.ndarray, classes: list[str]) -> list[Detection]:
+    """Every object in a label image (class index per pixel; 0 is background) of one camera frame."""
+    import cv2
+
+    out: list[Detection] = []
+    height, width = labels.shape
+    for index, key in enumerate(classes):
+        if index == 0 or key.startswith("_"):  # background and non-object classes (the robot)
+            continue
+        mask = (labels == index).astype(np.uint8)
+        if not mask.any():
+            continue
+        count, regions, stats, _ = cv2.connectedComponentsWithStats(mask, connectivity=8)
+        for region in range(1, count):
+            if stats[region, cv2.CC_STAT_AREA] < MIN_PIXELS:
+                continue
+            pixels = regions == region
+            rows, cols = np.nonzero(pixels)
+            points = deproject(frame, rows, cols)
+            x, y, w, h = (int(v) for v in stats[region, :4])
+            on_border = x == 0 or y == 0 or x + w >= width or y + h >= height
+            out.append(_detection(key, points, pixels, float(probability[pixels].mean()), on_border, cv2))
+    return out
+
+
+def _detection(
+    key: str, points: np.ndarray, pixels: np.ndarray, confidence: float, on_border: bool, cv2: Any
+) -> Detection:
+    (cx, cy), (a, b), angle = cv2.minAreaRect(points[:, :2].astype(np.float32))
+    # the rectangle's first side lies along `angle`; the narrow side's direction is across the other one
+    narrow, wide = (a, b) if a < b else (b, a)
+    side_angle = math.radians(angle) if a < b else math.radians(angle) + math.pi / 2
+    yaw = (side_angle + math.pi / 2) % math.pi - math.pi / 2
+    top = float(np.percentile(points[:, 2], 99))
+    center = np.array([cx, cy, (top + TABLE_Z_M) / 2])
+    ys, xs = np.nonzero(pixels)
+    rect_px = cv2.minAreaRect(np.stack([xs, ys], axis=1).astype(np.float32))
+    problem = "it is cut off at the edge of the image" if on_border else None
+    return Detection(key, center, yaw, float(narrow), float(wide), TABLE_Z_M, top, confidence, pixels, rect_px, problem)

@@ -1,0 +1,77 @@
+"""Segmentation backends behind one interface: an image in, a class per pixel (and its probability) out.
+
+`oracle` reads the simulator's segmentation buffer (exact; for tests and comparison), `net` runs the
+project's own trained network.  Another backend (say, Mask R-CNN weights of your own) needs only a
+`segment(frame) -> (labels, probability)` method and a `classes` list, added to `BACKENDS`.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any, Protocol
+
+import numpy as np
+
+from nlrp_repl.errors import UsageError, listing
+from nlrp_repl.paths import DATA_DIR
+
+CHECKPOINT = DATA_DIR / "segmenter.pt"
+ROBOT_CLASS = "_robot"
+"""The arm's class: learnt so that it is not taken for an object; never a detection."""
+
+
+class Segmenter(Protocol):
+    """What perception needs from a segmentation backend."""
+
+    name: str
+    classes: list[str]
+    """Class names by index; 0 is the background, names starting with '_' are not objects."""
+
+    def segment(self, frame: Any) -> tuple[np.ndarray, np.ndarray]:
+        """Labels (H×W class indices) and the probability of each pixel's label (H×W)."""
+        ...
+
+
+class OracleSegmenter:
+    """The simulator's own segmentation buffer, mapped from body ids to lexicon keys."""
+
+    name = "oracle"
+
+    def __init__(self, bodies: dict[str, int], robot_body: int) -> None:
+        self.classes = ["background", ROBOT_CLASS, *bodies]
+        self._lut = {robot_body: 1, **{body: i + 2 for i, body in enumerate(bodies.values())}}
+
+    def segment(self, frame: Any) -> tuple[np.ndarray, np.ndarray]:
+        """Each body's pixels get its class; probability 1 everywhere."""
+        labels = np.zeros(frame.segmentation.shape, dtype=np.int64)
+        for body, index in self._lut.items():
+            labels[frame.segmentation == body] = index
+        return labels, np.ones(labels.shape)
+
+
+class NetSegmenter:
+    """The trained network (see `train`): runs on the CPU."""
+
+    name = "net"
+
+    def __init__(self, checkpoint: Path = CHECKPOINT) -> None:
+        from nlrp_repl.perception.net import load
+
+        self.model, self.card = load(checkpoint)
+        self.classes = list(self.card["classes"])
+
+    def segment(self, frame: Any) -> tuple[np.ndarray, np.ndarray]:
+        """The network's most probable class per pixel."""
+        from nlrp_repl.perception.net import predict
+
+        return predict(self.model, frame.rgb)
+
+
+BACKENDS = ("net", "oracle")
+
+
+def check_backend(name: str) -> str:
+    """The backend's name, or a UsageError naming the valid ones."""
+    if name not in BACKENDS:
+        raise UsageError(f"unknown perception backend '{name}'; valid: {listing(BACKENDS)}")
+    return name

@@ -1,0 +1,150 @@
+"""`nlrp train-segmenter`: render a randomised data set, train the U-Net, report per-class IoU, save the checkpoint.
+
+Reproducible from the seed: the training images come from seed S, the validation images from S + 1
+(scenes never seen in training), and torch is seeded with S.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Sequence
+from datetime import date
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+from torch import nn
+
+from nlrp_repl.perception.dataset import Randomiser
+from nlrp_repl.perception.net import WIDTHS, UNet, predict, save, to_input
+from nlrp_repl.scene import load_scene
+
+BATCH = 8
+LEARNING_RATE = 3e-3
+
+
+def render_set(
+    scenes: Sequence[str], n: int, seed: int, progress: Callable[[int], None]
+) -> tuple[np.ndarray, np.ndarray, list[str]]:
+    """N images (split evenly over the scenes) and their labels; the class list must agree across scenes."""
+    images, labels = [], []
+    classes: list[str] | None = None
+    for i, name in enumerate(scenes):
+        randomiser = Randomiser(load_scene(name), seed * 1000 + i)
+        try:
+            if classes is None:
+                classes = randomiser.classes
+            elif randomiser.classes != classes:
+                raise ValueError(f"scene '{name}' has classes {randomiser.classes}, the first had {classes}")
+            for example in randomiser.examples(n // len(scenes) + (i < n % len(scenes))):
+                images.append(example.rgb)
+                labels.append(example.labels)
+                progress(1)
+        finally:
+            randomiser.close()
+    assert classes is not None
+    return np.stack(images), np.stack(labels), classes
+
+
+def iou_per_class(predicted: np.ndarray, truth: np.ndarray, n_classes: int) -> list[float]:
+    """Intersection over union of each class over a set of label images (nan where a class never occurs)."""
+    out = []
+    for c in range(n_classes):
+        p, t = predicted == c, truth == c
+        union = np.logical_or(p, t).sum()
+        out.append(float(np.logical_and(p, t).sum() / union) if union else float("nan"))
+    return out
+
+
+def class_weights(labels: np.ndarray, n_classes: int) -> torch.Tensor:
+    """Inverse square-root frequency: small objects count, background does not drown them."""
+    counts = np.bincount(labels.ravel(), minlength=n_classes).astype(np.float64) + 1.0
+    w = 1.0 / np.sqrt(counts / counts.sum())
+    return torch.tensor(w / w.mean(), dtype=torch.float32)
+
+
+def train(
+    scenes: Sequence[str] = ("tabletop",),
+    images: int = 1200,
+    epochs: int = 12,
+    seed: int = 0,
+    out: Path | None = None,
+    progress: Any = None,
+    validation: int = 100,
+) -> dict[str, Any]:
+    """Train and save; returns the card (data, classes, seed, per-class IoU, time)."""
+    torch.manual_seed(seed)
+    rng = np.random.default_rng(seed)
+    t0 = time.perf_counter()
+    step = progress or (lambda task, n: None)
+    x, y, classes = render_set(scenes, images, seed, lambda n: step("render", n))
+    vx, vy, _ = render_set(scenes, validation, seed + 1, lambda n: step("render", n))
+    model = UNet(len(classes))
+    loss_fn = nn.CrossEntropyLoss(weight=class_weights(y, len(classes)))
+    optimiser = torch.optim.AdamW(model.parameters(), lr=LEARNING_RATE, weight_decay=1e-4)
+    batches = int(np.ceil(len(x) / BATCH))
+    schedule = torch.optim.lr_scheduler.OneCycleLR(optimiser, LEARNING_RATE, total_steps=epochs * batches)
+    for _ in range(epochs):
+        model.train()
+        order = rng.permutation(len(x))
+        for b in range(batches):
+            idx = order[b * BATCH : (b + 1) * BATCH]
+            rgb = x[idx]
+            if rng.random() < 0.5:  # brightness / contrast jitter on top of the rendered lighting
+                rgb = np.clip(rgb * rng.uniform(0.8, 1.2) + rng.uniform(-20, 20), 0, 255).astype(np.uint8)
+            loss = loss_fn(model(to_input(rgb)), torch.from_numpy(y[idx]))
+            optimiser.zero_grad()
+            loss.backward()
+            optimiser.step()
+            schedule.step()
+            step("train", 1)
+    model.eval()
+    predicted = np.stack([predict(model, im)[0] for im in vx])
+    ious = iou_per_class(predicted, vy, len(classes))
+    card = {
+        "classes": classes,
+        "widths": list(WIDTHS),
+        "scenes": list(scenes),
+        "images": images,
+        "validation_images": validation,
+        "epochs": epochs,
+        "seed": seed,
+        "iou": {c: round(v, 4) for c, v in zip(classes, ious, strict=True)},
+        "train_s": round(time.perf_counter() - t0, 1),
+        "date": str(date.today()),
+        "data": "bird's-eye 320x240 TinyRenderer images of domain-randomised scenes (positions, yaw, colours, "
+        "table colour, light, shadows, distractor shapes, arm pose, camera jitter); labels from the "
+        "segmentation buffer",
+    }
+    save(model, card, out or default_checkpoint())
+    return card
+
+
+def write_card(card: dict[str, Any], checkpoint: Path | None = None) -> Path:
+    """The model card beside the checkpoint (same name, .md): data, classes, seed, metrics."""
+    path = (checkpoint or default_checkpoint()).with_suffix(".md")
+    lines = [
+        "# Segmenter card",
+        "",
+        f"- trained {card['date']} with `nlrp train-segmenter --scenes {' '.join(card['scenes'])} "
+        f"--images {card['images']} --epochs {card['epochs']} --seed {card['seed']}` in {card['train_s']:.0f} s",
+        f"- model: U-Net, widths {card['widths']}, strided stem (see nlrp_repl/perception/net.py)",
+        f"- data: {card['data']}",
+        f"- classes: {', '.join(card['classes'])} ('_robot' is the arm, never a detection)",
+        f"- validation: {card['validation_images']} images of scenes rendered from seed {card['seed'] + 1}",
+        "",
+        "| class | IoU |",
+        "| --- | --- |",
+        *(f"| {c} | {v:.3f} |" for c, v in card["iou"].items()),
+        "",
+    ]
+    path.write_text("\n".join(lines), encoding="utf-8")
+    return path
+
+
+def default_checkpoint() -> Path:
+    """Where the shipped checkpoint lives."""
+    from nlrp_repl.perception.segmenters import CHECKPOINT
+
+    return CHECKPOINT

@@ -1,0 +1,145 @@
+"""Perception with the real parts: pybullet renders, the trained torch network segments, OpenCV locates,
+the controller grasps from what was seen."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import torch
+
+from nlrp_repl.commands import CommandResult
+from nlrp_repl.engine import Session
+from nlrp_repl.errors import UsageError
+from nlrp_repl.perception import Perception
+from nlrp_repl.perception.dataset import Randomiser
+from nlrp_repl.perception.net import load
+from nlrp_repl.perception.segmenters import CHECKPOINT, NetSegmenter
+from nlrp_repl.perception.train import train
+from nlrp_repl.scene import load_scene
+
+SCENE_OBJECTS = ("TeddyBear", "Bottle", "Cup", "Book", "Scissors", "Box")
+
+
+@pytest.fixture(scope="module")
+def randomiser() -> Randomiser:
+    r = Randomiser(load_scene("tabletop"), seed=424242)  # a seed training never used
+    yield r
+    r.close()
+
+
+def visible(example, randomiser: Randomiser) -> list[str]:
+    return [k for k in randomiser.keys if (example.labels == randomiser.classes.index(k)).sum() >= 60]
+
+
+@pytest.mark.parametrize("backend", ["oracle", "net"])
+def test_a_rendered_scene_gives_the_objects_at_their_places(randomiser: Randomiser, backend: str) -> None:
+    perception = Perception(NetSegmenter() if backend == "net" else randomiser.oracle)
+    tolerance = 0.01 if backend == "oracle" else 0.02
+    checked = 0
+    for example in randomiser.examples(3):
+        seen = perception.look(example.frame)
+        for key in visible(example, randomiser):
+            mine = seen.of(key)
+            assert mine, f"{backend} did not find the {key}; found {[d.key for d in seen.detections]}"
+            true = randomiser.sim.footprint(key).center[:2]
+            assert np.linalg.norm(mine[0].center[:2] - true) < tolerance, (key, mine[0].center, true)
+            checked += 1
+    assert checked >= 12
+
+
+def test_the_shipped_checkpoint_is_small_and_has_its_card() -> None:
+    assert CHECKPOINT.stat().st_size <= 10 * 1024 * 1024
+    _, card = load(CHECKPOINT)
+    assert set(SCENE_OBJECTS) <= set(card["classes"]) and card["seed"] == 0
+    assert all(0.0 <= v <= 1.0 for v in card["iou"].values())
+    assert CHECKPOINT.with_suffix(".md").read_text(encoding="utf-8").startswith("# Segmenter card")
+
+
+def test_a_grasp_from_the_nets_mask_lifts_the_object(tmp_path: Path) -> None:
+    session = Session(tmp_path, perception="net")
+    try:
+        before = session.world()["objects"]["Bottle"]["position"][2]
+        reply = session.handle("pick up the bottle")
+        assert reply.status == "done", reply.reason
+        world = session.world()
+        assert world["holding"] == "Bottle" and world["objects"]["Bottle"]["position"][2] > before + 0.05
+    finally:
+        session.close()
+
+
+def test_an_object_out_of_sight_gets_a_clear_answer(tmp_path: Path) -> None:
+    session = Session(tmp_path, perception="oracle")
+    try:
+        session.robot.sim.move_object("Cup", (1.6, 0.0), 0.0)  # beyond the table, out of both cameras' view
+        reply = session.handle("pick up the cup")
+        assert reply.status == "refused"
+        assert "cannot see the Cup" in (reply.reason or "") and "Bottle" in (reply.reason or "")
+        assert session.world()["holding"] is None
+    finally:
+        session.close()
+
+
+def test_objects_and_perception_commands(tmp_path: Path) -> None:
+    session = Session(tmp_path, perception="oracle")
+    try:
+        result: CommandResult = session.registry.run(":objects")
+        assert {row[0] for row in result.table} == set(SCENE_OBJECTS)
+        assert "oracle perception, bird camera" in result.lines[0]
+        assert "net" in session.registry.run(":perception net").lines[0] and session.perception.name == "net"
+        with pytest.raises(UsageError, match=r"unknown perception backend 'maskrcnn'; valid: net, oracle"):
+            session.registry.run(":perception maskrcnn")
+        with pytest.raises(UsageError, match=r"no camera 'side'; cameras: hand, bird"):
+            session.registry.run(":objects side")
+    finally:
+        session.close()
+
+
+def test_snapshots_include_the_annotated_view(tmp_path: Path) -> None:
+    session = Session(tmp_path / "lex", snapshots=tmp_path / "shots", perception="oracle")
+    try:
+        reply = session.handle("pick up the cup")
+        assert reply.status == "done"
+        names = sorted(Path(p).name for p in reply.snapshots)
+        assert names == ["0001-bird.png", "0001-hand.png", "0001-seen.png"]
+        assert (tmp_path / "shots" / "0001-seen.png").read_bytes().startswith(b"\x89PNG")
+    finally:
+        session.close()
+
+
+@pytest.mark.slow
+def test_training_is_reproducible_from_its_seed(tmp_path: Path) -> None:
+    cards = [train(images=8, epochs=1, seed=3, out=tmp_path / f"{n}.pt", validation=2) for n in (1, 2)]
+    assert cards[0]["iou"] == cards[1]["iou"]
+    a, b = (torch.load(tmp_path / f"{n}.pt", weights_only=True)["state"] for n in (1, 2))
+    assert all(torch.equal(a[k], b[k]) for k in a)
+
+
+@pytest.mark.slow
+def test_train_segmenter_command_prints_the_iou_table(tmp_path: Path) -> None:
+    out = tmp_path / "seg.pt"
+    done = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "nlrp_repl",
+            "train-segmenter",
+            "--images",
+            "4",
+            "--validation",
+            "2",
+            "--epochs",
+            "1",
+            "--out",
+            str(out),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+    assert done.returncode == 0, done.stderr
+    assert "per-class IoU" in done.stdout and "TeddyBear" in done.stdout
+    assert out.exists() and out.with_suffix(".md").exists()
