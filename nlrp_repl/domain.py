@@ -46,6 +46,9 @@ class SDC:
     path: Quantity | None = None
     path_text: str | None = None
     joint: int | None = None
+    attributes: tuple[str, ...] = ()
+    """What tells the object apart from others of its kind: attribute keys ("Red", "Biggest", "Other"),
+    directions ("Left": the one furthest that way) and relations to objects ("NextTo:Box")."""
     defaults: tuple[str, ...] = ()
     """Roles filled by a default rather than by the words (e.g. "path"), for explanations."""
 
@@ -62,6 +65,7 @@ class SDC:
             "path": self.path.to_json() if self.path else None,
             "path_text": self.path_text,
             "joint": self.joint,
+            "attributes": list(self.attributes),
         }
 
 

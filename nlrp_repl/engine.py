@@ -7,13 +7,18 @@ all drive it.  It never prints and imports no terminal library.
 from __future__ import annotations
 
 import threading
+from collections import Counter
+from collections.abc import Iterator
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from nlrp_repl.domain import SDC, ParseResult
 from nlrp_repl.errors import NlrpError, Unreachable, listing
 from nlrp_repl.lexicon import LearnedOverlay, Lexicon, load_lexicon
+from nlrp_repl.lexicon.model import phrase_key
 from nlrp_repl.lexicon.teach import forget, teach
 from nlrp_repl.nlu import Parser, Understanding
 from nlrp_repl.paths import BASE_LEXICON_DIR, user_dir
@@ -23,7 +28,8 @@ from nlrp_repl.paths import BASE_LEXICON_DIR, user_dir
 class Reply:
     """What the session made of one input: the parse, the outcome, and what changed.
 
-    status: "done" | "refused" | "stopped" | "failed" | "not_understood" | "taught".
+    status: "done" | "refused" | "stopped" | "failed" | "not_understood" | "taught" | "asked" (which
+    object did you mean? — the next input may answer).
     """
 
     text: str
@@ -36,10 +42,38 @@ class Reply:
     world: dict[str, Any] | None = field(default=None, compare=False)
 
 
-STATUS_RANK = {"done": 0, "taught": 0, "stopped": 1, "refused": 2, "failed": 3, "not_understood": 4}
+STATUS_RANK = {"done": 0, "taught": 0, "asked": 1, "stopped": 1, "refused": 2, "failed": 3, "not_understood": 4}
 ALWAYS_ALLOWED = ("Recover", "Home", "Open", "Stop", "Start")
 """Events the arm still takes in an error state."""
 UNDO_DEPTH = 20
+SAME_OBJECT_M = 0.06
+"""A detection this near a body's position is that body (when a scene holds several of a kind)."""
+
+
+def _named(sdc: SDC, role: str, name: str) -> SDC:
+    """The clause with its object (or place) named as one scene object."""
+    return replace(sdc, object=name) if role == "object" else replace(sdc, place=name)
+
+
+@dataclass(frozen=True)
+class Refusal:
+    """Why a description fits no object on the table."""
+
+    reason: str
+
+
+@dataclass(frozen=True)
+class Pending:
+    """A command waiting for "which one?": the question, who fits, and where to go on."""
+
+    question: str
+    matches: tuple[Any, ...]
+    seen: tuple[Any, ...]
+    noun: str
+    reply: Any = None
+    clause: int = 0
+    role: str = "object"
+    sdc: Any = None
 
 
 class Session:
@@ -73,6 +107,11 @@ class Session:
         self.lexicon, self.warnings = load_lexicon(self.lexicon_dir, base_lexicon)
         self.parser = Parser(self.lexicon)
         self.previous_object: str | None = None
+        """The lexicon key "it" refers to (for the parser)."""
+        self.previous_instance: str | None = None
+        """The scene object "it" refers to (one of several of a kind)."""
+        self.pending: Pending | None = None
+        """A command waiting for the answer to "which one?"."""
         self.history: list[Reply] = []
         self._lock = threading.Lock()
         self._robot_lock = threading.RLock()
@@ -117,7 +156,17 @@ class Session:
         change = taught.note or (
             f"{taught.word} → {taught.meaning}, saved" if taught.meaning else f"forgot '{taught.word}', saved"
         )
-        return Reply(text, replace(result, taught=taught), "taught", changes=(change,))
+        changes = (change, *self._speakable_note(taught.word if taught.meaning else None))
+        return Reply(text, replace(result, taught=taught), "taught", changes=changes)
+
+    def _speakable_note(self, word: str | None) -> tuple[str, ...]:
+        """Once speech is in use: whether a taught word can be said, and how its pronunciation was found."""
+        if word is None or self._recognizer is None:
+            return ()
+        in_grammar, how = self._recognizer.speakable(word)
+        if not in_grammar:
+            return (f"'{word}' can be typed but not spoken (no pronunciation found)",)
+        return () if how == "dictionary" else (f"'{word}' can be spoken (pronunciation from {how})",)
 
     def _swap_lexicon(self, lexicon: Lexicon) -> None:
         """Swap, don't mutate: a new snapshot and parser, then tell the listeners."""
@@ -181,7 +230,8 @@ class Session:
 
             sim = self.robot.sim
             bodies = {k: sim.bodies[k] for k in sim.object_keys()}
-            self._perception = Perception.create(self.perception_name, bodies, sim.robot)
+            of = {o.key: o.of for o in sim.scene.objects}
+            self._perception = Perception.create(self.perception_name, bodies, sim.robot, of)
         return self._perception
 
     def set_perception(self, name: str) -> None:
@@ -195,24 +245,55 @@ class Session:
         return self.perception.look(self.robot.frames([camera])[camera])
 
     def _locate(self, key: str) -> Any:
-        """Where an object to grasp is, from the bird's-eye camera, else the hand camera; Unreachable if unseen."""
+        """Where an object to grasp is, from what the cameras see; Unreachable when they cannot tell.
+
+        The bird's-eye camera first, then the hand camera; when the arm hides the object from both,
+        the arm first moves to the viewing pose (high over the table) and both look again.
+        """
         from nlrp_repl.robot.sim import Footprint
 
-        looks = []
-        for camera in ("bird", "hand"):
-            seen = self.look(camera)
-            looks.append(seen)
-            found = [d for d in seen.of(key) if d.graspable] or seen.of(key)
-            if found:
-                d = found[0]
-                if d.problem:
-                    raise Unreachable(f"the {key} cannot be grasped from what the {camera} camera sees: {d.problem}")
+        problems: list[str] = []
+        seen_keys: set[str] = set()
+        for camera, seen in self._looks(f"the {key}"):
+            seen_keys |= {d.key for d in seen.detections}
+            d = self._detection_of(key, seen)
+            if d is not None and d.graspable:
                 return Footprint(d.center, d.narrow_yaw_rad, d.narrow_m, d.wide_m, d.bottom_m, d.top_m)
-        seen_keys = sorted({d.key for s in looks for d in s.detections})
+            if d is not None:
+                problems.append(f"the {camera} camera sees it, but {d.problem}")
+        if problems:
+            raise Unreachable(f"the {key} cannot be grasped from what I see: {'; '.join(dict.fromkeys(problems))}")
         raise Unreachable(
             f"I cannot see the {key} from the bird's-eye or the hand camera ({self.perception_name} perception);"
-            f" I see: {listing(seen_keys) if seen_keys else 'nothing I know'}"
+            f" I see: {listing(sorted(seen_keys)) if seen_keys else 'nothing I know'}"
         )
+
+    def _looks(self, what: str) -> Iterator[tuple[str, Any]]:
+        """Looks, each taken only if the one before was not enough.
+
+        The bird's-eye and hand cameras from where the arm is; then, after moving to the viewing
+        pose high over the table, the hand camera and the bird's-eye again.
+        """
+        yield "bird", self.look("bird")
+        yield "hand", self.look("hand")
+        outcome = self.robot.execute(self.robot.controller.view_plan())
+        if outcome.status != "done":
+            raise Unreachable(f"could not move to look for {what}: {outcome.reason}")
+        yield "hand", self.look("hand")
+        yield "bird", self.look("bird")
+
+    def _detection_of(self, key: str, seen: Any) -> Any:
+        """The detection of scene object `key` in one look, graspable ones first; None if unseen."""
+        kind, sim = self._kind_of(key), self.robot.sim
+        found = seen.of(kind)
+        if not found:
+            return None
+        if sum(o.of == kind for o in self.robot.scene.objects) == 1:
+            return next((d for d in found if d.graspable), found[0])
+        # of several of a kind, the one where the simulator has this body (bookkeeping only)
+        where = sim.footprint(key).center[:2]
+        d = min(found, key=lambda d: float(np.linalg.norm(where - d.center[:2])))
+        return d if float(np.linalg.norm(where - d.center[:2])) < SAME_OBJECT_M else None
 
     # -- the world --------------------------------------------------------------------------
 
@@ -297,13 +378,19 @@ class Session:
 
     def handle(self, text: str) -> Reply:
         """Understand one input and carry it out; never raises for anything the user typed."""
+        if self.pending is not None:
+            answered = self.answer(text)
+            if answered is not None:
+                reply, start = answered
+                return self.carry_out(reply, start) if reply.status == "parsed" else reply
         reply = self.understand(text)
         return self.carry_out(reply) if reply.status == "parsed" else self._remember(reply)
 
-    def carry_out(self, reply: Reply) -> Reply:
-        """Execute an understood command (from `understand`) in the world; one at a time."""
+    def carry_out(self, reply: Reply, start: int = 0) -> Reply:
+        """Execute an understood command (from `understand`) in the world, from clause `start`; one at a time."""
+        self.pending = None
         with self._lock:
-            return self._remember(self._execute(reply))
+            return self._remember(self._execute(reply, start))
 
     def _remember(self, reply: Reply) -> Reply:
         self.history.append(reply)
@@ -324,7 +411,7 @@ class Session:
         words = [w for w in words if (w,) not in fillers]
         return bool(words) and phrase_key(" ".join(words)) in {phrase_key(s) for s in self.lexicon.triggers.stop}
 
-    def _execute(self, reply: Reply) -> Reply:
+    def _execute(self, reply: Reply, start: int = 0) -> Reply:
         robot = self.robot
         if not any(c.event == "Stop" for c in reply.parse.clauses):
             robot.executor.clear_stop()  # a stop typed from now on, even while planning, halts this command
@@ -333,9 +420,23 @@ class Session:
         changes: list[str] = []
         reason: str | None = None
         ticks = 0
-        clauses = reply.parse.clauses
+        clauses = list(reply.parse.clauses)
         for n_clause, sdc in enumerate(clauses):
-            status, detail, n = self._carry_out(robot, sdc)
+            if n_clause < start:
+                continue
+            grounded = self._ground(sdc)
+            if isinstance(grounded, Pending):
+                self.pending = replace(
+                    grounded, reply=replace(reply, parse=replace(reply.parse, clauses=tuple(clauses))), clause=n_clause
+                )
+                statuses.append("asked")
+                reason = grounded.question
+                break
+            if isinstance(grounded, str):
+                status, detail, n = "refused", grounded, 0
+            else:
+                clauses[n_clause] = sdc = grounded
+                status, detail, n = self._carry_out(robot, sdc)
             ticks += n
             statuses.append(status)
             if status == "done":
@@ -356,12 +457,13 @@ class Session:
                 robot.sim.forget(self._undo.pop(0).state_id)
         else:
             robot.sim.forget(checkpoint.state_id)
+        reply = replace(reply, parse=replace(reply.parse, clauses=tuple(clauses)))
         self._remember_object(reply.parse.clauses)
         status = max(statuses, key=lambda st: STATUS_RANK[st]) if statuses else "done"
         self.commands += 1
         snapshots: tuple[str, ...] = ()
         if self.snapshots_dir is not None:
-            grabbed = [c.object for c in reply.parse.clauses if c.event == "Grab"]
+            grabbed = [self._kind_of(c.object) for c in reply.parse.clauses if c.event == "Grab" and c.object]
             snapshots = self._snapshot(self.snapshots_dir, grabbed[-1] if grabbed else None)
         return replace(
             reply,
@@ -397,4 +499,115 @@ class Session:
     def _remember_object(self, clauses: tuple[SDC, ...]) -> None:
         held = self._robot.holding if self._robot is not None else None
         named = [c.object for c in clauses if c.object and c.level == "task"]
-        self.previous_object = held or (named[-1] if named else self.previous_object)
+        self.previous_instance = held or (named[-1] if named else self.previous_instance)
+        self.previous_object = self._kind_of(self.previous_instance) if self.previous_instance else None
+
+    def _kind_of(self, name: str) -> str:
+        """The lexicon key of a scene object ("RedCup" is a "Cup"); other names are their own."""
+        if self._robot is None:
+            return name
+        return next((o.of for o in self._robot.scene.objects if o.key == name), name)
+
+    # -- grounding: which one ------------------------------------------------------------------
+
+    def _ground(self, sdc: SDC) -> SDC | Pending | str:
+        """The clause with its object and place named as scene objects; a question, or why not (a refusal)."""
+        for role in ("object", "place"):
+            key = getattr(sdc, role)
+            attributes = sdc.attributes if role == "object" else ()
+            text = (sdc.object_text if role == "object" else sdc.place_text) or (key or "").lower()
+            found = self._which(key, text, attributes) if key else None
+            if isinstance(found, Pending):
+                return replace(found, sdc=sdc, role=role)
+            if isinstance(found, Refusal):
+                return found.reason
+            if found is not None:
+                sdc = _named(sdc, role, found)
+        return sdc
+
+    def _which(self, key: str, text: str, attributes: tuple[str, ...]) -> str | Pending | Refusal | None:
+        """The scene object `key` means; None to leave it as it is (a direction, a robot part, a lone object)."""
+        from nlrp_repl.grounding import resolve
+
+        scene = self.robot.scene
+        kinds = self.robot.controller.kinds
+        if key not in self.lexicon.category("objects") or kinds.get(key) not in ("scene", "container", "any"):
+            return None
+        instances = [o.key for o in scene.objects if o.of == key or (key == "Thing" and kinds.get(o.key) == "scene")]
+        anaphora = {phrase_key(a) for a in self.lexicon.triggers.anaphora}
+        if phrase_key(text) in anaphora and self.previous_instance in instances and "Other" not in attributes:
+            return self.previous_instance
+        held = self.robot.holding
+        if held in instances and not attributes:
+            return held  # "put the cup down": the one in the hand
+        if len(instances) == 1 and not attributes:
+            return instances[0]
+        if not instances and key != "Thing":
+            return None  # the controller says there is none here
+        noun = "object" if key == "Thing" else text.split()[-1] if text else key.lower()
+        seen = self.candidates()
+        found = resolve(key, noun, attributes, seen, self.lexicon, self.previous_instance, kinds)
+        if found.chosen is not None:
+            return found.chosen.name
+        if found.question is not None:
+            return Pending(question=found.question, matches=found.matches, seen=tuple(seen), noun=noun)
+        return Refusal(found.reason or f"I cannot tell which {noun}")
+
+    def candidates(self) -> list[Any]:
+        """What the cameras see, from a look the arm hides nothing from, as grounding candidates.
+
+        Which scene object each one is comes from the nearest body (the simulator's bookkeeping).
+        """
+        from nlrp_repl.grounding import Candidate, colour_name
+
+        expected = Counter(o.of for o in self.robot.scene.objects)
+        best_look: Any = None
+        best_count = -1
+        for _, look in self._looks("the objects"):
+            counts = Counter(d.key for d in look.detections if d.graspable)
+            if sum(counts.values()) > best_count:
+                best_look, best_count = look, sum(counts.values())
+            if all(counts[k] >= n for k, n in expected.items()):
+                break  # every object of the scene is in view, and the arm hides none of them
+        seen = best_look
+        sim = self.robot.sim
+        best: dict[str, Any] = {}
+        for d in seen.detections:
+            names = [o.key for o in self.robot.scene.objects if o.of == d.key]
+            if not names:
+                continue
+            # which body it is, is the simulator's bookkeeping; where it is, is perception's
+            name = min(names, key=lambda n: float(np.linalg.norm(sim.footprint(n).center[:2] - d.center[:2])))
+            if name not in best or best[name].detection.pixels.sum() < d.pixels.sum():
+                rgb = seen.frame.rgb[d.pixels].mean(axis=0)
+                best[name] = Candidate(name, d.key, d, colour_name(rgb, self.lexicon))
+        return list(best.values())
+
+    def answer(self, text: str) -> tuple[Reply, int] | None:
+        """Text read as the answer to "which one?".
+
+        The waiting command to carry on (from the clause it stopped at), or the question asked
+        again; None if the text is no answer (a new command drops the question).
+        """
+        from nlrp_repl.grounding import answer_attributes, narrow, resolve
+
+        pending = self.pending
+        assert pending is not None
+        attributes, kind = answer_attributes(text, self.lexicon)
+        if not attributes and kind is None:
+            return None
+        if self.parser.parse(text, self.previous_object).result.kind != "not_understood":
+            return None  # a whole new command: the question is dropped
+        matches = [c for c in pending.matches if kind in (None, "Thing", c.key)]
+        fits = narrow(matches, attributes, self.lexicon, self.previous_instance, pending.seen)
+        reply = pending.reply
+        if len(fits) != 1:
+            again = resolve(pending.matches[0].key, pending.noun, (), fits or list(pending.matches), self.lexicon)
+            question = again.question or f"Which {pending.noun}?"
+            self.pending = replace(
+                pending, matches=tuple(fits) if len(fits) > 1 else pending.matches, question=question
+            )
+            return self._remember(Reply(text, reply.parse, "asked", question)), pending.clause
+        clauses = list(reply.parse.clauses)
+        clauses[pending.clause] = _named(clauses[pending.clause], pending.role, fits[0].name)
+        return replace(reply, text=text, parse=replace(reply.parse, clauses=tuple(clauses))), pending.clause

@@ -16,7 +16,11 @@ MAX_OPENING_M = 0.08
 
 @dataclass(frozen=True)
 class SceneObject:
-    """One object on the table, tied to its lexicon key; sizes in metres, mass in kg."""
+    """One object on the table; sizes in metres, mass in kg.
+
+    key: its name in this scene (unique); of: the lexicon object it is one of — the same as the key
+    unless the scene holds several of a kind ("RedCup" and "BlueCup" are both of "Cup").
+    """
 
     key: str
     shape: str
@@ -32,6 +36,11 @@ class SceneObject:
     """A URDF in pybullet_data (shape "mesh")."""
     scale: float = 1.0
     fixed: bool = False
+    of: str = ""
+
+    def __post_init__(self) -> None:
+        if not self.of:
+            object.__setattr__(self, "of", self.key)
 
 
 @dataclass(frozen=True)
@@ -115,6 +124,7 @@ class _Checker:
 
 OBJECT_KEYS = (
     "key",
+    "of",
     "shape",
     "mass",
     "colour",
@@ -167,6 +177,7 @@ def _object(ck: _Checker, i: int, body: dict[str, Any]) -> SceneObject | None:
         urdf=body.get("urdf"),
         scale=ck.number(f"{where}.scale", body.get("scale", 1.0)),
         fixed=bool(body.get("fixed", False)),
+        of=str(body.get("of") or body.get("key")),
     )
 
 

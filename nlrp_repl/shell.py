@@ -250,22 +250,24 @@ class Shell:
         return True
 
     def _english(self, text: str, spoken: bool = False) -> None:
-        reply = self.session.understand(text)
-        self.console.print(views.parse_result(reply.parse, tree=self.session.settings.tree))
+        answered = self.session.answer(text) if self.session.pending is not None else None
+        reply, start = answered or (self.session.understand(text), 0)
+        if answered is None:
+            self.console.print(views.parse_result(reply.parse, tree=self.session.settings.tree))
         if reply.status != "parsed":
             self._finished(text, reply, shown=True, spoken=spoken)
             return
         self.motion = "moving"
         if self.background:
-            self.worker = threading.Thread(target=self._carry_out, args=(text, reply, spoken), daemon=True)
+            self.worker = threading.Thread(target=self._carry_out, args=(text, reply, spoken, start), daemon=True)
             self.worker.start()
         else:
-            self._carry_out(text, reply, spoken)
+            self._carry_out(text, reply, spoken, start)
 
-    def _carry_out(self, text: str, reply: Reply, spoken: bool) -> None:
+    def _carry_out(self, text: str, reply: Reply, spoken: bool, start: int = 0) -> None:
         out = self.bg_console if self.background else self.console
         try:
-            done = self.session.carry_out(reply)
+            done = self.session.carry_out(reply, start)
         except Exception as exc:
             self.motion = "error"
             out.print(f"[bold red]internal error while moving:[/] {exc!r}")
@@ -324,7 +326,9 @@ class Shell:
 
         @reg.add("record", ":record FILE", "record this session as a transcript (a test that replays)", 1, 1)
         def _record(args: list[str]) -> CommandResult:
-            self.recorder = Recorder(Path(args[0]).expanduser(), self.session.scene_name)
+            self.recorder = Recorder(
+                Path(args[0]).expanduser(), self.session.scene_name, perception=self.session.perception_name
+            )
             return CommandResult(lines=(f"recording to {args[0]}",))
 
         @reg.add("stop-recording", ":stop-recording", "stop recording (the transcript is saved after every command)")

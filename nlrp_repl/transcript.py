@@ -17,6 +17,7 @@ A transcript is plain text, readable and diffable: the scene, then each input (a
       in: Bottle Box
       holding: none
 
+A `perception: oracle` line after the scene replays with the oracle backend (default: net).
 Facts: `status`, `clause` (event and its fields; path as 0.3m / 15deg), `taught`, `reason`
 (`~text` means "contains"), `holding`, `in: OBJECT CONTAINER`, `on: OBJECT SUPPORT`,
 `tcp: x y z ±tol` [m].  An input may end with `[stop after 0.5 s]` (stop the motion after that
@@ -67,6 +68,7 @@ class Transcript:
 
     path: Path
     scene: str = "tabletop"
+    perception: str = "net"
     comments: list[str] = field(default_factory=list)
     turns: list[Turn] = field(default_factory=list)
 
@@ -103,6 +105,9 @@ def parse(path: Path) -> Transcript:
         if line.startswith("scene:") and not t.turns:
             t.scene = line.split(":", 1)[1].strip()
             continue
+        if line.startswith("perception:") and not t.turns:
+            t.perception = line.split(":", 1)[1].strip()
+            continue
         if not line.startswith((" ", "\t")):
             spoken = line.startswith(_SPOKEN)
             body = line[len(_SPOKEN) :] if spoken else line
@@ -130,6 +135,8 @@ def clause_fact(c: SDC) -> str:
         value = getattr(c, name)
         if value is not None:
             parts.append(f"{name}={value}")
+    if c.attributes:
+        parts.append(f"attributes={','.join(c.attributes)}")
     if c.path is not None and "path" not in c.defaults:
         parts.append(f"path={c.path.value:.4g}{c.path.unit}")
     return " ".join(parts)
@@ -182,14 +189,14 @@ def _matches(key: str, expected: str, actual: list[str]) -> bool:
 class Player:
     """Runs a transcript's turns through a real Session (in a temporary lexicon dir)."""
 
-    def __init__(self, scene: str, lexicon_dir: Path) -> None:
-        self.scene, self.lexicon_dir = scene, lexicon_dir
-        self.session = Session(lexicon_dir, scene=scene)
+    def __init__(self, scene: str, lexicon_dir: Path, perception: str = "net") -> None:
+        self.scene, self.lexicon_dir, self.perception = scene, lexicon_dir, perception
+        self.session = Session(lexicon_dir, scene=scene, perception=perception)
 
     def restart(self) -> None:
         """A new session on the same learned words (as if the console were started again)."""
         self.session.close()
-        self.session = Session(self.lexicon_dir, scene=self.scene)
+        self.session = Session(self.lexicon_dir, scene=self.scene, perception=self.perception)
 
     def play(self, turn: Turn) -> list[tuple[str, str]]:
         """Run one turn; the facts it produced."""
@@ -235,7 +242,7 @@ def replay(path: Path, update: bool = False) -> list[Mismatch]:
     t = parse(path)
     mismatches: list[Mismatch] = []
     with tempfile.TemporaryDirectory(prefix="nlrp-replay-") as home:
-        player = Player(t.scene, Path(home))
+        player = Player(t.scene, Path(home), t.perception)
         try:
             for turn in t.turns:
                 actual = player.play(turn)
@@ -262,7 +269,7 @@ def replay(path: Path, update: bool = False) -> list[Mismatch]:
 
 def format_transcript(t: Transcript) -> str:
     """The text of a transcript file."""
-    lines = [*t.comments, f"scene: {t.scene}", ""]
+    lines = [*t.comments, f"scene: {t.scene}", *([f"perception: {t.perception}"] if t.perception != "net" else []), ""]
     for turn in t.turns:
         lines.append(turn.header())
         lines.extend(f"  {k}: {v}" for _, k, v in turn.expects)
@@ -283,8 +290,10 @@ def write(t: Transcript) -> None:
 class Recorder:
     """Records a live session turn by turn (`:record FILE`); the file is rewritten after every turn."""
 
-    def __init__(self, path: Path, scene: str, comment: str = "# Recorded in the nlrp console.") -> None:
-        self.transcript = Transcript(Path(path), scene, [comment])
+    def __init__(
+        self, path: Path, scene: str, comment: str = "# Recorded in the nlrp console.", perception: str = "net"
+    ) -> None:
+        self.transcript = Transcript(Path(path), scene, perception, [comment])
         write(self.transcript)
 
     def add(

@@ -32,6 +32,7 @@ STATUS_STYLE = {
     "failed": "bold red",
     "not_understood": "bold yellow",
     "stopped": "bold yellow",
+    "asked": "bold cyan",
     "moving": "cyan",
 }
 
@@ -92,6 +93,8 @@ def sdc_table(clauses: Sequence[SDC]) -> Table:
             if c.object
             else None
         )
+        if obj and c.attributes:
+            obj += f" [{', '.join(a.replace(':', ' ') for a in c.attributes)}]"
         place = f"{c.relation} {c.place}" if c.relation and c.place else c.place
         path = str(c.path) if c.path else None
         table.add_row(

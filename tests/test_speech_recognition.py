@@ -82,6 +82,8 @@ def test_a_word_taught_by_text_is_heard_at_once(tmp_path: Path, spoken: dict[str
     assert heard.text == "snag the bottle" and heard.certain
     clause = session.understand(heard.text).parse.clauses[0]
     assert (clause.event, clause.object) == ("Grab", "Bottle")
+    reply = session.understand("zorblax means grab")  # not in the pronunciation dictionary
+    assert "'zorblax' can be spoken (pronunciation from letter rules (rough))" in reply.changes
 
 
 def test_bad_audio_files_get_a_clear_answer(tmp_path: Path) -> None:

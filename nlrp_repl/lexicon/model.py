@@ -11,7 +11,7 @@ from typing import Any
 _TOKEN = re.compile(r"[a-z0-9]+|[^\sa-z0-9]")
 
 # Categories a word can belong to, in the order matching prefers when one phrase is in several.
-CATEGORIES = ("events", "objects", "directions", "relations", "units")
+CATEGORIES = ("events", "objects", "directions", "relations", "units", "attributes")
 
 
 def phrase_key(text: str) -> tuple[str, ...]:

@@ -12,9 +12,10 @@ from nlrp_repl.domain import LEVELS
 from nlrp_repl.errors import LexiconError, listing
 from nlrp_repl.lexicon.model import Entry, Triggers
 
-FILES = ("events.toml", "objects.toml", "places.toml", "units.toml", "triggers.toml")
+FILES = ("events.toml", "objects.toml", "places.toml", "units.toml", "attributes.toml", "triggers.toml")
 QUANTITIES = ("length", "angle")
-OBJECT_KINDS = ("scene", "container", "surface", "robot", "joint")
+OBJECT_KINDS = ("scene", "container", "surface", "robot", "joint", "any")
+ATTRIBUTE_KINDS = ("colour", "size", "other")
 NEEDS = ("object", "place", "direction_or_joint")
 
 # For each category, the fields an entry may have: name -> checker(value) -> error text or None.
@@ -88,6 +89,19 @@ def _kind(v: Any) -> str | None:
     return None if v in OBJECT_KINDS else f"is '{v}'; valid: {', '.join(OBJECT_KINDS)}"
 
 
+def _attribute_kind(v: Any) -> str | None:
+    return None if v in ATTRIBUTE_KINDS else f"is '{v}'; valid: {', '.join(ATTRIBUTE_KINDS)}"
+
+
+def _rgb(v: Any) -> str | None:
+    ok = isinstance(v, list) and len(v) == 3 and all(isinstance(x, int | float) and 0 <= x <= 1 for x in v)
+    return None if ok else "must be three numbers from 0 to 1 (red, green, blue)"
+
+
+def _order(v: Any) -> str | None:
+    return None if v in ("max", "min") else f"is '{v}'; valid: max, min"
+
+
 def _quantity(v: Any) -> str | None:
     return None if v in QUANTITIES else f"is '{v}'; valid: {', '.join(QUANTITIES)}"
 
@@ -113,8 +127,9 @@ FIELDS: dict[str, dict[str, Any]] = {
     },
     "objects": {"words": _words, "kind": _kind, "joint": _joint, "numbered": _bool},
     "directions": {"words": _words, "axis": _axis, "sense": _number},
-    "relations": {"words": _words},
+    "relations": {"words": _words, "source": _bool},
     "units": {"words": _words, "quantity": _quantity, "scale": _number},
+    "attributes": {"words": _words, "kind": _attribute_kind, "rgb": _rgb, "order": _order},
 }
 REQUIRED = {
     "events": ("words", "level"),
@@ -122,6 +137,7 @@ REQUIRED = {
     "directions": ("words", "axis"),
     "relations": ("words",),
     "units": ("words", "quantity", "scale"),
+    "attributes": ("words", "kind"),
 }
 TRIGGERS = ("learn", "split", "reverse", "stop", "filler", "anaphora", "not_objects")
 _LINE = re.compile(r"line (\d+)")
@@ -176,6 +192,7 @@ def load_base(directory: Path) -> tuple[dict[str, dict[str, Entry]], Triggers, d
     places = read_toml(directory / "places.toml")
     units = read_toml(directory / "units.toml")
     triggers = read_toml(directory / "triggers.toml")
+    attributes = read_toml(directory / "attributes.toml")
     entries = {
         "events": _entries("events", events, f"{directory / 'events.toml'}", problems),
         "objects": _entries("objects", objects, f"{directory / 'objects.toml'}", problems),
@@ -186,6 +203,7 @@ def load_base(directory: Path) -> tuple[dict[str, dict[str, Entry]], Triggers, d
             "relations", places.get("relations", {}), f"{directory / 'places.toml'}:relations", problems
         ),
         "units": _entries("units", units.get("units", {}), f"{directory / 'units.toml'}:units", problems),
+        "attributes": _entries("attributes", attributes, f"{directory / 'attributes.toml'}", problems),
     }
     for name in set(places) - {"directions", "relations"}:
         problems.append(f"{directory / 'places.toml'}: unknown table '{name}'; valid: directions, relations")

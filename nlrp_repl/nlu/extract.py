@@ -349,6 +349,9 @@ class _Filler:
         if resolved is None:
             return None
         obj_key, obj_text, obj_kind, joint = resolved
+        attributes: tuple[str, ...] = ()
+        if objects and obj_kind not in ("joint", "robot"):
+            attributes, place, direction = self._attributes(c, ev_m, entry, objects[0][0], place, direction)
         is_joint = obj_kind == "joint"
         if bare_numbers and path is None and self._quantity(entry, is_joint) == "angle":
             b = bare_numbers.pop(0)  # a turn by a bare number: angles are said in degrees
@@ -395,6 +398,7 @@ class _Filler:
             path=path[0] if path else None,
             path_text=path[1] if path else None,
             joint=joint,
+            attributes=attributes,
         )
         sdc = self._defaults(sdc, entry)
         if not self._check(sdc, entry, c, taken | {i for m in c.mentions for i in range(m.start, m.end)}):
@@ -402,6 +406,57 @@ class _Filler:
         extra_objects = [key for _, key in objects[1:]] if self._conjoined(objects) else []
         self.extra = [replace(sdc, object=k, object_text=m.text) for (m, k) in objects[1:] if k in extra_objects]
         return sdc
+
+    def _attributes(
+        self,
+        c: Clause,
+        ev_m: Mention,
+        entry: Any,
+        obj_m: Mention,
+        place: tuple[Mention, str, str | None, Mention | None] | None,
+        direction: tuple[Mention, str] | None,
+    ) -> tuple[tuple[str, ...], Any, Any]:
+        """What describes the object rather than the motion: returns (attributes, place, direction).
+
+        Adjectives before the object's noun ("the red cup", "the biggest object", "the other one",
+        "the left cup"), and — for an event that takes no place (Grab) — a place phrase after it ("the
+        cup on the left", "the bottle next to the box").  A direction between the object and a real
+        place also describes the object ("put the cup on the left in the box").
+        """
+        doc, st = self.doc, self.state
+        found: list[str] = []
+
+        def before_noun(m: Mention) -> bool:
+            between = doc[m.end : obj_m.start]
+            return (
+                m.end <= obj_m.start and m.start >= ev_m.end and all(t.pos_ in ("DET", "ADJ", "ADV") for t in between)
+            )
+
+        for m in c.mentions:
+            if m.has("attributes") and before_noun(m) and m.role == "":
+                m.role = "attribute"
+                found.append(m.key("attributes"))
+                st.note(m.text, "attribute", f"{m.key('attributes')}: describes the {obj_m.text}")
+        takes_place = "place" in (entry.get("needs") or ()) or bool(entry.get("object_levels"))
+        if direction is not None and (
+            before_noun(direction[0])
+            or (not takes_place and direction[0].start >= obj_m.end)
+            or (place is not None and obj_m.end <= direction[0].start < place[0].start)
+        ):
+            direction[0].role = "attribute"
+            found.append(direction[1])
+            st.note(direction[0].text, "attribute", f"{direction[1]}: tells which {obj_m.text} (the one that way)")
+            direction = None
+        source = place is not None and place[2] is not None and self.lex.entry("relations", place[2]).get("source")
+        if place is not None and not takes_place and not source and place[0].start >= obj_m.end and place[2]:
+            found.append(f"{place[2]}:{place[1]}")
+            st.note(
+                doc[(place[3] or place[0]).start : place[0].end].text,
+                "attribute",
+                f"{place[2]} {place[1]}: {entry.key} takes no place, so this tells which {obj_m.text}",
+            )
+            place = None
+        return tuple(found), place, direction
 
     def _resolve_object(self, c: Clause, roles: _Roles) -> tuple[str | None, str | None, str | None, int | None] | None:
         """The clause's object (key, words, kind) and joint — "joint 3", "the third joint", "the wrist".

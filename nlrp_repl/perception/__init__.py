@@ -43,10 +43,10 @@ class Perception:
         return self.segmenter.name
 
     @classmethod
-    def create(cls, name: str, bodies: dict[str, int], robot_body: int) -> Perception:
+    def create(cls, name: str, bodies: dict[str, int], robot_body: int, of: dict[str, str]) -> Perception:
         """A backend by name: "net" (the trained checkpoint) or "oracle" (the segmentation buffer)."""
         check_backend(name)
-        return cls(NetSegmenter() if name == "net" else OracleSegmenter(bodies, robot_body))
+        return cls(NetSegmenter() if name == "net" else OracleSegmenter(bodies, robot_body, of))
 
     def look(self, frame: Any) -> Seen:
         """Segment one frame and locate every object in it."""

@@ -18,6 +18,8 @@ import numpy as np
 MIN_PIXELS = 40
 """Fewer pixels than this is noise, not an object (from the bird's-eye camera a pixel is about 5 mm)."""
 TABLE_Z_M = 0.0
+HIDDEN_PIXELS = 3
+"""More of an object's pixels than this beside the arm's: the arm may hide part of it (its pose would be off)."""
 
 
 @dataclass(frozen=True)
@@ -63,6 +65,8 @@ def locate(frame: Any, labels: np.ndarray, probability: np.ndarray, classes: lis
 
     out: list[Detection] = []
     height, width = labels.shape
+    robot = classes.index("_robot") if "_robot" in classes else -1
+    near_robot = cv2.dilate((labels == robot).astype(np.uint8), np.ones((5, 5), np.uint8)) > 0
     for index, key in enumerate(classes):
         if index == 0 or key.startswith("_"):  # background and non-object classes (the robot)
             continue
@@ -77,13 +81,17 @@ def locate(frame: Any, labels: np.ndarray, probability: np.ndarray, classes: lis
             rows, cols = np.nonzero(pixels)
             points = deproject(frame, rows, cols)
             x, y, w, h = (int(v) for v in stats[region, :4])
-            on_border = x == 0 or y == 0 or x + w >= width or y + h >= height
-            out.append(_detection(key, points, pixels, float(probability[pixels].mean()), on_border, cv2))
+            problem = None
+            if x == 0 or y == 0 or x + w >= width or y + h >= height:
+                problem = "it is cut off at the edge of the image"
+            elif (near_robot & pixels).sum() > HIDDEN_PIXELS:
+                problem = "the arm hides part of it"
+            out.append(_detection(key, points, pixels, float(probability[pixels].mean()), problem, cv2))
     return out
 
 
 def _detection(
-    key: str, points: np.ndarray, pixels: np.ndarray, confidence: float, on_border: bool, cv2: Any
+    key: str, points: np.ndarray, pixels: np.ndarray, confidence: float, problem: str | None, cv2: Any
 ) -> Detection:
     (cx, cy), (a, b), angle = cv2.minAreaRect(points[:, :2].astype(np.float32))
     # the rectangle's first side lies along `angle`; the narrow side's direction is across the other one
@@ -94,5 +102,4 @@ def _detection(
     center = np.array([cx, cy, (top + TABLE_Z_M) / 2])
     ys, xs = np.nonzero(pixels)
     rect_px = cv2.minAreaRect(np.stack([xs, ys], axis=1).astype(np.float32))
-    problem = "it is cut off at the edge of the image" if on_border else None
     return Detection(key, center, yaw, float(narrow), float(wide), TABLE_Z_M, top, confidence, pixels, rect_px, problem)

@@ -33,13 +33,18 @@ class Segmenter(Protocol):
 
 
 class OracleSegmenter:
-    """The simulator's own segmentation buffer, mapped from body ids to lexicon keys."""
+    """The simulator's own segmentation buffer, mapped from body ids to lexicon keys.
+
+    bodies: scene object name → body id; of: scene object name → its lexicon key (default: the name).
+    """
 
     name = "oracle"
 
-    def __init__(self, bodies: dict[str, int], robot_body: int) -> None:
-        self.classes = ["background", ROBOT_CLASS, *bodies]
-        self._lut = {robot_body: 1, **{body: i + 2 for i, body in enumerate(bodies.values())}}
+    def __init__(self, bodies: dict[str, int], robot_body: int, of: dict[str, str] | None = None) -> None:
+        of = of or {}
+        kinds = list(dict.fromkeys(of.get(name, name) for name in bodies))
+        self.classes = ["background", ROBOT_CLASS, *kinds]
+        self._lut = {robot_body: 1, **{b: 2 + kinds.index(of.get(n, n)) for n, b in bodies.items()}}
 
     def segment(self, frame: Any) -> tuple[np.ndarray, np.ndarray]:
         """Each body's pixels get its class; probability 1 everywhere."""

@@ -37,7 +37,7 @@ class Robot:
     def __init__(self, scene: str | Scene, lexicon: Lexicon) -> None:
         self.scene = load_scene(scene) if isinstance(scene, str) else scene
         objects = lexicon.category("objects")
-        unknown = [o.key for o in self.scene.objects if o.key not in objects]
+        unknown = [o.of for o in self.scene.objects if o.of not in objects]
         if unknown:
             raise SceneError(
                 f"scene '{self.scene.name}' has objects the lexicon does not know: {', '.join(unknown)};"
@@ -51,7 +51,7 @@ class Robot:
         except BaseException:
             self.sim.close()
             raise
-        self.containers = {k for k, e in objects.items() if e.get("kind") == "container"}
+        self.containers = {o.key for o in self.scene.objects if objects[o.of].get("kind") == "container"}
         self.remaining: list[Segment] = []
         """The rest of a stopped plan, for resume."""
         self.error: str | None = None

@@ -55,6 +55,7 @@ class Controller:
         self.directions = {k: np.array(e.get("axis"), dtype=float) for k, e in lexicon.category("directions").items()}
         self.senses = {k: float(e.get("sense", 0.0)) for k, e in lexicon.category("directions").items()}
         self.kinds = {k: str(e.get("kind")) for k, e in lexicon.category("objects").items()}
+        self.kinds.update({o.key: self.kinds[o.of] for o in sim.scene.objects})  # "RedCup" is a Cup
         self.holding: str | None = None
         self.grasp_offset_m = 0.0
         """For the held object: the TCP's height above the object's bottom [m]."""
@@ -485,6 +486,12 @@ class Controller:
     def _home(self, sdc: SDC) -> Plan:
         q0 = self.sim.arm_q()
         return Plan([self._joints_to(q0, self.sim.named_pose("home"), "going home")], "arm at home")
+
+    def view_plan(self) -> Plan:
+        """To the scene's viewing pose, high over the table with the hand camera looking down (to look first)."""
+        q0 = self.sim.arm_q()
+        ignore = (self.holding,) if self.holding else ()
+        return Plan([self._joints_to(q0, self.sim.named_pose("view"), "moving to look", ignore)], "looked from above")
 
     def _recover(self, sdc: SDC) -> Plan:
         segments = []

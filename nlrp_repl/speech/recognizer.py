@@ -97,7 +97,8 @@ class Recognizer:
     def speakable(self, word: str) -> tuple[bool, str]:
         """Whether a taught word can be spoken, and how its pronunciation was found."""
         how = self.approximate.get(word.lower())
-        in_grammar = all(w in self.grammar.words for w in word.lower().split())
+        words = word.lower().split()
+        in_grammar = all(w in self.grammar.words and self.decoder.lookup_word(w) is not None for w in words)
         return in_grammar, how or "dictionary"
 
     def decode(self, audio: np.ndarray, search: str = GRAMMAR) -> Decoding:
