@@ -176,7 +176,7 @@ def core_commands(session: Any, settings: Settings) -> Registry:
             )
             for d in sorted(seen.detections, key=lambda d: d.key)
         )
-        note = f"{session.perception.name} perception, {camera} camera, {seen.seconds * 1000:.0f} ms"
+        note = f"{session.perception_name} perception, {camera} camera, {seen.seconds * 1000:.0f} ms"
         header = ("object", "centre x y z [m]", "size [cm]", "confidence", "graspable")
         return CommandResult(lines=(note,) if rows else (note, "nothing I know is in view"), header=header, table=rows)
 

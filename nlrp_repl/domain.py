@@ -3,7 +3,10 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Literal
+from typing import TYPE_CHECKING, Any, Literal
+
+if TYPE_CHECKING:
+    import numpy as np
 
 Level = Literal["task", "operational", "joint", "action"]
 LEVELS: tuple[Level, ...] = ("task", "operational", "joint", "action")
@@ -53,8 +56,8 @@ class SDC:
     """Roles filled by a default rather than by the words (e.g. "path"), for explanations."""
 
     def to_json(self) -> dict[str, Any]:
-        """The interface form used by `nlrp parse --json`."""
-        return {
+        """The interface form used by `nlrp parse --json` ("attributes" only when there are any)."""
+        out: dict[str, Any] = {
             "event": self.event,
             "level": self.level,
             "object": self.object,
@@ -65,8 +68,10 @@ class SDC:
             "path": self.path.to_json() if self.path else None,
             "path_text": self.path_text,
             "joint": self.joint,
-            "attributes": list(self.attributes),
         }
+        if self.attributes:
+            out["attributes"] = list(self.attributes)
+        return out
 
 
 @dataclass(frozen=True)
@@ -127,3 +132,19 @@ class ParseResult:
             "taught": self.taught.to_json() if self.taught else None,
             "reason": self.reason,
         }
+
+
+@dataclass(frozen=True)
+class Footprint:
+    """An object's extent as the gripper sees it from above (from the simulator, or from perception).
+
+    center: the middle of its box in the base frame [m]; narrow_yaw_rad: the direction of its
+    narrow horizontal side; narrow_m / wide_m: its horizontal extents; bottom_m / top_m: heights.
+    """
+
+    center: np.ndarray
+    narrow_yaw_rad: float
+    narrow_m: float
+    wide_m: float
+    bottom_m: float
+    top_m: float

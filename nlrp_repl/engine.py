@@ -7,16 +7,12 @@ all drive it.  It never prints and imports no terminal library.
 from __future__ import annotations
 
 import threading
-from collections import Counter
-from collections.abc import Iterator
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 from nlrp_repl.domain import SDC, ParseResult
-from nlrp_repl.errors import NlrpError, Unreachable, listing
+from nlrp_repl.errors import NlrpError, Unreachable
 from nlrp_repl.lexicon import LearnedOverlay, Lexicon, load_lexicon
 from nlrp_repl.lexicon.model import phrase_key
 from nlrp_repl.lexicon.teach import forget, teach
@@ -46,8 +42,6 @@ STATUS_RANK = {"done": 0, "taught": 0, "asked": 1, "stopped": 1, "refused": 2, "
 ALWAYS_ALLOWED = ("Recover", "Home", "Open", "Stop", "Start")
 """Events the arm still takes in an error state."""
 UNDO_DEPTH = 20
-SAME_OBJECT_M = 0.06
-"""A detection this near a body's position is that body (when a scene holds several of a kind)."""
 
 
 def _named(sdc: SDC, role: str, name: str) -> SDC:
@@ -88,7 +82,7 @@ class Session:
         base_lexicon: Path = BASE_LEXICON_DIR,
         scene: str = "tabletop",
         snapshots: str | Path | None = None,
-        perception: str = "oracle",
+        perception: str = "net",
     ) -> None:
         self.lexicon_dir = user_dir(lexicon_dir)
         self.base_lexicon = base_lexicon
@@ -100,7 +94,7 @@ class Session:
         from nlrp_repl.perception.segmenters import check_backend
 
         self.perception_name = check_backend(perception)
-        self._perception: Any = None
+        self._eyes: Any = None
         self._undo: list[Any] = []
         self.commands = 0
         self.overlay = LearnedOverlay(self.lexicon_dir)
@@ -198,10 +192,19 @@ class Session:
             self._recognizer.update(lexicon)
 
     def hear(self, audio: Any) -> Any:
-        """The text of one utterance (16 kHz mono int16): a `speech.Heard`; nothing is understood or done."""
+        """The text of one utterance (16 kHz mono int16): a `speech.Heard`; nothing is understood or done.
+
+        The recogniser proposes, the language core disposes: of the command grammar's best texts, the
+        first that the parser understands is taken ("go go" is no command; "go go home" is).
+        """
         recognizer = self.recognizer
         with self._lock_speech:
-            return recognizer.recognize(audio)
+            heard = recognizer.recognize(audio)
+        if heard.certain:
+            for option in (heard.text, *heard.alternatives):
+                if self.parser.parse(option, self.previous_object).result.kind != "not_understood":
+                    return replace(heard, text=option)
+        return heard
 
     def unsure(self, heard: Any) -> Reply:
         """An utterance only the general language model heard: shown, not acted on, until someone confirms it."""
@@ -216,84 +219,31 @@ class Session:
 
     # -- perception ---------------------------------------------------------------------------
 
-    def _with_perception(self, robot: Any) -> Any:
-        """Grasps find their object through the cameras, not from the simulator's poses."""
-        robot.controller.locate = self._locate
-        self._perception = None  # built for this robot's bodies on first use
-        return robot
-
     @property
-    def perception(self) -> Any:
-        """The perception backend in use (built on first use)."""
-        if self._perception is None:
-            from nlrp_repl.perception import Perception
+    def eyes(self) -> Any:
+        """What the robot sees (perception on its cameras), built with the robot."""
+        self.robot  # noqa: B018 - the eyes come with the robot
+        return self._eyes
 
-            sim = self.robot.sim
-            bodies = {k: sim.bodies[k] for k in sim.object_keys()}
-            of = {o.key: o.of for o in sim.scene.objects}
-            self._perception = Perception.create(self.perception_name, bodies, sim.robot, of)
-        return self._perception
+    def _with_eyes(self, robot: Any) -> Any:
+        """Grasps find their object through the cameras, not from the simulator's poses."""
+        from nlrp_repl.eyes import Eyes
+
+        self._eyes = Eyes(robot, self.perception_name)
+        robot.controller.locate = self._eyes.locate
+        return robot
 
     def set_perception(self, name: str) -> None:
         """Switch the backend ("net" or "oracle"); UsageError names the valid ones."""
         from nlrp_repl.perception.segmenters import check_backend
 
-        self.perception_name, self._perception = check_backend(name), None
+        self.perception_name = check_backend(name)
+        if self._robot is not None:
+            self._eyes.backend = self.perception_name
 
     def look(self, camera: str = "bird") -> Any:
         """What perception sees now from one camera (a `perception.Seen`)."""
-        return self.perception.look(self.robot.frames([camera])[camera])
-
-    def _locate(self, key: str) -> Any:
-        """Where an object to grasp is, from what the cameras see; Unreachable when they cannot tell.
-
-        The bird's-eye camera first, then the hand camera; when the arm hides the object from both,
-        the arm first moves to the viewing pose (high over the table) and both look again.
-        """
-        from nlrp_repl.robot.sim import Footprint
-
-        problems: list[str] = []
-        seen_keys: set[str] = set()
-        for camera, seen in self._looks(f"the {key}"):
-            seen_keys |= {d.key for d in seen.detections}
-            d = self._detection_of(key, seen)
-            if d is not None and d.graspable:
-                return Footprint(d.center, d.narrow_yaw_rad, d.narrow_m, d.wide_m, d.bottom_m, d.top_m)
-            if d is not None:
-                problems.append(f"the {camera} camera sees it, but {d.problem}")
-        if problems:
-            raise Unreachable(f"the {key} cannot be grasped from what I see: {'; '.join(dict.fromkeys(problems))}")
-        raise Unreachable(
-            f"I cannot see the {key} from the bird's-eye or the hand camera ({self.perception_name} perception);"
-            f" I see: {listing(sorted(seen_keys)) if seen_keys else 'nothing I know'}"
-        )
-
-    def _looks(self, what: str) -> Iterator[tuple[str, Any]]:
-        """Looks, each taken only if the one before was not enough.
-
-        The bird's-eye and hand cameras from where the arm is; then, after moving to the viewing
-        pose high over the table, the hand camera and the bird's-eye again.
-        """
-        yield "bird", self.look("bird")
-        yield "hand", self.look("hand")
-        outcome = self.robot.execute(self.robot.controller.view_plan())
-        if outcome.status != "done":
-            raise Unreachable(f"could not move to look for {what}: {outcome.reason}")
-        yield "hand", self.look("hand")
-        yield "bird", self.look("bird")
-
-    def _detection_of(self, key: str, seen: Any) -> Any:
-        """The detection of scene object `key` in one look, graspable ones first; None if unseen."""
-        kind, sim = self._kind_of(key), self.robot.sim
-        found = seen.of(kind)
-        if not found:
-            return None
-        if sum(o.of == kind for o in self.robot.scene.objects) == 1:
-            return next((d for d in found if d.graspable), found[0])
-        # of several of a kind, the one where the simulator has this body (bookkeeping only)
-        where = sim.footprint(key).center[:2]
-        d = min(found, key=lambda d: float(np.linalg.norm(where - d.center[:2])))
-        return d if float(np.linalg.norm(where - d.center[:2])) < SAME_OBJECT_M else None
+        return self.eyes.look(camera)
 
     # -- the world --------------------------------------------------------------------------
 
@@ -304,7 +254,7 @@ class Session:
             if self._robot is None:
                 from nlrp_repl.robot import Robot
 
-                self._robot = self._with_perception(Robot(self.scene_name, self.lexicon))
+                self._robot = self._with_eyes(Robot(self.scene_name, self.lexicon))
             return self._robot
 
     def warm_up(self) -> threading.Thread:
@@ -324,7 +274,7 @@ class Session:
         """Replace the world with a fresh one of scene `name` (SceneError if there is none)."""
         from nlrp_repl.robot import Robot
 
-        robot = self._with_perception(Robot(name, self.lexicon))
+        robot = self._with_eyes(Robot(name, self.lexicon))
         self.close()
         self._robot, self.scene_name, self._undo = robot, name, []
 
@@ -498,15 +448,14 @@ class Session:
 
     def _remember_object(self, clauses: tuple[SDC, ...]) -> None:
         held = self._robot.holding if self._robot is not None else None
-        named = [c.object for c in clauses if c.object and c.level == "task"]
+        scene = {o.key for o in self._robot.scene.objects} if self._robot is not None else set()
+        named = [c.object for c in clauses if c.object and c.level == "task" and (c.object in scene or not scene)]
         self.previous_instance = held or (named[-1] if named else self.previous_instance)
         self.previous_object = self._kind_of(self.previous_instance) if self.previous_instance else None
 
     def _kind_of(self, name: str) -> str:
         """The lexicon key of a scene object ("RedCup" is a "Cup"); other names are their own."""
-        if self._robot is None:
-            return name
-        return next((o.of for o in self._robot.scene.objects if o.key == name), name)
+        return self._eyes.kind_of(name) if self._robot is not None else name
 
     # -- grounding: which one ------------------------------------------------------------------
 
@@ -544,44 +493,20 @@ class Session:
             return instances[0]
         if not instances and key != "Thing":
             return None  # the controller says there is none here
-        noun = "object" if key == "Thing" else text.split()[-1] if text else key.lower()
-        seen = self.candidates()
+        noun = (
+            "object"
+            if key == "Thing"
+            else key.lower()
+            if not text or phrase_key(text) in anaphora
+            else text.split()[-1]
+        )
+        seen = self.eyes.candidates(self.lexicon)
         found = resolve(key, noun, attributes, seen, self.lexicon, self.previous_instance, kinds)
         if found.chosen is not None:
             return found.chosen.name
         if found.question is not None:
             return Pending(question=found.question, matches=found.matches, seen=tuple(seen), noun=noun)
         return Refusal(found.reason or f"I cannot tell which {noun}")
-
-    def candidates(self) -> list[Any]:
-        """What the cameras see, from a look the arm hides nothing from, as grounding candidates.
-
-        Which scene object each one is comes from the nearest body (the simulator's bookkeeping).
-        """
-        from nlrp_repl.grounding import Candidate, colour_name
-
-        expected = Counter(o.of for o in self.robot.scene.objects)
-        best_look: Any = None
-        best_count = -1
-        for _, look in self._looks("the objects"):
-            counts = Counter(d.key for d in look.detections if d.graspable)
-            if sum(counts.values()) > best_count:
-                best_look, best_count = look, sum(counts.values())
-            if all(counts[k] >= n for k, n in expected.items()):
-                break  # every object of the scene is in view, and the arm hides none of them
-        seen = best_look
-        sim = self.robot.sim
-        best: dict[str, Any] = {}
-        for d in seen.detections:
-            names = [o.key for o in self.robot.scene.objects if o.of == d.key]
-            if not names:
-                continue
-            # which body it is, is the simulator's bookkeeping; where it is, is perception's
-            name = min(names, key=lambda n: float(np.linalg.norm(sim.footprint(n).center[:2] - d.center[:2])))
-            if name not in best or best[name].detection.pixels.sum() < d.pixels.sum():
-                rgb = seen.frame.rgb[d.pixels].mean(axis=0)
-                best[name] = Candidate(name, d.key, d, colour_name(rgb, self.lexicon))
-        return list(best.values())
 
     def answer(self, text: str) -> tuple[Reply, int] | None:
         """Text read as the answer to "which one?".

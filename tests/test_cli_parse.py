@@ -26,6 +26,13 @@ def nlrp(*args: str, stdin: str | None = None, home: Path | None = None) -> subp
     return subprocess.run(cmd, input=stdin, capture_output=True, text=True, timeout=120)
 
 
+def test_attributes_appear_in_the_json_only_when_there_are_some(tmp_path: Path) -> None:
+    out = nlrp("parse", "--json", "--lexicon-dir", str(tmp_path), "pick up the red cup on the left", "grab the cup")
+    red, plain = (json.loads(line)["clauses"][0] for line in out.stdout.splitlines())
+    assert red["attributes"] == ["Red", "Left"] and list(red)[:-1] == CLAUSE_KEYS
+    assert list(plain) == CLAUSE_KEYS
+
+
 def test_parse_json_interface(tmp_path: Path) -> None:
     out = nlrp(
         "parse", "--json", "--lexicon-dir", str(tmp_path), "move forward by 30 centimetres then open the gripper"

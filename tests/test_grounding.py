@@ -35,7 +35,7 @@ def test_attributes_ride_in_the_sdc(parser, text: str, event: str, obj, place, a
 
 def cand(name: str, key: str, xy: tuple[float, float], colour: str | None, size: float = 0.07) -> Candidate:
     d = Detection(
-        key, np.array([*xy, 0.05]), 0.0, size, size, 0.0, 0.1, 1.0, np.zeros((2, 2), bool), ((0, 0), (1, 1), 0)
+        np.array([*xy, 0.05]), 0.0, size, size, 0.0, 0.1, key, 1.0, np.zeros((2, 2), bool), ((0, 0), (1, 1), 0)
     )
     return Candidate(name, key, d, colour)
 

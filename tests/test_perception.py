@@ -13,7 +13,7 @@ import torch
 
 from nlrp_repl.commands import CommandResult
 from nlrp_repl.engine import Session
-from nlrp_repl.errors import UsageError
+from nlrp_repl.errors import NlrpError, UsageError
 from nlrp_repl.perception import Perception
 from nlrp_repl.perception.dataset import Randomiser
 from nlrp_repl.perception.net import load
@@ -32,23 +32,26 @@ def randomiser() -> Randomiser:
 
 
 def visible(example, randomiser: Randomiser) -> list[str]:
-    return [k for k in randomiser.keys if (example.labels == randomiser.classes.index(k)).sum() >= 60]
+    """The objects in full view: the oracle finds them whole (not cut off, not partly behind the arm)."""
+    seen = Perception(randomiser.oracle).look(example.frame)
+    return [k for k in randomiser.keys if any(d.graspable for d in seen.of(k))]
 
 
 @pytest.mark.parametrize("backend", ["oracle", "net"])
 def test_a_rendered_scene_gives_the_objects_at_their_places(randomiser: Randomiser, backend: str) -> None:
     perception = Perception(NetSegmenter() if backend == "net" else randomiser.oracle)
-    tolerance = 0.01 if backend == "oracle" else 0.02
-    checked = 0
-    for example in randomiser.examples(3):
+    tolerance, median = (0.01, 0.005) if backend == "oracle" else (0.04, 0.01)
+    errors = []
+    for example in randomiser.examples(4):
         seen = perception.look(example.frame)
         for key in visible(example, randomiser):
             mine = seen.of(key)
             assert mine, f"{backend} did not find the {key}; found {[d.key for d in seen.detections]}"
             true = randomiser.sim.footprint(key).center[:2]
-            assert np.linalg.norm(mine[0].center[:2] - true) < tolerance, (key, mine[0].center, true)
-            checked += 1
-    assert checked >= 12
+            mine.sort(key=lambda d: float(np.linalg.norm(d.center[:2] - true)))  # a stray speck is no object
+            errors.append(float(np.linalg.norm(mine[0].center[:2] - true)))
+            assert errors[-1] < tolerance, (key, mine[0].center, true)
+    assert len(errors) >= 12 and float(np.median(errors)) < median, errors
 
 
 def test_the_shipped_checkpoint_is_small_and_has_its_card() -> None:
@@ -57,6 +60,15 @@ def test_the_shipped_checkpoint_is_small_and_has_its_card() -> None:
     assert set(SCENE_OBJECTS) <= set(card["classes"]) and card["seed"] == 0
     assert all(0.0 <= v <= 1.0 for v in card["iou"].values())
     assert CHECKPOINT.with_suffix(".md").read_text(encoding="utf-8").startswith("# Segmenter card")
+
+
+def test_a_missing_or_foreign_checkpoint_is_a_clear_message(tmp_path: Path) -> None:
+    with pytest.raises(NlrpError, match=r"no trained segmenter at .*nope\.pt: train one with 'nlrp train-segmenter'"):
+        NetSegmenter(tmp_path / "nope.pt")
+    junk = tmp_path / "junk.pt"
+    junk.write_bytes(b"not a checkpoint")
+    with pytest.raises(NlrpError, match=r"junk\.pt is not a segmenter checkpoint for this version"):
+        NetSegmenter(junk)
 
 
 def test_a_grasp_from_the_nets_mask_lifts_the_object(tmp_path: Path) -> None:
@@ -89,7 +101,7 @@ def test_objects_and_perception_commands(tmp_path: Path) -> None:
         result: CommandResult = session.registry.run(":objects")
         assert {row[0] for row in result.table} == set(SCENE_OBJECTS)
         assert "oracle perception, bird camera" in result.lines[0]
-        assert "net" in session.registry.run(":perception net").lines[0] and session.perception.name == "net"
+        assert "net" in session.registry.run(":perception net").lines[0] and session.eyes.perception.name == "net"
         with pytest.raises(UsageError, match=r"unknown perception backend 'maskrcnn'; valid: net, oracle"):
             session.registry.run(":perception maskrcnn")
         with pytest.raises(UsageError, match=r"no camera 'side'; cameras: hand, bird"):

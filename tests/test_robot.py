@@ -283,7 +283,7 @@ def test_snapshots_are_pngs_that_sort_in_command_order(tmp_path: Path) -> None:
         s.handle("move up 2 cm")
         s.handle("open the gripper")
         files = sorted(p.name for p in (tmp_path / "snaps").iterdir())
-        assert files == ["0001-bird.png", "0001-hand.png", "0002-bird.png", "0002-hand.png"]
+        assert files == [f"{n:04d}-{view}.png" for n in (1, 2) for view in ("bird", "hand", "seen")]
         data = (tmp_path / "snaps" / "0001-bird.png").read_bytes()
         assert data[:8] == b"\x89PNG\r\n\x1a\n" and int.from_bytes(data[16:20], "big") == 320
         frames = s.robot.frames()
@@ -306,7 +306,7 @@ def test_scene_errors_name_file_key_and_choices(tmp_path: Path) -> None:
     message = str(err.value)
     assert "bad.toml: objects[0] (Bottle).shape: is 'blob'; valid: box, cylinder, mesh" in message
     assert "objects[0] (Bottle).color: unknown key" in message and "colour" in message
-    with pytest.raises(SceneError, match="available: heavy, tabletop"):
+    with pytest.raises(SceneError, match="available: clutter, heavy, tabletop, two_cups"):
         load_scene("kitchen")
     wide = tmp_path / "wide.toml"
     wide.write_text(text.replace("radius = 0.03", "radius = 0.06"))

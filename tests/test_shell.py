@@ -221,5 +221,5 @@ def test_bad_paths_for_transcripts_are_clear_messages(tmp_path: Path) -> None:
         shell.close()
     text = out.getvalue()
     assert "error: cannot read transcript" in text and "error: cannot write transcript" in text
-    assert "no scene 'kitchen'; available: heavy, tabletop" in text
+    assert "no scene 'kitchen'; available: clutter, heavy, tabletop, two_cups" in text
     assert "internal error" not in text

@@ -15,6 +15,8 @@ from typing import Any
 
 import numpy as np
 
+from nlrp_repl.domain import Footprint
+
 MIN_PIXELS = 40
 """Fewer pixels than this is noise, not an object (from the bird's-eye camera a pixel is about 5 mm)."""
 TABLE_Z_M = 0.0
@@ -23,21 +25,14 @@ HIDDEN_PIXELS = 3
 
 
 @dataclass(frozen=True)
-class Detection:
-    """One object perception found: its class, where it is, how big, and whether and how it can be grasped.
+class Detection(Footprint):
+    """One object perception found: where it is and how big (its footprint), its class, whether it can be grasped.
 
-    center: middle of its box in the base frame [m]; narrow_yaw_rad: direction of its narrow side;
     pixels: its mask (H×W bool) in the image it came from; confidence: the mean class probability
-    over the mask (1.0 for the oracle); problem: why it cannot be grasped, or None.
+    over the mask (1.0 for the oracle); problem: why it cannot be grasped from this view, or None.
     """
 
     key: str
-    center: np.ndarray
-    narrow_yaw_rad: float
-    narrow_m: float
-    wide_m: float
-    bottom_m: float
-    top_m: float
     confidence: float
     pixels: np.ndarray
     rect_px: tuple[tuple[float, float], tuple[float, float], float]
@@ -102,4 +97,4 @@ def _detection(
     center = np.array([cx, cy, (top + TABLE_Z_M) / 2])
     ys, xs = np.nonzero(pixels)
     rect_px = cv2.minAreaRect(np.stack([xs, ys], axis=1).astype(np.float32))
-    return Detection(key, center, yaw, float(narrow), float(wide), TABLE_Z_M, top, confidence, pixels, rect_px, problem)
+    return Detection(center, yaw, float(narrow), float(wide), TABLE_Z_M, top, key, confidence, pixels, rect_px, problem)

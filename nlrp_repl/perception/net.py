@@ -5,6 +5,7 @@ torch is imported by this module only, on first use of the `net` backend or of t
 
 from __future__ import annotations
 
+import pickle
 from pathlib import Path
 from typing import Any
 
@@ -16,7 +17,7 @@ from nlrp_repl.errors import NlrpError
 
 WIDTHS = (16, 32, 48, 64)
 """Channels at 1/2, 1/4, 1/8 and 1/16 of the image size (a strided stem halves it first: 4× less work,
-and the masks are upsampled back to full size)."""
+and the class scores are upsampled back to full size)."""
 
 
 def _block(c_in: int, c_out: int) -> nn.Sequential:
@@ -69,10 +70,17 @@ def to_input(rgb: np.ndarray) -> torch.Tensor:
     return x.permute(0, 3, 1, 2).contiguous()
 
 
-def predict(model: UNet, rgb: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Labels and their probabilities for one image."""
+def predict(model: UNet, rgb: np.ndarray, class_weights: list[float] | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Labels and their probabilities for one image.
+
+    A network trained with class weights w overstates each class c by w_c (small objects came out a
+    pixel too fat all round); subtracting log w_c from its scores takes that back out.
+    """
     with torch.inference_mode():
-        probs = torch.softmax(model(to_input(rgb)), dim=1)[0]
+        scores = model(to_input(rgb))
+        if class_weights is not None:
+            scores = scores - torch.log(torch.tensor(class_weights, dtype=torch.float32))[None, :, None, None]
+        probs = torch.softmax(scores, dim=1)[0]
         best, labels = probs.max(dim=0)
     return labels.numpy().astype(np.int64), best.numpy().astype(np.float64)
 
@@ -92,9 +100,16 @@ def load(path: Path) -> tuple[UNet, dict[str, Any]]:
         raise NlrpError(
             f"no trained segmenter at {path}: train one with 'nlrp train-segmenter', or use '--perception oracle'"
         )
-    data = torch.load(path, map_location="cpu", weights_only=True)
-    card = data["card"]
-    model = UNet(len(card["classes"]), tuple(card["widths"]))
-    model.load_state_dict({k: v.float() if v.is_floating_point() else v for k, v in data["state"].items()})
+    try:
+        data = torch.load(path, map_location="cpu", weights_only=True)
+        card = data["card"]
+        model = UNet(len(card["classes"]), tuple(card["widths"]))
+        model.load_state_dict({k: v.float() if v.is_floating_point() else v for k, v in data["state"].items()})
+    except (RuntimeError, KeyError, TypeError, EOFError, pickle.UnpicklingError) as exc:
+        first = str(exc).splitlines()[0][:80] if str(exc) else type(exc).__name__
+        raise NlrpError(
+            f"{path} is not a segmenter checkpoint for this version ({first}); "
+            "train one with 'nlrp train-segmenter', or use '--perception oracle'"
+        ) from None
     model.eval()
     return model, card

@@ -69,7 +69,7 @@ class NetSegmenter:
         """The network's most probable class per pixel."""
         from nlrp_repl.perception.net import predict
 
-        return predict(self.model, frame.rgb)
+        return predict(self.model, frame.rgb, self.card.get("class_weights"))
 
 
 BACKENDS = ("net", "oracle")

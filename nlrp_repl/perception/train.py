@@ -58,16 +58,19 @@ def iou_per_class(predicted: np.ndarray, truth: np.ndarray, n_classes: int) -> l
 
 
 def class_weights(labels: np.ndarray, n_classes: int) -> torch.Tensor:
-    """Inverse square-root frequency: small objects count, background does not drown them."""
+    """Inverse square-root class frequency as loss weights: small objects count, the background does not drown them.
+
+    (A fourth root, tried together with a full-size refinement layer, never learnt three classes.)
+    """
     counts = np.bincount(labels.ravel(), minlength=n_classes).astype(np.float64) + 1.0
-    w = 1.0 / np.sqrt(counts / counts.sum())
+    w = (counts / counts.sum()) ** -0.5
     return torch.tensor(w / w.mean(), dtype=torch.float32)
 
 
 def train(
     scenes: Sequence[str] = ("tabletop",),
     images: int = 1200,
-    epochs: int = 12,
+    epochs: int = 10,
     seed: int = 0,
     out: Path | None = None,
     progress: Any = None,
@@ -81,7 +84,8 @@ def train(
     x, y, classes = render_set(scenes, images, seed, lambda n: step("render", n))
     vx, vy, _ = render_set(scenes, validation, seed + 1, lambda n: step("render", n))
     model = UNet(len(classes))
-    loss_fn = nn.CrossEntropyLoss(weight=class_weights(y, len(classes)))
+    weights = class_weights(y, len(classes))
+    loss_fn = nn.CrossEntropyLoss(weight=weights)
     optimiser = torch.optim.AdamW(model.parameters(), lr=LEARNING_RATE, weight_decay=1e-4)
     batches = int(np.ceil(len(x) / BATCH))
     schedule = torch.optim.lr_scheduler.OneCycleLR(optimiser, LEARNING_RATE, total_steps=epochs * batches)
@@ -100,7 +104,7 @@ def train(
             schedule.step()
             step("train", 1)
     model.eval()
-    predicted = np.stack([predict(model, im)[0] for im in vx])
+    predicted = np.stack([predict(model, im, weights.tolist())[0] for im in vx])
     ious = iou_per_class(predicted, vy, len(classes))
     card = {
         "classes": classes,
@@ -111,6 +115,7 @@ def train(
         "epochs": epochs,
         "seed": seed,
         "iou": {c: round(v, 4) for c, v in zip(classes, ious, strict=True)},
+        "class_weights": [round(float(w), 5) for w in weights],
         "train_s": round(time.perf_counter() - t0, 1),
         "date": str(date.today()),
         "data": "bird's-eye 320x240 TinyRenderer images of domain-randomised scenes (positions, yaw, colours, "
@@ -133,6 +138,8 @@ def write_card(card: dict[str, Any], checkpoint: Path | None = None) -> Path:
         f"- data: {card['data']}",
         f"- classes: {', '.join(card['classes'])} ('_robot' is the arm, never a detection)",
         f"- validation: {card['validation_images']} images of scenes rendered from seed {card['seed'] + 1}",
+        f"- class weights of the loss (taken back out at inference): {card.get('class_weights')}",
+        *([f"- note: {card['note']}"] if card.get("note") else []),
         "",
         "| class | IoU |",
         "| --- | --- |",

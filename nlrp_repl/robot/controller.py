@@ -15,13 +15,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from nlrp_repl.domain import SDC
+from nlrp_repl.domain import SDC, Footprint
 from nlrp_repl.errors import Unreachable, listing
 from nlrp_repl.lexicon.model import Lexicon
 from nlrp_repl.robot import trajectory as traj
 from nlrp_repl.robot.kinematics import PandaKinematics, rotation_top_down
 from nlrp_repl.robot.plan import Plan, Segment
-from nlrp_repl.robot.sim import Footprint, Sim
+from nlrp_repl.robot.sim import Sim
 
 REACH_M = 0.855
 SHOULDER = np.array([0.0, 0.0, 0.333])

@@ -17,6 +17,7 @@ from typing import Any
 
 import numpy as np
 
+from nlrp_repl.domain import Footprint
 from nlrp_repl.errors import SceneError
 from nlrp_repl.scene import Scene, SceneObject
 
@@ -48,22 +49,6 @@ def data_path() -> Path:
     import pybullet_data
 
     return Path(pybullet_data.getDataPath())
-
-
-@dataclass(frozen=True)
-class Footprint:
-    """An object's extent as the gripper sees it from above.
-
-    center: the middle of its box in the base frame [m]; narrow_yaw_rad: the direction of its
-    narrow horizontal side; narrow_m / wide_m: its horizontal extents; bottom_m / top_m: heights.
-    """
-
-    center: np.ndarray
-    narrow_yaw_rad: float
-    narrow_m: float
-    wide_m: float
-    bottom_m: float
-    top_m: float
 
 
 @dataclass(frozen=True)

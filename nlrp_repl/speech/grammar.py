@@ -104,6 +104,7 @@ class _Templates:
         self.joints = [[w for w in ws if w not in ("joint", "axis", "motor", "servo")] for ws in of_kind("joint")]
         self.joints = [ws for ws in self.joints if ws]
         self.directions = entries(lexicon.category("directions").values())
+        self.attributes = entries(lexicon.category("attributes").values())
         self.relations = entries(lexicon.category("relations").values())
         self.lengths = entries(e for e in units.values() if e.get("quantity") == "length")
         self.angles = entries(e for e in units.values() if e.get("quantity") == "angle")
@@ -130,7 +131,14 @@ class _Templates:
         return self.rng.choices(["the", "a", "that", "this", "my", "your"], [12, 2, 1, 1, 1, 1])[0]
 
     def thing(self) -> str:
-        return f"{self.det()} {self.pick(self.things)}" if self.rng.random() < 0.85 else self.pick(self.anaphora)
+        r = self.rng.random()
+        if r < 0.15:
+            return self.pick(self.anaphora)
+        if r < 0.3:  # "the red cup", "the other one"
+            return f"the {self.pick(self.attributes)} {self.pick(self.things) if self.rng.random() < 0.7 else 'one'}"
+        if r < 0.35:  # "the cup on the left"
+            return f"the {self.pick(self.things)} on the {self.rng.choice(['left', 'right'])}"
+        return f"{self.det()} {self.pick(self.things)}"
 
     def length(self) -> str:
         if self.rng.random() < 0.15:

@@ -8,6 +8,7 @@ utterance lies outside it, and then the language model's text is returned, marke
 
 from __future__ import annotations
 
+import itertools
 import math
 import tempfile
 import time
@@ -29,6 +30,8 @@ LANGUAGE_WEIGHT = 8.0
 Of 8, 12 and 20, 8 heard the most benchmark commands right."""
 OUT_OF_GRAMMAR_SCORE_PER_FRAME = 40.0
 """A grammar path scoring this much worse per frame than the free language model is taken as wrong."""
+N_BEST = 10
+"""Alternatives kept from the command grammar's search (the session takes the first it understands)."""
 DITHER_RMS = 8.0
 """Noise (16-bit units) added before decoding.  Synthesised or edited audio holds runs of exact zeros
 between words; their log energy is minus infinity to the feature extractor, which then labels the
@@ -44,6 +47,8 @@ class Decoding:
     score: float
     frames: int
     seconds: float
+    alternatives: tuple[str, ...] = ()
+    """The next best texts of the search, best first (for the command grammar)."""
 
 
 @dataclass(frozen=True)
@@ -55,6 +60,8 @@ class Heard:
     confidence: float
     seconds: float = 0.0
     decode_s: float = 0.0
+    alternatives: tuple[str, ...] = ()
+    """The command grammar's next best texts, for the language core to choose from."""
 
     @property
     def certain(self) -> bool:
@@ -111,10 +118,14 @@ class Recognizer:
         d.end_utt()
         hyp = d.hyp()
         frames = max(1, d.n_frames())
-        seconds = time.perf_counter() - t
         if hyp is None:
-            return Decoding("", -math.inf, frames, seconds)
-        return Decoding(hyp.hypstr.strip(), float(hyp.best_score), frames, seconds)
+            return Decoding("", -math.inf, frames, time.perf_counter() - t)
+        text = hyp.hypstr.strip()
+        others: tuple[str, ...] = ()
+        if search == GRAMMAR:
+            nbest = (" ".join(h.hypstr.split()) for h in itertools.islice(d.nbest(), N_BEST))
+            others = tuple(o for o in dict.fromkeys(nbest) if o and o != text)
+        return Decoding(text, float(hyp.best_score), frames, time.perf_counter() - t, others)
 
     def recognize(self, audio: np.ndarray) -> Heard:
         """The text of one utterance (16 kHz mono int16)."""
@@ -127,7 +138,7 @@ class Recognizer:
             words = g.text.split()
             overlap = sum(w in lm_words for w in words) / len(words)
             confidence = max(0.5, min(1.0, 0.6 + 0.4 * overlap))
-            return Heard(g.text, "grammar", confidence, seconds, g.seconds + lm.seconds)
+            return Heard(g.text, "grammar", confidence, seconds, g.seconds + lm.seconds, g.alternatives)
         return Heard(lm.text, "language_model", 0.3 if lm.text else 0.0, seconds, g.seconds + lm.seconds)
 
 

@@ -1,0 +1,130 @@
+"""The robot's eyes: a perception backend on the robot's cameras.
+
+Looking; finding where an object to grasp is (looking again from the viewing pose when the arm is
+in the way); and the objects in view, as grounding candidates.
+
+Which scene body a detection is, is the simulator's bookkeeping (the nearest body of its kind, when
+a scene holds several); where it is, and how big, is perception's.
+"""
+
+from __future__ import annotations
+
+from collections import Counter
+from collections.abc import Iterator
+from typing import Any
+
+import numpy as np
+
+from nlrp_repl.domain import Footprint
+from nlrp_repl.errors import Unreachable, listing
+from nlrp_repl.lexicon.model import Lexicon
+from nlrp_repl.perception import Perception, Seen
+
+SAME_OBJECT_M = 0.06
+"""A detection this near a body's position is that body (when a scene holds several of a kind)."""
+
+
+class Eyes:
+    """Perception on one robot's cameras, with one backend ("net" or "oracle")."""
+
+    def __init__(self, robot: Any, backend: str) -> None:
+        self.robot = robot
+        self._backend = backend
+        self._perception: Perception | None = None
+
+    @property
+    def backend(self) -> str:
+        """The backend's name."""
+        return self._backend
+
+    @backend.setter
+    def backend(self, name: str) -> None:
+        self._backend, self._perception = name, None
+
+    @property
+    def perception(self) -> Perception:
+        """The backend, built on first use (the net loads torch and its checkpoint)."""
+        if self._perception is None:
+            sim = self.robot.sim
+            bodies = {k: sim.bodies[k] for k in sim.object_keys()}
+            of = {o.key: o.of for o in sim.scene.objects}
+            self._perception = Perception.create(self._backend, bodies, sim.robot, of)
+        return self._perception
+
+    def look(self, camera: str = "bird") -> Seen:
+        """What perception sees now from one camera."""
+        return self.perception.look(self.robot.frames([camera])[camera])
+
+    def kind_of(self, name: str) -> str:
+        """The lexicon key of a scene object ("RedCup" is a "Cup")."""
+        return next((o.of for o in self.robot.scene.objects if o.key == name), name)
+
+    def looks(self, what: str) -> Iterator[tuple[str, Seen]]:
+        """Looks, each taken only if the one before was not enough.
+
+        The bird's-eye and hand cameras from where the arm is; then, after moving to the viewing
+        pose high over the table, the hand camera and the bird's-eye again.
+        """
+        yield "bird", self.look("bird")
+        yield "hand", self.look("hand")
+        outcome = self.robot.execute(self.robot.controller.view_plan())
+        if outcome.status != "done":
+            raise Unreachable(f"could not move to look for {what}: {outcome.reason}")
+        yield "hand", self.look("hand")
+        yield "bird", self.look("bird")
+
+    def locate(self, key: str) -> Footprint:
+        """Where an object to grasp is, from what the cameras see; Unreachable when they cannot tell."""
+        problems: list[str] = []
+        seen_keys: set[str] = set()
+        for camera, seen in self.looks(f"the {key}"):
+            seen_keys |= {d.key for d in seen.detections}
+            d = self.detection_of(key, seen)
+            if d is not None and d.graspable:
+                return d  # a Detection is a Footprint
+            if d is not None:
+                problems.append(f"the {camera} camera sees it, but {d.problem}")
+        if problems:
+            raise Unreachable(f"the {key} cannot be grasped from what I see: {'; '.join(dict.fromkeys(problems))}")
+        raise Unreachable(
+            f"I cannot see the {key} from the bird's-eye or the hand camera ({self._backend} perception);"
+            f" I see: {listing(sorted(seen_keys)) if seen_keys else 'nothing I know'}"
+        )
+
+    def detection_of(self, key: str, seen: Seen) -> Any:
+        """The detection of scene object `key` in one look (a graspable one first); None if unseen."""
+        kind = self.kind_of(key)
+        found = seen.of(kind)
+        if not found:
+            return None
+        if sum(o.of == kind for o in self.robot.scene.objects) == 1:
+            return next((d for d in found if d.graspable), found[0])
+        where = self.robot.sim.footprint(key).center[:2]
+        d = min(found, key=lambda d: float(np.linalg.norm(where - d.center[:2])))
+        return d if float(np.linalg.norm(where - d.center[:2])) < SAME_OBJECT_M else None
+
+    def candidates(self, lexicon: Lexicon) -> list[Any]:
+        """What the cameras see, from a look the arm hides nothing from, as grounding candidates."""
+        from nlrp_repl.grounding import Candidate, colour_name
+
+        objects = self.robot.scene.objects
+        expected = Counter(o.of for o in objects)
+        seen: Any = None
+        best_count = -1
+        for _, look in self.looks("the objects"):
+            counts = Counter(d.key for d in look.detections if d.graspable)
+            if sum(counts.values()) > best_count:
+                seen, best_count = look, sum(counts.values())
+            if all(counts[k] >= n for k, n in expected.items()):
+                break  # every object of the scene is in view, and the arm hides none of them
+        sim = self.robot.sim
+        best: dict[str, Any] = {}
+        for d in seen.detections:
+            names = [o.key for o in objects if o.of == d.key]
+            if not names:
+                continue
+            name = min(names, key=lambda n: float(np.linalg.norm(sim.footprint(n).center[:2] - d.center[:2])))
+            if name not in best or best[name].detection.pixels.sum() < d.pixels.sum():
+                rgb = seen.frame.rgb[d.pixels].mean(axis=0)
+                best[name] = Candidate(name, d.key, d, colour_name(rgb, lexicon))
+        return list(best.values())
