@@ -1,7 +1,7 @@
 """Perception figures: per-class IoU of the net beside the oracle on 100 fresh randomised scenes, object
 localisation error from mask + depth, inference time, and grasp success with each backend.
 
-The scenes come from seeds the training never used (training: seed 0, validation: seed 1).
+The scenes come from a seed neither training nor validation used (see SEED).
 """
 
 from __future__ import annotations
@@ -21,7 +21,8 @@ from nlrp_repl.perception.train import iou_per_class
 from nlrp_repl.scene import load_scene
 
 SCENES = 100
-SEED = 1000
+SEED = 5000
+"""Randomiser seed of the benchmark scenes: training used seed 0, validation seed 1000 (1 × 1000)."""
 GRASP_TRIALS = 20
 
 
