@@ -45,7 +45,7 @@ def test_forty_spoken_commands_mostly_mean_what_was_typed(tmp_path: Path) -> Non
     assert len(commands) >= 40
     results = evaluate(commands, tmp_path)
     same = sum(r.same_sdc for r in results)
-    # measured 29/40 (72 %) on espeak-ng; the aim is 90 % (see README): fail on a real regression
+    # measured 31/40 (78 %) on espeak-ng; the aim is 90 % (see README): fail on a real regression
     assert same >= 0.6 * len(results), [(r.said, r.heard.text) for r in results if not r.same_sdc]
     assert all(r.heard.text for r in results)
 
