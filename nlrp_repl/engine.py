@@ -67,7 +67,6 @@ class Pending:
     reply: Any = None
     clause: int = 0
     role: str = "object"
-    sdc: Any = None
 
 
 class Session:
@@ -467,7 +466,7 @@ class Session:
             text = (sdc.object_text if role == "object" else sdc.place_text) or (key or "").lower()
             found = self._which(key, text, attributes) if key else None
             if isinstance(found, Pending):
-                return replace(found, sdc=sdc, role=role)
+                return replace(found, role=role)
             if isinstance(found, Refusal):
                 return found.reason
             if found is not None:
