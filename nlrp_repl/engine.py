@@ -365,10 +365,11 @@ class Session:
         if not any(c.event == "Stop" for c in reply.parse.clauses):
             robot.executor.clear_stop()  # a stop typed from now on, even while planning, halts this command
         checkpoint = robot.checkpoint()
+        started = robot.sim.ticks  # motions to look (eyes) count too, not only the clauses' own
+        restored = False
         statuses: list[str] = []
         changes: list[str] = []
         reason: str | None = None
-        ticks = 0
         clauses = list(reply.parse.clauses)
         for n_clause, sdc in enumerate(clauses):
             if n_clause < start:
@@ -382,23 +383,24 @@ class Session:
                 reason = grounded.question
                 break
             if isinstance(grounded, str):
-                status, detail, n = "refused", grounded, 0
+                status, detail = "refused", grounded
             else:
                 clauses[n_clause] = sdc = grounded
-                status, detail, n = self._carry_out(robot, sdc)
-            ticks += n
+                status, detail, _ = self._carry_out(robot, sdc)
             statuses.append(status)
             if status == "done":
                 changes.append(detail)
                 continue
             reason = detail
-            if status == "refused" and (n_clause > 0 or ticks > 0):
-                # a later clause is refused: the whole command is, and the world goes back as it was
+            if status == "refused" and (n_clause > 0 or robot.sim.ticks > started):
+                # a later clause is refused (or the arm moved to look first): the whole command is, and
+                # the world goes back as it was
                 robot.restore(checkpoint)
-                ticks, changes = 0, []
+                restored, changes = True, []
                 where = f"clause {n_clause + 1} of {len(clauses)} ({sdc.event}): " if len(clauses) > 1 else ""
                 reason = f"{where}{detail}; nothing was done"
             break
+        ticks = 0 if restored else robot.sim.ticks - started
         moved = ticks > 0
         if moved:
             self._undo.append(checkpoint)

@@ -87,10 +87,13 @@ def test_an_object_out_of_sight_gets_a_clear_answer(tmp_path: Path) -> None:
     session = Session(tmp_path, perception="oracle")
     try:
         session.robot.sim.move_object("Cup", (1.6, 0.0), 0.0)  # beyond the table, out of both cameras' view
+        q0 = session.robot.sim.arm_q()
         reply = session.handle("pick up the cup")
         assert reply.status == "refused"
         assert "cannot see the Cup" in (reply.reason or "") and "Bottle" in (reply.reason or "")
         assert session.world()["holding"] is None
+        # it moved to look from the viewing pose; refused, the world went back as it was
+        assert np.allclose(session.robot.sim.arm_q(), q0, atol=1e-6) and not session.undo()
     finally:
         session.close()
 
