@@ -386,7 +386,7 @@ class Session:
                 status, detail = "refused", grounded
             else:
                 clauses[n_clause] = sdc = grounded
-                status, detail, _ = self._carry_out(robot, sdc)
+                status, detail = self._carry_out(robot, sdc)
             statuses.append(status)
             if status == "done":
                 changes.append(detail)
@@ -426,26 +426,26 @@ class Session:
             world=robot.world(),
         )
 
-    def _carry_out(self, robot: Any, sdc: SDC) -> tuple[str, str, int]:
-        """One clause: (status, what changed or why not, control ticks)."""
+    def _carry_out(self, robot: Any, sdc: SDC) -> tuple[str, str]:
+        """One clause: (status, what changed or why not); motion time is read off the simulator by the caller."""
         if sdc.event == "Stop":
-            return "done", "the arm holds its position", 0
+            return "done", "the arm holds its position"
         if sdc.event == "Start":
             if not robot.remaining:
-                return "done", "nothing to resume", 0
+                return "done", "nothing to resume"
             outcome = robot.resume()
-            return outcome.status, outcome.reason or "resumed and finished", outcome.ticks
+            return outcome.status, outcome.reason or "resumed and finished"
         if robot.error and sdc.event not in ALWAYS_ALLOWED:
-            return "refused", f"the arm is in an error state ({robot.error}); say 'recover' first", 0
+            return "refused", f"the arm is in an error state ({robot.error}); say 'recover' first"
         try:
             plan = robot.plan(sdc)
         except Unreachable as exc:
-            return "refused", str(exc), 0
+            return "refused", str(exc)
         robot.remaining = []
         outcome = robot.execute(plan)
         if outcome.status == "done" and sdc.event == "Recover":
             robot.error = None
-        return outcome.status, outcome.reason or "; ".join(outcome.done) or plan.summary, outcome.ticks
+        return outcome.status, outcome.reason or "; ".join(outcome.done) or plan.summary
 
     def _remember_object(self, clauses: tuple[SDC, ...]) -> None:
         held = self._robot.holding if self._robot is not None else None
