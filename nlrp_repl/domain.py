@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, Literal
 
@@ -148,3 +149,16 @@ class Footprint:
     wide_m: float
     bottom_m: float
     top_m: float
+
+    def half_extents(self) -> np.ndarray:
+        """Half its extents along the base frame's x and y (of the box upright round it) [m]."""
+        import numpy as np
+
+        c, s = abs(math.cos(self.narrow_yaw_rad)), abs(math.sin(self.narrow_yaw_rad))
+        return np.array([c * self.narrow_m + s * self.wide_m, s * self.narrow_m + c * self.wide_m]) / 2
+
+    def holds(self, xy: np.ndarray, margin: float = 0.0) -> bool:
+        """Whether a point (x, y) lies within that box, widened by a margin [m]."""
+        import numpy as np
+
+        return bool(np.all(np.abs(np.asarray(xy)[:2] - self.center[:2]) < self.half_extents() + margin))

@@ -225,11 +225,12 @@ class Session:
         return self._eyes
 
     def _with_eyes(self, robot: Any) -> Any:
-        """Grasps find their object through the cameras, not from the simulator's poses."""
+        """Grasps and places find their objects through the cameras, not from the simulator's poses."""
         from nlrp_repl.eyes import Eyes
 
         self._eyes = Eyes(robot, self.perception_name)
         robot.controller.locate = self._eyes.locate
+        robot.controller.survey = self._eyes.survey
         return robot
 
     def set_perception(self, name: str) -> None:

@@ -9,7 +9,6 @@ a scene holds several); where it is, and how big, is perception's.
 
 from __future__ import annotations
 
-from collections import Counter
 from collections.abc import Iterator
 from typing import Any
 
@@ -103,28 +102,50 @@ class Eyes:
         d = min(found, key=lambda d: float(np.linalg.norm(where - d.center[:2])))
         return d if float(np.linalg.norm(where - d.center[:2])) < SAME_OBJECT_M else None
 
-    def candidates(self, lexicon: Lexicon) -> list[Any]:
-        """What the cameras see, from a look the arm hides nothing from, as grounding candidates."""
-        from nlrp_repl.grounding import Candidate, colour_name
+    def survey(self, place: str | None = None) -> dict[str, Any]:
+        """The objects on the table (but the held one) by scene name, as detections; places are planned from it."""
+        return {name: d for name, (_, d) in self._survey(place).items()}
 
-        objects = self.robot.scene.objects
-        expected = Counter(o.of for o in objects)
-        seen: Any = None
-        best_count = -1
-        for _, look in self.looks("the objects"):
-            counts = Counter(d.key for d in look.detections if d.graspable)
-            if sum(counts.values()) > best_count:
-                seen, best_count = look, sum(counts.values())
-            if all(counts[k] >= n for k, n in expected.items()):
-                break  # every object of the scene is in view, and the arm hides none of them
+    def _survey(self, place: str | None = None) -> dict[str, tuple[Seen, Any]]:
+        """Each object's best sighting (whole before partial, then the larger), with the look it came from.
+
+        As many looks as it takes to see `place` (or, none named, every object) and all else that
+        is seen whole.
+        """
+        objects = [o for o in self.robot.scene.objects if o.key != self.robot.controller.holding]
+        best: dict[str, tuple[Seen, Any]] = {}
+        for _, look in self.looks(f"the {place}" if place else "the objects"):
+            for name, d in self._names(look, objects).items():
+                if name not in best or _better(d, best[name][1]):
+                    best[name] = (look, d)
+            enough = place in best if place else len(best) == len(objects)
+            if enough and all(d.graspable for _, d in best.values()):
+                break  # nothing seen only in part (the arm in the way, or cut off by the image's edge)
+        return best
+
+    def _names(self, look: Seen, objects: list[Any]) -> dict[str, Any]:
+        """A look's detections by scene name: each to the body of its kind nearest it (the larger of two)."""
         sim = self.robot.sim
-        best: dict[str, Any] = {}
-        for d in seen.detections:
+        named: dict[str, Any] = {}
+        for d in look.detections:
             names = [o.key for o in objects if o.of == d.key]
             if not names:
                 continue
             name = min(names, key=lambda n: float(np.linalg.norm(sim.footprint(n).center[:2] - d.center[:2])))
-            if name not in best or best[name].detection.pixels.sum() < d.pixels.sum():
-                rgb = seen.frame.rgb[d.pixels].mean(axis=0)
-                best[name] = Candidate(name, d.key, d, colour_name(rgb, lexicon))
-        return list(best.values())
+            if name not in named or _better(d, named[name]):
+                named[name] = d
+        return named
+
+    def candidates(self, lexicon: Lexicon) -> list[Any]:
+        """What the cameras see, from looks the arm hides nothing from, as grounding candidates."""
+        from nlrp_repl.grounding import Candidate, colour_name
+
+        return [
+            Candidate(name, d.key, d, colour_name(look.frame.rgb[d.pixels].mean(axis=0), lexicon))
+            for name, (look, d) in self._survey().items()
+        ]
+
+
+def _better(a: Any, b: Any) -> bool:
+    """Whether detection a is a better sighting than b: whole rather than in part, then larger."""
+    return (a.graspable, int(a.pixels.sum())) > (b.graspable, int(b.pixels.sum()))

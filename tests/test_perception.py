@@ -3,6 +3,7 @@ the controller grasps from what was seen."""
 
 from __future__ import annotations
 
+import dataclasses
 import subprocess
 import sys
 from pathlib import Path
@@ -26,7 +27,7 @@ SCENE_OBJECTS = ("TeddyBear", "Bottle", "Cup", "Book", "Scissors", "Box")
 
 @pytest.fixture(scope="module")
 def randomiser() -> Randomiser:
-    r = Randomiser(load_scene("tabletop"), seed=424242)  # a seed training never used
+    r = Randomiser(load_scene("tabletop"), seed=424242, hand_share=0.0)  # a seed training never used; bird view
     yield r
     r.close()
 
@@ -94,6 +95,53 @@ def test_an_object_out_of_sight_gets_a_clear_answer(tmp_path: Path) -> None:
         assert session.world()["holding"] is None
         # it moved to look from the viewing pose; refused, the world went back as it was
         assert np.allclose(session.robot.sim.arm_q(), q0, atol=1e-6) and not session.undo()
+    finally:
+        session.close()
+
+
+def test_places_come_from_what_the_cameras_see(tmp_path: Path) -> None:
+    session = Session(tmp_path, perception="net")
+    try:
+        controller = session.robot.controller
+        assert controller.survey == session.eyes.survey  # plugged in: no place is read from the simulator
+        seen = session.eyes.survey("Box")
+        truth = session.robot.sim.footprint("Box")
+        assert np.linalg.norm(seen["Box"].center[:2] - truth.center[:2]) < 0.01
+        assert abs(seen["Box"].wide_m - truth.wide_m) < 0.02
+        # what the plan does follows what is seen: a box seen 4 cm further left is put into 4 cm further left
+        shifted = dataclasses.replace(seen["Box"], center=seen["Box"].center + np.array([0.0, 0.04, 0.0]))
+        controller.survey = lambda place: {**seen, "Box": shifted}
+        reply = session.handle("put the cup in the box")
+        assert reply.status == "done", reply.reason
+        cup = session.robot.sim.footprint("Cup").center
+        assert abs(cup[1] - shifted.center[1]) < 0.02 and abs(cup[1] - seen["Box"].center[1]) > 0.02
+    finally:
+        session.close()
+
+
+def test_a_place_is_put_where_the_net_sees_it(tmp_path: Path) -> None:
+    session = Session(tmp_path, perception="net")
+    try:
+        reply = session.handle("put the teddy bear in the box then put the scissors next to the book")
+        assert reply.status == "done", reply.reason
+        sim = session.robot.sim
+        box, teddy = sim.footprint("Box"), sim.footprint("TeddyBear")
+        assert box.holds(teddy.center) and teddy.bottom_m < box.top_m
+        book, scissors = sim.footprint("Book"), sim.footprint("Scissors")
+        assert not book.holds(scissors.center, 0.01)  # beside it, not on it,
+        assert np.linalg.norm(scissors.center[:2] - book.center[:2]) < 0.2  # and near (half of each + 3 cm)
+    finally:
+        session.close()
+
+
+def test_a_place_out_of_sight_gets_a_clear_answer(tmp_path: Path) -> None:
+    session = Session(tmp_path, perception="oracle")
+    try:
+        session.robot.sim.move_object("Book", (1.6, 0.3), 0.0)  # beyond the table, out of both cameras' view
+        reply = session.handle("put the cup on the book")
+        assert reply.status == "refused"
+        assert "cannot see the Book" in (reply.reason or "") and "Bottle" in (reply.reason or "")
+        assert session.world()["holding"] is None and not session.undo()
     finally:
         session.close()
 

@@ -175,7 +175,7 @@ def test_end_to_end_in_a_pseudo_terminal(tmp_path: Path) -> None:
         child.sendline("yank the bottle then put it in the box")
         child.expect("Spatial Description Clauses")
         child.expect(r"done: holding Bottle; Bottle put into the Box", timeout=90)
-        child.sendline(":objects")
+        child.sendline(":objects hand")  # the hand, just back from the box, looks into it
         child.expect("Bottle")
         child.sendline(":quit")
         child.expect(pexpect.EOF)

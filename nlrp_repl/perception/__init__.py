@@ -10,7 +10,7 @@ import time
 from dataclasses import dataclass
 from typing import Any
 
-from nlrp_repl.perception.locate import Detection, locate
+from nlrp_repl.perception.locate import Detection, locate, on_the_table
 from nlrp_repl.perception.segmenters import BACKENDS, NetSegmenter, OracleSegmenter, Segmenter, check_backend
 
 __all__ = ["BACKENDS", "Detection", "Perception", "Seen", "check_backend"]
@@ -49,8 +49,9 @@ class Perception:
         return cls(NetSegmenter() if name == "net" else OracleSegmenter(bodies, robot_body, of))
 
     def look(self, frame: Any) -> Seen:
-        """Segment one frame and locate every object in it."""
+        """Segment one frame, correct its labels with the depth, and locate every object in it."""
         t = time.perf_counter()
         labels, probability = self.segmenter.segment(frame)
+        labels = on_the_table(frame, labels, self.segmenter.classes)
         detections = locate(frame, labels, probability, self.segmenter.classes)
         return Seen(detections, frame, labels, self.segmenter.classes, time.perf_counter() - t)

@@ -4,7 +4,9 @@ Labels come from pybullet's segmentation buffer, mapped to lexicon object keys.
 
 Randomised per image: where each object stands and its yaw, its colour (within its own range), the
 table's colour, the light (direction, colour, ambient/diffuse/specular, shadows), distractor shapes
-(labelled background), the arm's pose, and the bird's-eye camera's position and aim.
+(labelled background), the arm's pose, and the bird's-eye camera's position and aim.  A share of the
+images is taken with the hand camera from near the viewing pose, where the robot looks from when the
+bird's-eye view is not enough.
 """
 
 from __future__ import annotations
@@ -26,6 +28,9 @@ COLOUR_JITTER = 0.12
 DISTRACTORS = 3
 AREA = ((0.22, 0.78), (-0.5, 0.5))
 """Where objects are put (x, y ranges in the base frame [m])."""
+HAND_SHARE = 0.25
+"""The share of images taken with the hand camera, the arm near its viewing pose."""
+VIEW_JITTER_RAD = 0.06
 
 
 @dataclass(frozen=True)
@@ -38,14 +43,22 @@ class Example:
 
 
 class Randomiser:
-    """Renders randomised examples of one scene (reproducible from its seed)."""
+    """Renders randomised examples of one scene (reproducible from its seed).
 
-    def __init__(self, scene: Scene, seed: int) -> None:
+    classes: the class list to label with (default: the scene's own); hand_share: how many of the
+    images come from the hand camera.
+    """
+
+    def __init__(
+        self, scene: Scene, seed: int, classes: list[str] | None = None, hand_share: float = HAND_SHARE
+    ) -> None:
         self.scene = scene
         self.rng = np.random.default_rng(seed)
+        self.hand_share = hand_share
         self.sim = Sim(scene)
         self.keys = self.sim.object_keys()
-        self.oracle = OracleSegmenter({k: self.sim.bodies[k] for k in self.keys}, self.sim.robot)
+        of = {o.key: o.of for o in scene.objects}
+        self.oracle = OracleSegmenter({k: self.sim.bodies[k] for k in self.keys}, self.sim.robot, of, classes)
         self.distractors = [self._distractor() for _ in range(DISTRACTORS)]
 
     @property
@@ -87,7 +100,11 @@ class Randomiser:
         table = np.clip(np.array(self.scene.table_colour[:3]) + self.rng.uniform(-0.25, 0.25, 3), 0, 1)
         p.changeVisualShape(self.sim.table, -1, rgbaColor=[*table, 1.0])
 
-    def _arm(self) -> None:
+    def _arm(self, camera: str) -> None:
+        if camera == "hand":
+            view = self.sim.named_pose("view")
+            self.sim.reset_arm(view + self.rng.normal(0, VIEW_JITTER_RAD, view.size))
+            return
         home = self.sim.named_pose("home" if self.rng.random() < 0.5 else "view")
         self.sim.reset_arm(home + self.rng.normal(0, 0.25, home.size))
 
@@ -112,10 +129,11 @@ class Randomiser:
 
     def example(self) -> Example:
         """One new randomised image and its labels."""
+        camera = "hand" if self.hand_share and self.rng.random() < self.hand_share else "bird"
         self._place_all()
         self._colours()
-        self._arm()
-        frame = render(self.sim, self._camera(), self._light())  # type: ignore[arg-type]
+        self._arm(camera)
+        frame = render(self.sim, self._camera(camera), self._light())  # type: ignore[arg-type]
         labels, _ = self.oracle.segment(frame)
         return Example(frame.rgb, labels, frame)
 

@@ -5,6 +5,10 @@ intrinsics and pose; a minimum-area rectangle of their base-frame x, y gives the
 of the narrow side and both extents; the top is the 99th percentile of their heights (objects rest on
 the table, z = 0).  A region too small is dropped; one cut by the image border is marked, so that
 it is not grasped from a partial view (the controller refuses objects wider than the opening).
+
+Before that the depth corrects the labels: a pixel the depth puts on the table top is the table,
+whatever its label (a network's masks spill a pixel onto the table round each object, which would
+make it look wider and pull its centre).
 """
 
 from __future__ import annotations
@@ -20,6 +24,11 @@ from nlrp_repl.domain import Footprint
 MIN_PIXELS = 40
 """Fewer pixels than this is noise, not an object (from the bird's-eye camera a pixel is about 5 mm)."""
 TABLE_Z_M = 0.0
+EDGE_PX = 3
+"""A region this near the image border may go on beyond it (a network's labels fade a pixel or two
+before the border)."""
+ON_TABLE_M = 0.004
+"""A point this close to the table top is the table (the box's floor is 8 mm up, a lying book 3 cm)."""
 HIDDEN_PIXELS = 3
 """More of an object's pixels than this beside the arm's: the arm may hide part of it (its pose would be off)."""
 
@@ -54,6 +63,16 @@ def deproject(frame: Any, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
     return (frame.camera_to_base @ cam)[:3].T
 
 
+def on_the_table(frame: Any, labels: np.ndarray, classes: list[str]) -> np.ndarray:
+    """The labels with every object pixel that the depth puts on the table top made background."""
+    objects = np.isin(labels, [i for i, c in enumerate(classes) if i and not c.startswith("_")])
+    rows, cols = np.nonzero(objects)
+    out = labels.copy()
+    table = deproject(frame, rows, cols)[:, 2] < TABLE_Z_M + ON_TABLE_M
+    out[rows[table], cols[table]] = 0
+    return out
+
+
 def locate(frame: Any, labels: np.ndarray, probability: np.ndarray, classes: list[str]) -> list[Detection]:
     """Every object in a label image (class index per pixel; 0 is background) of one camera frame."""
     import cv2
@@ -77,7 +96,7 @@ def locate(frame: Any, labels: np.ndarray, probability: np.ndarray, classes: lis
             points = deproject(frame, rows, cols)
             x, y, w, h = (int(v) for v in stats[region, :4])
             problem = None
-            if x == 0 or y == 0 or x + w >= width or y + h >= height:
+            if min(x, y, width - x - w, height - y - h) < EDGE_PX:
                 problem = "it is cut off at the edge of the image"
             elif (near_robot & pixels).sum() > HIDDEN_PIXELS:
                 problem = "the arm hides part of it"

@@ -35,16 +35,27 @@ class Segmenter(Protocol):
 class OracleSegmenter:
     """The simulator's own segmentation buffer, mapped from body ids to lexicon keys.
 
-    bodies: scene object name → body id; of: scene object name → its lexicon key (default: the name).
+    bodies: scene object name → body id; of: scene object name → its lexicon key (default: the name);
+    classes: the class list to label with (default: background, the robot, the scene's kinds), e.g. one
+    shared by several scenes for training.
     """
 
     name = "oracle"
 
-    def __init__(self, bodies: dict[str, int], robot_body: int, of: dict[str, str] | None = None) -> None:
+    def __init__(
+        self,
+        bodies: dict[str, int],
+        robot_body: int,
+        of: dict[str, str] | None = None,
+        classes: list[str] | None = None,
+    ) -> None:
         of = of or {}
         kinds = list(dict.fromkeys(of.get(name, name) for name in bodies))
-        self.classes = ["background", ROBOT_CLASS, *kinds]
-        self._lut = {robot_body: 1, **{b: 2 + kinds.index(of.get(n, n)) for n, b in bodies.items()}}
+        self.classes = list(classes) if classes else ["background", ROBOT_CLASS, *kinds]
+        missing = [k for k in kinds if k not in self.classes]
+        if missing:
+            raise ValueError(f"classes {self.classes} lack the scene's {listing(missing)}")
+        self._lut = {robot_body: 1, **{b: self.classes.index(of.get(n, n)) for n, b in bodies.items()}}
 
     def segment(self, frame: Any) -> tuple[np.ndarray, np.ndarray]:
         """Each body's pixels get its class; probability 1 everywhere."""

@@ -16,34 +16,36 @@ import numpy as np
 import torch
 from torch import nn
 
-from nlrp_repl.perception.dataset import Randomiser
+from nlrp_repl.perception.dataset import HAND_SHARE, Randomiser
 from nlrp_repl.perception.net import WIDTHS, UNet, predict, save, to_input
+from nlrp_repl.perception.segmenters import ROBOT_CLASS
 from nlrp_repl.scene import load_scene
 
 BATCH = 8
 LEARNING_RATE = 3e-3
 
 
+def scene_classes(scenes: Sequence[str]) -> list[str]:
+    """One class list for several scenes: background, the robot, then each object kind as it first appears."""
+    kinds = dict.fromkeys(o.of for name in scenes for o in load_scene(name).objects)
+    return ["background", ROBOT_CLASS, *kinds]
+
+
 def render_set(
     scenes: Sequence[str], n: int, seed: int, progress: Callable[[int], None]
 ) -> tuple[np.ndarray, np.ndarray, list[str]]:
-    """N images (split evenly over the scenes) and their labels; the class list must agree across scenes."""
+    """N images (split evenly over the scenes), their labels, and the class list they share."""
+    classes = scene_classes(scenes)
     images, labels = [], []
-    classes: list[str] | None = None
     for i, name in enumerate(scenes):
-        randomiser = Randomiser(load_scene(name), seed * 1000 + i)
+        randomiser = Randomiser(load_scene(name), seed * 1000 + i, classes)
         try:
-            if classes is None:
-                classes = randomiser.classes
-            elif randomiser.classes != classes:
-                raise ValueError(f"scene '{name}' has classes {randomiser.classes}, the first had {classes}")
             for example in randomiser.examples(n // len(scenes) + (i < n % len(scenes))):
                 images.append(example.rgb)
                 labels.append(example.labels)
                 progress(1)
         finally:
             randomiser.close()
-    assert classes is not None
     return np.stack(images), np.stack(labels), classes
 
 
@@ -118,9 +120,9 @@ def train(
         "class_weights": [round(float(w), 5) for w in weights],
         "train_s": round(time.perf_counter() - t0, 1),
         "date": str(date.today()),
-        "data": "bird's-eye 320x240 TinyRenderer images of domain-randomised scenes (positions, yaw, colours, "
-        "table colour, light, shadows, distractor shapes, arm pose, camera jitter); labels from the "
-        "segmentation buffer",
+        "data": f"320x240 TinyRenderer images of domain-randomised scenes ({HAND_SHARE:.0%} from the hand camera "
+        "near the viewing pose, the rest bird's-eye; positions, yaw, colours, table colour, light, shadows, "
+        "distractor shapes, arm pose, camera jitter); labels from the segmentation buffer",
     }
     save(model, card, out or default_checkpoint())
     return card

@@ -75,7 +75,7 @@ class Robot:
             nxt = followups.pop(0)
             assert isinstance(nxt, SDC)
             try:
-                follow = self.controller.plan(nxt)
+                follow = self.controller.plan(nxt, followup=True)
             except Unreachable as exc:  # e.g. the place became unreachable once the object was in hand
                 outcome = Outcome("refused", str(exc))
                 break

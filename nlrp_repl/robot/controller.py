@@ -10,7 +10,7 @@ terms otherwise.  The world is left exactly as it was by planning.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 
 import numpy as np
@@ -31,6 +31,8 @@ LIFT_M = 0.15
 OPENING_M = 0.08
 IK_TOLERANCE_M = 1e-3
 CHECK_EVERY = 6
+HOLDING_SPEED = 0.3
+"""The share of the joints' top speeds used to move to look while holding something."""
 
 
 @dataclass(frozen=True)
@@ -63,11 +65,26 @@ class Controller:
         """The grasp offset of the grab being executed (becomes grasp_offset_m when it closes)."""
         self.locate: Callable[[str], Footprint] = sim.footprint
         """Where an object to grasp is: the simulator's own pose, unless perception is plugged in (see engine)."""
+        self.survey: Callable[[str | None], Mapping[str, Footprint]] = self._simulated_survey
+        """Where the objects on the table are, by name, making sure of one (the place) if named: the
+        simulator's poses, unless perception is plugged in (see engine).  Places are planned from it."""
+        self.located: dict[str, Footprint] = {}
+        """Each object as it was last located for a grasp (the held one's size comes from here)."""
+        self._surveyed: tuple[str | None, Mapping[str, Footprint]] | None = None
+        self._located_now: dict[str, Footprint] = {}
+        """What this plan has located and surveyed already (looking again would see the same)."""
+
+    def _simulated_survey(self, place: str | None) -> dict[str, Footprint]:
+        return {k: self.sim.footprint(k) for k in self.sim.object_keys()}
 
     # -- entry point ------------------------------------------------------------------------
 
-    def plan(self, sdc: SDC) -> Plan:
-        """A checked plan for one SDC, or Unreachable with the reason."""
+    def plan(self, sdc: SDC, followup: bool = False) -> Plan:
+        """A checked plan for one SDC, or Unreachable with the reason.
+
+        A follow-up (the place after an implied grab) keeps what the plan before it surveyed: since
+        then only the object now in the hand has moved.
+        """
         handlers: dict[tuple[str, str], Callable[[SDC], Plan]] = {
             ("joint", "Move"): self._joint,
             ("joint", "Rotate"): self._joint,
@@ -84,7 +101,24 @@ class Controller:
         handler = handlers.get((sdc.level, sdc.event))
         if handler is None:
             raise Unreachable(f"{sdc.event} at the {sdc.level} level is not something the arm can do")
+        self._located_now = {}
+        if not followup:
+            self._surveyed = None  # each command looks afresh
         return handler(sdc)
+
+    def _seen(self, place: str | None = None) -> dict[str, Footprint]:
+        """The objects on the table but the held one, surveyed once per plan (making sure of the place)."""
+        if self._surveyed is None or (place is not None and self._surveyed[0] != place):
+            self._surveyed = (place, self.survey(place))
+        return {k: f for k, f in self._surveyed[1].items() if k != self.holding}
+
+    def _seen_place(self, place: str) -> tuple[Footprint, dict[str, Footprint]]:
+        """The place's footprint and everything seen beside it; Unreachable when the place is not seen."""
+        seen = self._seen(place)
+        if place not in seen:
+            what = listing(sorted(seen)) or "nothing I know"
+            raise Unreachable(f"I cannot see the {place} to put anything there; I see: {what}")
+        return seen[place], seen
 
     # -- checks -----------------------------------------------------------------------------
 
@@ -166,15 +200,17 @@ class Controller:
     # -- operational space ------------------------------------------------------------------
 
     def _translate(self, sdc: SDC) -> Plan:
-        q0 = self.sim.arm_q()
-        start = self.kin.fk(q0)
         if sdc.relation is not None and sdc.place in self.sim.bodies:
-            target = self._top_of(sdc.place) + np.array([0.0, 0.0, APPROACH_M])
+            place, _ = self._seen_place(sdc.place)  # first: looking may move the arm
+            target = np.array([place.center[0], place.center[1], place.top_m + APPROACH_M])
             what = f"moving {self._rel_words(sdc.relation)} the {sdc.place}"
             if sdc.relation == "NextTo":
                 target = self._beside(sdc.place, "NextTo", 0.03) + np.array([0, 0, APPROACH_M])
-            segment = self._line(q0, target, start.rotation, what)
+            q0 = self.sim.arm_q()
+            segment = self._line(q0, target, self.kin.fk(q0).rotation, what)
             return Plan([segment], f"TCP moved above the {sdc.place}")
+        q0 = self.sim.arm_q()
+        start = self.kin.fk(q0)
         if sdc.place not in self.directions:
             raise Unreachable(f"Move needs a direction: {listing(self.directions)}")
         assert sdc.path is not None and sdc.path.unit == "m", "the language core gives every Move a length"
@@ -231,7 +267,8 @@ class Controller:
         a long one also a little off its middle along its length, so that a neighbour in the way of
         the hand does not rule the grasp out.
         """
-        f = self.locate(key)
+        f = self._located_now.get(key) or self.locate(key)
+        self.located[key] = self._located_now[key] = f
         z = max(f.top_m - 0.03, (f.top_m + f.bottom_m) / 2, f.bottom_m + 0.012)
         round_ = f.wide_m - f.narrow_m < 0.01
         turns = range(6) if round_ else range(1)
@@ -273,10 +310,28 @@ class Controller:
         raise first_problem
 
     def _grab_with(self, key: str, g: GraspPose) -> Plan:
+        """The grasp from an approach above it, the arm's configuration there found from where it is.
+
+        Or else from its home pose: from a far pose, such as the viewing one, the nearest configuration
+        may leave too little joint range to reach down and lift.
+        """
+        q0 = self.sim.arm_q()
+        try:
+            return self._grab_from(key, g, q0)
+        except Unreachable as first:
+            home = self.sim.named_pose("home")
+            if np.allclose(q0, home, atol=0.05):
+                raise
+            try:
+                return self._grab_from(key, g, home)
+            except Unreachable:
+                raise first from None
+
+    def _grab_from(self, key: str, g: GraspPose, seed: np.ndarray) -> Plan:
         rotation = rotation_top_down(g.yaw_rad)
         above = g.position + np.array([0.0, 0.0, APPROACH_M])
         q0 = self.sim.arm_q()
-        q_above = self._ik(above, rotation, q0, f"the approach above the {key}")
+        q_above = self._ik(above, rotation, seed, f"the approach above the {key}")
         segments = [self._joints_to(q0, q_above, f"moving above the {key}")]
         segments.append(Segment("gripper", "opening", opening_m=OPENING_M))
         down = self._line(q_above, g.position, rotation, f"reaching down to the {key}", ignore=(key,))
@@ -290,14 +345,10 @@ class Controller:
         self.pending_grasp_offset = g.height_above_bottom_m
         return Plan(segments, f"holding {key}")
 
-    def _top_of(self, key: str) -> np.ndarray:
-        s = self.sim.object_state(key)
-        return np.array([(s.aabb_min[0] + s.aabb_max[0]) / 2, (s.aabb_min[1] + s.aabb_max[1]) / 2, s.aabb_max[2]])
-
     def _beside(self, key: str, relation: str, half_width: float) -> np.ndarray:
-        s = self.sim.object_state(key)
-        center = np.array([(s.aabb_min[0] + s.aabb_max[0]) / 2, (s.aabb_min[1] + s.aabb_max[1]) / 2, 0.0])
-        half = np.array([(s.aabb_max[0] - s.aabb_min[0]) / 2, (s.aabb_max[1] - s.aabb_min[1]) / 2])
+        place, seen = self._seen_place(key)
+        center = np.array([place.center[0], place.center[1], 0.0])
+        half = place.half_extents()
         gap = 0.03 + half_width
         offsets = {
             "LeftOf": [np.array([0.0, half[1] + gap, 0.0])],
@@ -311,34 +362,23 @@ class Controller:
             np.array([-(half[0] + gap), 0.0, 0.0]),
             np.array([half[0] + gap, 0.0, 0.0]),
         ]
+        others = [f for k, f in seen.items() if k != key]
         for offset in candidates:
             spot = center + offset
-            if self._free(spot, half_width, exclude=(key, self.holding)):
+            if not any(f.holds(spot, half_width) for f in others):
                 return spot
         raise Unreachable(f"there is no free spot {self._rel_words(relation)} the {key}")
 
-    def _spot_inside(self, container: str, held: str) -> np.ndarray:
+    def _spot_inside(self, container: str) -> np.ndarray:
         """The point of the container's floor farthest from what is already in it."""
-        s = self.sim.object_state(container)
-        lo, hi = np.array(s.aabb_min[:2]), np.array(s.aabb_max[:2])
-        center, quarter = (lo + hi) / 2, (hi - lo) / 4
-        contents = [self._top_of(k)[:2] for k in self._contents(container) if k != held]
+        box, seen = self._seen_place(container)
+        center, quarter = box.center[:2], box.half_extents() / 2
+        contents = [seen[k].center[:2] for k in self._contents(container)]
         if not contents:
             return center
         offsets = ((0, 0), (1, 1), (1, -1), (-1, 1), (-1, -1), (1, 0), (-1, 0), (0, 1), (0, -1))
         candidates = [center + quarter * np.array(d) for d in offsets]
         return max(candidates, key=lambda p: min(float(np.linalg.norm(p - c)) for c in contents))
-
-    def _free(self, spot: np.ndarray, radius: float, exclude: tuple[str | None, ...]) -> bool:
-        for other in self.sim.object_keys():
-            if other in exclude:
-                continue
-            s = self.sim.object_state(other)
-            if (s.aabb_min[0] - radius < spot[0] < s.aabb_max[0] + radius) and (
-                s.aabb_min[1] - radius < spot[1] < s.aabb_max[1] + radius
-            ):
-                return False
-        return True
 
     @staticmethod
     def _rel_words(relation: str) -> str:
@@ -357,8 +397,8 @@ class Controller:
 
     def release_target(self, sdc: SDC, held: str) -> tuple[np.ndarray, str]:
         """Where the TCP must be to let go of the held object for this SDC, and how to say it."""
-        size = self.sim.object_state(held)
-        half_width = max(size.aabb_max[0] - size.aabb_min[0], size.aabb_max[1] - size.aabb_min[1]) / 2
+        size = self.located.get(held) or self.sim.footprint(held)  # what the hand took without looking: its shape
+        half_width = max(size.narrow_m, size.wide_m) / 2
         tcp = self.kin.fk(self.sim.arm_q()).translation
         relation, place = sdc.relation, sdc.place
         lift = self.grasp_offset_m + 0.012
@@ -381,13 +421,11 @@ class Controller:
         if relation in ("In", "On", "Above"):
             if relation == "In" and kind != "container":
                 relation = "On"
-            top = self._top_of(place)
+            f, _ = self._seen_place(place)
             if kind == "container":
-                s = self.sim.object_state(place)
-                floor = s.aabb_min[2] + 0.012
-                spot = self._spot_inside(place, held)
-                return np.array([spot[0], spot[1], floor + lift]), f"into the {place}"
-            return np.array([top[0], top[1], top[2] + lift]), f"onto the {place}"
+                spot = self._spot_inside(place)
+                return np.array([spot[0], spot[1], f.bottom_m + 0.012 + lift]), f"into the {place}"
+            return np.array([f.center[0], f.center[1], f.top_m + lift]), f"onto the {place}"
         spot = self._beside(place, relation, half_width)
         return np.array([spot[0], spot[1], lift]), f"{self._rel_words(relation)} the {place}"
 
@@ -397,8 +435,8 @@ class Controller:
                 raise Unreachable(
                     f"holding the {self.holding}, not the {sdc.object}: put the {self.holding} down first"
                 )
+            self._precheck_place(sdc, sdc.object)  # first: looking may move the arm, the grab starts from there
             grab = self._grab(SDC("Grab", "task", object=sdc.object))
-            self._precheck_place(sdc, sdc.object)
             grab.followups.append(sdc)
             return grab
         if self.holding is None:
@@ -407,7 +445,8 @@ class Controller:
         target, words = self.release_target(sdc, held)
         q0 = self.sim.arm_q()
         current = self.kin.fk(q0)
-        carry_z = max(current.translation[2], target[2] + APPROACH_M, self._tallest() + 0.1 + self.grasp_offset_m)
+        tallest = max((f.top_m for f in self._seen(sdc.place).values()), default=0.0)
+        carry_z = max(current.translation[2], target[2] + APPROACH_M, tallest + 0.1 + self.grasp_offset_m)
         segments: list[Segment] = []
         q = q0
         if carry_z > current.translation[2] + 0.01:
@@ -442,6 +481,8 @@ class Controller:
 
         The full check of the place follows the grab, from where the arm then is.
         """
+        if sdc.place in self.sim.bodies:
+            self._seen(sdc.place)  # first, with the hand still free: looking may move the arm
         saved_holding, saved_offset = self.holding, self.grasp_offset_m
         self.holding, self.grasp_offset_m = key, self.grasp_pose(key).height_above_bottom_m
         try:
@@ -451,26 +492,9 @@ class Controller:
             self.holding, self.grasp_offset_m = saved_holding, saved_offset
 
     def _contents(self, container: str) -> tuple[str, ...]:
-        """What lies in a container now (the hand may brush it when putting another thing in)."""
-        s = self.sim.object_state(container)
-        out = []
-        for other in self.sim.object_keys():
-            if other == container:
-                continue
-            o = self.sim.object_state(other)
-            cx, cy = (o.aabb_min[0] + o.aabb_max[0]) / 2, (o.aabb_min[1] + o.aabb_max[1]) / 2
-            if (
-                s.aabb_min[0] < cx < s.aabb_max[0]
-                and s.aabb_min[1] < cy < s.aabb_max[1]
-                and o.aabb_min[2] < s.aabb_max[2]
-            ):
-                out.append(other)
-        return tuple(out)
-
-    def _tallest(self) -> float:
-        return max(
-            (self.sim.object_state(k).aabb_max[2] for k in self.sim.object_keys() if k != self.holding), default=0.0
-        )
+        """What lies in a container now, as seen (the hand may brush it when putting another thing in)."""
+        box, seen = self._seen_place(container)
+        return tuple(k for k, f in seen.items() if k != container and box.holds(f.center) and f.bottom_m < box.top_m)
 
     # -- action level -----------------------------------------------------------------------
 
@@ -489,9 +513,13 @@ class Controller:
 
     def view_plan(self) -> Plan:
         """To the scene's viewing pose, high over the table with the hand camera looking down (to look first)."""
-        q0 = self.sim.arm_q()
-        ignore = (self.holding,) if self.holding else ()
-        return Plan([self._joints_to(q0, self.sim.named_pose("view"), "moving to look", ignore)], "looked from above")
+        q0, q1 = self.sim.arm_q(), self.sim.named_pose("view")
+        if self.holding is None:
+            return Plan([self._joints_to(q0, q1, "moving to look")], "looked from above")
+        # holding something: slowly, or the swing shakes it loose
+        q = traj.joint_move(q0, q1, self.kin.velocity_limit * HOLDING_SPEED, self.sim.hz)
+        self._check(q, "moving to look", (self.holding,))
+        return Plan([Segment("joints", "moving to look", q=q, goal_q=q1)], "looked from above")
 
     def _recover(self, sdc: SDC) -> Plan:
         segments = []
