@@ -94,6 +94,8 @@ class Session:
 
         self.perception_name = check_backend(perception)
         self._eyes: Any = None
+        self.last_seen: Any = None
+        """What the last `look` (`:objects`) saw: the console completes those objects' names."""
         self._undo: list[Any] = []
         self.commands = 0
         self.overlay = LearnedOverlay(self.lexicon_dir)
@@ -242,8 +244,9 @@ class Session:
             self._eyes.backend = self.perception_name
 
     def look(self, camera: str = "bird") -> Any:
-        """What perception sees now from one camera (a `perception.Seen`)."""
-        return self.eyes.look(camera)
+        """What perception sees now from one camera (a `perception.Seen`; kept as `last_seen`)."""
+        self.last_seen = self.eyes.look(camera)
+        return self.last_seen
 
     # -- the world --------------------------------------------------------------------------
 
@@ -276,7 +279,7 @@ class Session:
 
         robot = self._with_eyes(Robot(name, self.lexicon))
         self.close()
-        self._robot, self.scene_name, self._undo = robot, name, []
+        self._robot, self.scene_name, self._undo, self.last_seen = robot, name, [], None
 
     def reset(self) -> None:
         """Put the world back as it was when the scene was loaded."""

@@ -35,9 +35,9 @@ from nlrp_repl.transcript import Recorder, replay
 
 
 def completion_words(lexicon: Lexicon, scene_objects: Iterable[str], commands: Iterable[str]) -> list[str]:
-    """Every word worth completing: events, the scene's objects, places, units, and `:` commands."""
+    """Every word worth completing: events, objects (lexicon keys), places, attributes, units, `:` commands."""
     words: list[str] = []
-    for category in ("events", "directions", "relations", "units"):
+    for category in ("events", "directions", "relations", "attributes", "units"):
         words.extend(lexicon.words(category))
     objects = lexicon.category("objects")
     for key in scene_objects:
@@ -101,6 +101,7 @@ class Shell:
         self.world: dict[str, Any] | None = None
         self.suggested = ""
         """Text put on the next prompt for the user to confirm (speech that was not certain)."""
+        self._completing_seen: Any = None
         self.completer = LexiconCompleter(self._words(session.lexicon))
         session.listeners.append(self._lexicon_changed)
         history = FileHistory(str(history_path)) if history_path else InMemoryHistory()
@@ -120,11 +121,15 @@ class Shell:
     # -- completion and toolbar ---------------------------------------------------------------
 
     def _words(self, lexicon: Lexicon) -> list[str]:
-        objects = (
-            [o.key for o in self.session.robot.scene.objects]
-            if self.session._robot is not None
-            else list(lexicon.category("objects"))
-        )
+        """What perception saw last (after `:objects`), else the scene's kinds of object."""
+        seen = self.session.last_seen
+        if seen is not None:
+            objects = [d.key for d in seen.detections]
+        elif self.session._robot is not None:
+            objects = [o.of for o in self.session.robot.scene.objects]
+        else:
+            objects = list(lexicon.category("objects"))
+        self._completing_seen = seen
         return completion_words(lexicon, objects, self.session.registry.names())
 
     def _lexicon_changed(self, lexicon: Lexicon) -> None:
@@ -308,6 +313,8 @@ class Shell:
 
     def _command(self, text: str) -> bool:
         result = self.session.registry.run(text)
+        if self.session.last_seen is not self._completing_seen:  # `:objects` looked: complete what it saw
+            self._lexicon_changed(self.session.lexicon)
         if isinstance(result.data, Heard):
             return self._heard(result.data)
         if isinstance(result.data, Reply):

@@ -19,7 +19,7 @@ from nlrp_repl.perception import Perception
 from nlrp_repl.perception.dataset import Randomiser
 from nlrp_repl.perception.net import load
 from nlrp_repl.perception.segmenters import CHECKPOINT, NetSegmenter
-from nlrp_repl.perception.train import train
+from nlrp_repl.perception.train import render_set, train
 from nlrp_repl.scene import load_scene
 
 SCENE_OBJECTS = ("TeddyBear", "Bottle", "Cup", "Book", "Scissors", "Box")
@@ -171,6 +171,21 @@ def test_snapshots_include_the_annotated_view(tmp_path: Path) -> None:
         assert (tmp_path / "shots" / "0001-seen.png").read_bytes().startswith(b"\x89PNG")
     finally:
         session.close()
+
+
+def test_training_data_shares_one_class_list_across_scenes_and_views() -> None:
+    images, labels, classes = render_set(["tabletop", "two_cups"], 4, seed=77, progress=lambda n: None)
+    assert classes == ["background", "_robot", *SCENE_OBJECTS]  # two_cups adds no kind of its own
+    assert images.shape == (4, 240, 320, 3) and labels.shape == (4, 240, 320)
+    cup = classes.index("Cup")
+    assert all((lab == cup).sum() > 40 for lab in labels)  # the red cup, and in two_cups both cups, are "Cup"
+    hand = Randomiser(load_scene("two_cups"), seed=5, classes=classes, hand_share=1.0)
+    try:
+        example = hand.example()
+        assert example.frame.camera_to_base[2, 3] > 0.3  # the hand camera, high over the table
+        assert (example.labels == cup).sum() > 100 and (example.labels == classes.index("_robot")).any()
+    finally:
+        hand.close()
 
 
 @pytest.mark.slow

@@ -67,6 +67,19 @@ def test_completion_is_refreshed_after_teaching(tmp_path: Path) -> None:
         shell.close()
 
 
+def test_completion_offers_what_perception_sees(tmp_path: Path) -> None:
+    with create_pipe_input() as pipe:
+        shell, _ = make_shell(tmp_path, pipe)
+        complete = lambda text: [c.text for c in shell.completer.get_completions(Document(text), None)]  # noqa: E731
+        shell.dispatch(":perception oracle")
+        shell.dispatch(":scene two_cups")
+        assert "cup" in complete("grab the c") and "red" in complete("grab the re")  # kinds and attributes
+        shell.session.robot.sim.move_object("Bottle", (1.6, 0.0), 0.0)  # out of sight
+        shell.dispatch(":objects")
+        assert "cup" in complete("grab the c") and not any(w.startswith("bottle") for w in complete("grab the bo"))
+        shell.close()
+
+
 def test_ctrl_c_at_the_prompt_clears_the_line_and_goes_on(tmp_path: Path) -> None:
     with create_pipe_input() as pipe:
         shell, out = make_shell(tmp_path, pipe)
