@@ -1,7 +1,8 @@
 """The robot's eyes: a perception backend on the robot's cameras.
 
 Looking; finding where an object to grasp is (looking again from the viewing pose when the arm is
-in the way); and the objects in view, as grounding candidates.
+in the way); surveying the table for places ("in the box", "next to the book"); and the objects in
+view, as grounding candidates.
 
 Which scene body a detection is, is the simulator's bookkeeping (the nearest body of its kind, when
 a scene holds several); where it is, and how big, is perception's.

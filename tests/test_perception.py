@@ -134,6 +134,18 @@ def test_a_place_is_put_where_the_net_sees_it(tmp_path: Path) -> None:
         session.close()
 
 
+def test_a_place_after_a_grab_of_its_own_is_looked_for_with_the_object_in_hand(tmp_path: Path) -> None:
+    session = Session(tmp_path, perception="net")
+    try:
+        assert session.handle("grab the scissors").status == "done"
+        reply = session.handle("put them next to the book")  # the arm over the scissors hides the book
+        assert reply.status == "done", reply.reason
+        book, scissors = (session.robot.sim.footprint(k) for k in ("Book", "Scissors"))
+        assert not book.holds(scissors.center, 0.01) and np.linalg.norm(scissors.center[:2] - book.center[:2]) < 0.2
+    finally:
+        session.close()
+
+
 def test_a_place_out_of_sight_gets_a_clear_answer(tmp_path: Path) -> None:
     session = Session(tmp_path, perception="oracle")
     try:
@@ -174,9 +186,11 @@ def test_snapshots_include_the_annotated_view(tmp_path: Path) -> None:
 
 
 def test_training_data_shares_one_class_list_across_scenes_and_views() -> None:
-    images, labels, classes = render_set(["tabletop", "two_cups"], 4, seed=77, progress=lambda n: None)
+    images, height, labels, classes = render_set(["tabletop", "two_cups"], 4, seed=77, progress=lambda n: None)
     assert classes == ["background", "_robot", *SCENE_OBJECTS]  # two_cups adds no kind of its own
-    assert images.shape == (4, 240, 320, 3) and labels.shape == (4, 240, 320)
+    assert images.shape == (4, 240, 320, 3) and labels.shape == height.shape == (4, 240, 320)
+    bottle = labels == classes.index("Bottle")
+    assert 0.1 < float(np.median(height[bottle])) < 0.17 and abs(float(np.median(height[labels == 0]))) < 0.003
     cup = classes.index("Cup")
     assert all((lab == cup).sum() > 40 for lab in labels)  # the red cup, and in two_cups both cups, are "Cup"
     hand = Randomiser(load_scene("two_cups"), seed=5, classes=classes, hand_share=1.0)

@@ -63,14 +63,17 @@ def deproject(frame: Any, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
     return (frame.camera_to_base @ cam)[:3].T
 
 
+def heights(frame: Any) -> np.ndarray:
+    """Each pixel's height above the table top [m] (H×W), from the depth."""
+    h, w = frame.depth_m.shape
+    rows, cols = np.indices((h, w)).reshape(2, -1)
+    return deproject(frame, rows, cols)[:, 2].reshape(h, w) - TABLE_Z_M
+
+
 def on_the_table(frame: Any, labels: np.ndarray, classes: list[str]) -> np.ndarray:
     """The labels with every object pixel that the depth puts on the table top made background."""
     objects = np.isin(labels, [i for i, c in enumerate(classes) if i and not c.startswith("_")])
-    rows, cols = np.nonzero(objects)
-    out = labels.copy()
-    table = deproject(frame, rows, cols)[:, 2] < TABLE_Z_M + ON_TABLE_M
-    out[rows[table], cols[table]] = 0
-    return out
+    return np.where(objects & (heights(frame) < ON_TABLE_M), 0, labels)
 
 
 def locate(frame: Any, labels: np.ndarray, probability: np.ndarray, classes: list[str]) -> list[Detection]:

@@ -15,6 +15,8 @@ from torch import nn
 
 from nlrp_repl.errors import NlrpError
 
+HEIGHT_SCALE_M = 0.1
+"""The height channel's unit: 10 cm above the table is 1.0."""
 WIDTHS = (16, 32, 48, 64)
 """Channels at 1/2, 1/4, 1/8 and 1/16 of the image size (a strided stem halves it first: 4× less work,
 and the class scores are upsampled back to full size)."""
@@ -32,12 +34,15 @@ def _block(c_in: int, c_out: int) -> nn.Sequential:
 
 
 class UNet(nn.Module):
-    """A strided stem, an encoder of four blocks with max-pooling, a decoder with bilinear upsampling and skips."""
+    """A strided stem, an encoder of four blocks with max-pooling, a decoder with bilinear upsampling and skips.
 
-    def __init__(self, n_classes: int, widths: tuple[int, ...] = WIDTHS) -> None:
+    Its input: the colour image, and (in_channels 4) each pixel's height above the table from the depth.
+    """
+
+    def __init__(self, n_classes: int, widths: tuple[int, ...] = WIDTHS, in_channels: int = 4) -> None:
         super().__init__()
         self.stem = nn.Sequential(
-            nn.Conv2d(3, widths[0], 3, stride=2, padding=1, bias=False),
+            nn.Conv2d(in_channels, widths[0], 3, stride=2, padding=1, bias=False),
             nn.BatchNorm2d(widths[0]),
             nn.ReLU(inplace=True),
         )
@@ -62,22 +67,27 @@ class UNet(nn.Module):
         return nn.functional.interpolate(self.head(x), size=image.shape[-2:], mode="bilinear", align_corners=False)
 
 
-def to_input(rgb: np.ndarray) -> torch.Tensor:
-    """H×W×3 uint8 (or N×H×W×3) → N×3×H×W float in [-1, 1]."""
+def to_input(rgb: np.ndarray, height: np.ndarray | None = None) -> torch.Tensor:
+    """H×W×3 uint8 (or N×H×W×3), and heights [m] H×W (or N×H×W) if the net takes them → N×C×H×W float."""
     x = torch.from_numpy(np.ascontiguousarray(rgb)).float() / 127.5 - 1.0
     if x.ndim == 3:
         x = x[None]
+    if height is not None:
+        h = torch.from_numpy(np.clip(np.asarray(height, dtype=np.float32) / HEIGHT_SCALE_M, -1.0, 4.0))
+        x = torch.cat([x, h.reshape(x.shape[:3])[..., None]], dim=3)
     return x.permute(0, 3, 1, 2).contiguous()
 
 
-def predict(model: UNet, rgb: np.ndarray, class_weights: list[float] | None = None) -> tuple[np.ndarray, np.ndarray]:
+def predict(
+    model: UNet, rgb: np.ndarray, height: np.ndarray | None = None, class_weights: list[float] | None = None
+) -> tuple[np.ndarray, np.ndarray]:
     """Labels and their probabilities for one image.
 
     A network trained with class weights w overstates each class c by w_c (small objects came out a
     pixel too fat all round); subtracting log w_c from its scores takes that back out.
     """
     with torch.inference_mode():
-        scores = model(to_input(rgb))
+        scores = model(to_input(rgb, height))
         if class_weights is not None:
             scores = scores - torch.log(torch.tensor(class_weights, dtype=torch.float32))[None, :, None, None]
         probs = torch.softmax(scores, dim=1)[0]
@@ -103,7 +113,7 @@ def load(path: Path) -> tuple[UNet, dict[str, Any]]:
     try:
         data = torch.load(path, map_location="cpu", weights_only=True)
         card = data["card"]
-        model = UNet(len(card["classes"]), tuple(card["widths"]))
+        model = UNet(len(card["classes"]), tuple(card["widths"]), len(card.get("inputs", "rgb").split("+")) + 2)
         model.load_state_dict({k: v.float() if v.is_floating_point() else v for k, v in data["state"].items()})
     except (RuntimeError, KeyError, TypeError, EOFError, pickle.UnpicklingError) as exc:
         first = str(exc).splitlines()[0][:80] if str(exc) else type(exc).__name__

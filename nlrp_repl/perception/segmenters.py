@@ -77,10 +77,12 @@ class NetSegmenter:
         self.classes = list(self.card["classes"])
 
     def segment(self, frame: Any) -> tuple[np.ndarray, np.ndarray]:
-        """The network's most probable class per pixel."""
+        """The network's most probable class per pixel (from the colours, and the heights if it takes them)."""
+        from nlrp_repl.perception.locate import heights
         from nlrp_repl.perception.net import predict
 
-        return predict(self.model, frame.rgb, self.card.get("class_weights"))
+        height = heights(frame) if self.card.get("inputs") == "rgb+height" else None
+        return predict(self.model, frame.rgb, height, self.card.get("class_weights"))
 
 
 BACKENDS = ("net", "oracle")

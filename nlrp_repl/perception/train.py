@@ -10,19 +10,24 @@ import time
 from collections.abc import Callable, Sequence
 from datetime import date
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 import torch
 from torch import nn
 
 from nlrp_repl.perception.dataset import HAND_SHARE, Randomiser
+from nlrp_repl.perception.locate import heights
 from nlrp_repl.perception.net import WIDTHS, UNet, predict, save, to_input
 from nlrp_repl.perception.segmenters import ROBOT_CLASS
 from nlrp_repl.scene import load_scene
 
-BATCH = 8
+BATCH = 16
 LEARNING_RATE = 3e-3
+CROP = (128, 160)
+"""Training sees random crops (rows, columns) of the images, flipped left-right half the time: a
+quarter of the pixels per image, so many more steps in the same time (the net is fully convolutional
+and runs on whole images)."""
 
 
 def scene_classes(scenes: Sequence[str]) -> list[str]:
@@ -31,22 +36,30 @@ def scene_classes(scenes: Sequence[str]) -> list[str]:
     return ["background", ROBOT_CLASS, *kinds]
 
 
-def render_set(
-    scenes: Sequence[str], n: int, seed: int, progress: Callable[[int], None]
-) -> tuple[np.ndarray, np.ndarray, list[str]]:
-    """N images (split evenly over the scenes), their labels, and the class list they share."""
+class Rendered(NamedTuple):
+    """A rendered data set: images, heights above the table [m, half precision], labels, the class list."""
+
+    rgb: np.ndarray
+    height: np.ndarray
+    labels: np.ndarray
+    classes: list[str]
+
+
+def render_set(scenes: Sequence[str], n: int, seed: int, progress: Callable[[int], None]) -> Rendered:
+    """N images (split evenly over the scenes), their heights and labels, and the class list they share."""
     classes = scene_classes(scenes)
-    images, labels = [], []
+    images, height, labels = [], [], []
     for i, name in enumerate(scenes):
         randomiser = Randomiser(load_scene(name), seed * 1000 + i, classes)
         try:
             for example in randomiser.examples(n // len(scenes) + (i < n % len(scenes))):
                 images.append(example.rgb)
+                height.append(heights(example.frame).astype(np.float16))
                 labels.append(example.labels)
                 progress(1)
         finally:
             randomiser.close()
-    return np.stack(images), np.stack(labels), classes
+    return Rendered(np.stack(images), np.stack(height), np.stack(labels), classes)
 
 
 def iou_per_class(predicted: np.ndarray, truth: np.ndarray, n_classes: int) -> list[float]:
@@ -69,6 +82,18 @@ def class_weights(labels: np.ndarray, n_classes: int) -> torch.Tensor:
     return torch.tensor(w / w.mean(), dtype=torch.float32)
 
 
+def crops(data: Rendered, idx: np.ndarray, rng: np.random.Generator) -> tuple[np.ndarray, ...]:
+    """One random CROP of each image idx, of its heights and of its labels, some flipped left-right."""
+    h, w = CROP
+    out: tuple[list[np.ndarray], ...] = ([], [], [])
+    for i in idx:
+        r, c = int(rng.integers(0, data.rgb.shape[1] - h + 1)), int(rng.integers(0, data.rgb.shape[2] - w + 1))
+        flip = slice(None, None, -1) if rng.random() < 0.5 else slice(None)
+        for part, array in zip(out, (data.rgb, data.height, data.labels), strict=True):
+            part.append(array[i, r : r + h, c : c + w][:, flip])
+    return tuple(np.stack(part) for part in out)
+
+
 def train(
     scenes: Sequence[str] = ("tabletop",),
     images: int = 1200,
@@ -83,34 +108,38 @@ def train(
     rng = np.random.default_rng(seed)
     t0 = time.perf_counter()
     step = progress or (lambda task, n: None)
-    x, y, classes = render_set(scenes, images, seed, lambda n: step("render", n))
-    vx, vy, _ = render_set(scenes, validation, seed + 1, lambda n: step("render", n))
+    data = render_set(scenes, images, seed, lambda n: step("render", n))
+    check = render_set(scenes, validation, seed + 1, lambda n: step("render", n))
+    classes = data.classes
     model = UNet(len(classes))
-    weights = class_weights(y, len(classes))
+    weights = class_weights(data.labels, len(classes))
     loss_fn = nn.CrossEntropyLoss(weight=weights)
     optimiser = torch.optim.AdamW(model.parameters(), lr=LEARNING_RATE, weight_decay=1e-4)
-    batches = int(np.ceil(len(x) / BATCH))
+    batches = int(np.ceil(len(data.rgb) / BATCH))
     schedule = torch.optim.lr_scheduler.OneCycleLR(optimiser, LEARNING_RATE, total_steps=epochs * batches)
     for _ in range(epochs):
         model.train()
-        order = rng.permutation(len(x))
+        order = rng.permutation(len(data.rgb))
         for b in range(batches):
-            idx = order[b * BATCH : (b + 1) * BATCH]
-            rgb = x[idx]
+            rgb, height, labels = crops(data, order[b * BATCH : (b + 1) * BATCH], rng)
             if rng.random() < 0.5:  # brightness / contrast jitter on top of the rendered lighting
                 rgb = np.clip(rgb * rng.uniform(0.8, 1.2) + rng.uniform(-20, 20), 0, 255).astype(np.uint8)
-            loss = loss_fn(model(to_input(rgb)), torch.from_numpy(y[idx]))
+            loss = loss_fn(model(to_input(rgb, height)), torch.from_numpy(labels))
             optimiser.zero_grad()
             loss.backward()
             optimiser.step()
             schedule.step()
             step("train", 1)
     model.eval()
-    predicted = np.stack([predict(model, im, weights.tolist())[0] for im in vx])
-    ious = iou_per_class(predicted, vy, len(classes))
+    w = weights.tolist()
+    predicted = np.stack([predict(model, im, h, w)[0] for im, h in zip(check.rgb, check.height, strict=True)])
+    ious = iou_per_class(predicted, check.labels, len(classes))
     card = {
         "classes": classes,
         "widths": list(WIDTHS),
+        "inputs": "rgb+height",
+        "crop": list(CROP),
+        "batch": BATCH,
         "scenes": list(scenes),
         "images": images,
         "validation_images": validation,
@@ -120,7 +149,8 @@ def train(
         "class_weights": [round(float(w), 5) for w in weights],
         "train_s": round(time.perf_counter() - t0, 1),
         "date": str(date.today()),
-        "data": f"320x240 TinyRenderer images of domain-randomised scenes ({HAND_SHARE:.0%} from the hand camera "
+        "data": "320x240 TinyRenderer colour images and heights above the table (from the depth) of "
+        f"domain-randomised scenes ({HAND_SHARE:.0%} from the hand camera "
         "near the viewing pose, the rest bird's-eye; positions, yaw, colours, table colour, light, shadows, "
         "distractor shapes, arm pose, camera jitter); labels from the segmentation buffer",
     }
@@ -136,7 +166,9 @@ def write_card(card: dict[str, Any], checkpoint: Path | None = None) -> Path:
         "",
         f"- trained {card['date']} with `nlrp train-segmenter --scenes {' '.join(card['scenes'])} "
         f"--images {card['images']} --epochs {card['epochs']} --seed {card['seed']}` in {card['train_s']:.0f} s",
-        f"- model: U-Net, widths {card['widths']}, strided stem (see nlrp_repl/perception/net.py)",
+        f"- model: U-Net on {card['inputs']}, widths {card['widths']}, strided stem (see nlrp_repl/perception/net.py); "
+        "trained on "
+        f"random {card['crop'][0]}x{card['crop'][1]} crops (left-right flips), batches of {card['batch']}",
         f"- data: {card['data']}",
         f"- classes: {', '.join(card['classes'])} ('_robot' is the arm, never a detection)",
         f"- validation: {card['validation_images']} images of scenes rendered from seed {card['seed'] + 1}",

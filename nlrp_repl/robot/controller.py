@@ -72,7 +72,7 @@ class Controller:
         """Each object as it was last located for a grasp (the held one's size comes from here)."""
         self._surveyed: tuple[str | None, Mapping[str, Footprint]] | None = None
         self._located_now: dict[str, Footprint] = {}
-        """What this plan has located and surveyed already (looking again would see the same)."""
+        """What this plan has located already (looking again would see the same)."""
 
     def _simulated_survey(self, place: str | None) -> dict[str, Footprint]:
         return {k: self.sim.footprint(k) for k in self.sim.object_keys()}
@@ -107,7 +107,7 @@ class Controller:
         return handler(sdc)
 
     def _seen(self, place: str | None = None) -> dict[str, Footprint]:
-        """The objects on the table but the held one, surveyed once per plan (making sure of the place)."""
+        """The objects on the table but the held one, surveyed once per command (making sure of the place)."""
         if self._surveyed is None or (place is not None and self._surveyed[0] != place):
             self._surveyed = (place, self.survey(place))
         return {k: f for k, f in self._surveyed[1].items() if k != self.holding}
@@ -184,8 +184,10 @@ class Controller:
         self._check(line.q, what, ignore)
         return Segment("line", what, q=line.q, goal_position=position, goal_rotation=rotation)
 
-    def _joints_to(self, q0: np.ndarray, q1: np.ndarray, what: str, ignore: tuple[str, ...] = ()) -> Segment:
-        q = traj.joint_move(q0, q1, self.kin.velocity_limit, self.sim.hz)
+    def _joints_to(
+        self, q0: np.ndarray, q1: np.ndarray, what: str, ignore: tuple[str, ...] = (), speed: float = 1.0
+    ) -> Segment:
+        q = traj.joint_move(q0, q1, self.kin.velocity_limit * speed, self.sim.hz)
         self._check(q, what, ignore)
         return Segment("joints", what, q=q, goal_q=q1)
 
@@ -517,9 +519,7 @@ class Controller:
         if self.holding is None:
             return Plan([self._joints_to(q0, q1, "moving to look")], "looked from above")
         # holding something: slowly, or the swing shakes it loose
-        q = traj.joint_move(q0, q1, self.kin.velocity_limit * HOLDING_SPEED, self.sim.hz)
-        self._check(q, "moving to look", (self.holding,))
-        return Plan([Segment("joints", "moving to look", q=q, goal_q=q1)], "looked from above")
+        return Plan([self._joints_to(q0, q1, "moving to look", (self.holding,), HOLDING_SPEED)], "looked from above")
 
     def _recover(self, sdc: SDC) -> Plan:
         segments = []
