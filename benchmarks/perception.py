@@ -76,14 +76,15 @@ def segmentation_figures(n: int = SCENES, seed: int = SEED, hand_share: float = 
     }
 
 
-def grasp_figures(trials: int = GRASP_TRIALS) -> dict[str, dict[str, tuple[int, int]]]:
-    """Pick-and-place successes per object kind, the same seeded placements with each backend."""
+def grasp_figures(trials: int = GRASP_TRIALS) -> dict[str, tuple[dict[str, tuple[int, int]], list[str]]]:
+    """Pick-and-place successes per object kind, the same seeded placements with each backend; and the failures."""
     out = {}
     for name in ("net", "oracle"):
         with tempfile.TemporaryDirectory() as home:
             session = Session(home, perception=name)
+            failures: list[str] = []
             try:
-                out[name] = pick_and_place(session, trials, seed=11)
+                out[name] = (pick_and_place(session, trials, seed=11, failures=failures), failures)
             finally:
                 session.close()
     return out
@@ -113,7 +114,7 @@ def run() -> list[tuple[str, str]]:
         ms += seg["infer_ms"]  # type: ignore[arg-type]
     rows.append(("net inference, 320x240 (aim <= 50 ms)", f"median {statistics.median(ms):.1f} ms, max {max(ms):.1f}"))
     grasps = grasp_figures()
-    for name, results in grasps.items():
+    for name, (results, failures) in grasps.items():
         total = sum(ok for ok, _ in results.values()), sum(n for _, n in results.values())
         detail = ", ".join(f"{k} {ok}/{n}" for k, (ok, n) in results.items())
         rows.append(
@@ -122,4 +123,5 @@ def run() -> list[tuple[str, str]]:
                 f"{detail}: {total[0]}/{total[1]} = {100 * total[0] / total[1]:.1f} %",
             )
         )
+        rows += [(f"  failed, {name}", failure[:200]) for failure in failures]
     return rows

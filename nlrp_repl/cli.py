@@ -166,7 +166,7 @@ def cmd_train_segmenter(args: argparse.Namespace) -> int:
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
     from rich.table import Table
 
-    from nlrp_repl.perception.train import BATCH, train, write_card
+    from nlrp_repl.perception.train import BATCH, TRAINING_SCENES, train, write_card
 
     console = _console()
     renders = args.images + args.validation
@@ -175,15 +175,21 @@ def cmd_train_segmenter(args: argparse.Namespace) -> int:
     with Progress(*columns, TimeElapsedColumn(), TimeRemainingColumn(), console=console) as progress:
         tasks = {
             "render": progress.add_task("rendering scenes", total=renders),
-            "train": progress.add_task(f"training ({args.epochs} epochs)", total=steps),
+            "train": progress.add_task(f"training ({args.epochs} epochs)", total=steps, start=False),
         }
+
+        def advance(task: str, n: int) -> None:
+            if not progress.tasks[tasks[task]].started:  # its clock starts once the rendering is done
+                progress.start_task(tasks[task])
+            progress.advance(tasks[task], n)
+
         card = train(
-            args.scenes,
+            args.scenes or TRAINING_SCENES,
             args.images,
             args.epochs,
             args.seed,
             Path(args.out) if args.out else None,
-            lambda task, n: progress.advance(tasks[task], n),
+            advance,
             args.validation,
         )
     table = Table("class", "IoU (validation scenes)", title=f"per-class IoU, seed {args.seed}")
@@ -299,10 +305,12 @@ def build_parser() -> argparse.ArgumentParser:
     sp.set_defaults(func=cmd_listen)
 
     sp = sub.add_parser("train-segmenter", help="render randomised scenes and train the perception network")
-    sp.add_argument("--scenes", nargs="+", default=["tabletop"], metavar="SCENE", help="scenes to randomise")
-    sp.add_argument("--images", type=int, default=1000, help="training images (default 1000)")
+    sp.add_argument(
+        "--scenes", nargs="+", metavar="SCENE", help="scenes to randomise (default: those the shipped net saw)"
+    )
+    sp.add_argument("--images", type=int, default=1500, help="training images (default 1500)")
     sp.add_argument("--validation", type=int, default=100, help="validation images, from other scenes (default 100)")
-    sp.add_argument("--epochs", type=int, default=10, help="passes over the training images (default 10)")
+    sp.add_argument("--epochs", type=int, default=30, help="passes over the training images (default 30)")
     sp.add_argument("--seed", type=int, default=0, help="makes the data and the training reproducible")
     sp.add_argument("--out", metavar="FILE.pt", help="checkpoint to write (default: the shipped one)")
     sp.set_defaults(func=cmd_train_segmenter)

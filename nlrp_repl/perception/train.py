@@ -22,6 +22,8 @@ from nlrp_repl.perception.net import WIDTHS, UNet, predict, save, to_input
 from nlrp_repl.perception.segmenters import ROBOT_CLASS
 from nlrp_repl.scene import load_scene
 
+TRAINING_SCENES = ("tabletop", "two_cups", "clutter")
+"""What the shipped checkpoint was trained on (every kind of object, in every colour a scene gives it)."""
 BATCH = 16
 LEARNING_RATE = 3e-3
 CROP = (128, 160)
@@ -95,9 +97,9 @@ def crops(data: Rendered, idx: np.ndarray, rng: np.random.Generator) -> tuple[np
 
 
 def train(
-    scenes: Sequence[str] = ("tabletop",),
-    images: int = 1200,
-    epochs: int = 10,
+    scenes: Sequence[str] = TRAINING_SCENES,
+    images: int = 1500,
+    epochs: int = 30,
     seed: int = 0,
     out: Path | None = None,
     progress: Any = None,
