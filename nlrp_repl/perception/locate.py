@@ -59,15 +59,27 @@ def deproject(frame: Any, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
     z = frame.depth_m[rows, cols]
     x = (cols + 0.5 - cx) / fx * z
     y = -(rows + 0.5 - cy) / fy * z
-    cam = np.stack([x, y, -z, np.ones_like(z)], axis=0)  # OpenGL camera: looks along -z, y up
-    return (frame.camera_to_base @ cam)[:3].T
+    return np.stack([_to_base(frame, i, x, y, z) for i in range(3)], axis=1)
+
+
+def _to_base(frame: Any, i: int, x: np.ndarray, y: np.ndarray, z: np.ndarray) -> np.ndarray:
+    """Base-frame coordinate i of camera points (x, y, depth z; the OpenGL camera looks along -z, y up).
+
+    Element by element, not a BLAS product: that would leave OpenBLAS's threads spinning beside
+    torch's on a small machine (it doubled the net's time per image).
+    """
+    row = frame.camera_to_base[i]
+    return row[0] * x + row[1] * y - row[2] * z + row[3]
 
 
 def heights(frame: Any) -> np.ndarray:
     """Each pixel's height above the table top [m] (H×W), from the depth."""
-    h, w = frame.depth_m.shape
-    rows, cols = np.indices((h, w)).reshape(2, -1)
-    return deproject(frame, rows, cols)[:, 2].reshape(h, w) - TABLE_Z_M
+    fx, fy, cx, cy = frame.intrinsics
+    z = frame.depth_m
+    h, w = z.shape
+    x = ((np.arange(w) + 0.5 - cx) / fx)[None, :] * z
+    y = -((np.arange(h) + 0.5 - cy) / fy)[:, None] * z
+    return _to_base(frame, 2, x, y, z) - TABLE_Z_M
 
 
 def on_the_table(frame: Any, labels: np.ndarray, classes: list[str]) -> np.ndarray:
