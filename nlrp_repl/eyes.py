@@ -19,7 +19,11 @@ from nlrp_repl.domain import Footprint
 from nlrp_repl.errors import Unreachable, listing
 from nlrp_repl.lexicon.model import Lexicon
 from nlrp_repl.perception import Perception, Seen
+from nlrp_repl.perception.locate import deproject
 
+HELD_M = 0.18
+"""Points this near the fingers, while the hand holds something, are what it holds (a held bottle
+hangs up to 14 cm below them)."""
 SAME_OBJECT_M = 0.06
 """A detection this near a body's position is that body (when a scene holds several of a kind)."""
 
@@ -52,25 +56,45 @@ class Eyes:
         return self._perception
 
     def look(self, camera: str = "bird") -> Seen:
-        """What perception sees now from one camera."""
-        return self.perception.look(self.robot.frames([camera])[camera])
+        """What perception sees now from one camera (not what the hand holds: see `_in_hand`)."""
+        frame = self.robot.frames([camera])[camera]
+        return self.perception.look(frame, self._in_hand(frame))
+
+    def _in_hand(self, frame: Any) -> Any:
+        """While the hand holds something, the pixels within HELD_M of the fingers (else None).
+
+        That is its load, no object on the table: taken for one, it would stretch the box it hangs over.
+        """
+        if self.robot.controller.holding is None:
+            return None
+        tcp = self.robot.kin.fk(self.robot.sim.arm_q()).translation
+        rows, cols = np.indices(frame.depth_m.shape).reshape(2, -1)
+        near = np.linalg.norm(deproject(frame, rows, cols) - tcp, axis=1) < HELD_M
+        return near.reshape(frame.depth_m.shape)
 
     def kind_of(self, name: str) -> str:
         """The lexicon key of a scene object ("RedCup" is a "Cup")."""
         return next((o.of for o in self.robot.scene.objects if o.key == name), name)
 
-    def looks(self, what: str) -> Iterator[tuple[str, Seen]]:
+    def looks(self, what: str, move: bool = True) -> Iterator[tuple[str, Seen]]:
         """Looks, each taken only if the one before was not enough.
 
         The bird's-eye and hand cameras from where the arm is; then, after moving to the viewing
-        pose high over the table, the hand camera and the bird's-eye again.
+        pose high over the table, the hand camera and the bird's-eye again.  Not the hand camera
+        while the hand holds something: what it holds fills its view (and is no object on the table).
+        move=False: only from where the arm is.
         """
+        hand = self.robot.controller.holding is None
         yield "bird", self.look("bird")
-        yield "hand", self.look("hand")
+        if hand:
+            yield "hand", self.look("hand")
+        if not move:
+            return
         outcome = self.robot.execute(self.robot.controller.view_plan())
         if outcome.status != "done":
             raise Unreachable(f"could not move to look for {what}: {outcome.reason}")
-        yield "hand", self.look("hand")
+        if hand:
+            yield "hand", self.look("hand")
         yield "bird", self.look("bird")
 
     def locate(self, key: str) -> Footprint:
@@ -108,16 +132,18 @@ class Eyes:
         return {name: d for name, (_, d) in self._survey(place).items()}
 
     def _survey(self, place: str | None = None) -> dict[str, tuple[Seen, Any]]:
-        """Each object's best sighting (whole before partial, then the larger), with the look it came from.
+        """Each object's first whole sighting (else its first partial one), with the look it came from.
 
         As many looks as it takes to see `place` (or, none named, every object) and all else that
         is seen whole.
         """
         objects = [o for o in self.robot.scene.objects if o.key != self.robot.controller.holding]
         best: dict[str, tuple[Seen, Any]] = {}
-        for _, look in self.looks(f"the {place}" if place else "the objects"):
+        # holding something and no place named (putting it down here): no swing over the table to look
+        move = place is not None or self.robot.controller.holding is None
+        for _, look in self.looks(f"the {place}" if place else "the objects", move):
             for name, d in self._names(look, objects).items():
-                if name not in best or _better(d, best[name][1]):
+                if name not in best or (d.graspable and not best[name][1].graspable):
                     best[name] = (look, d)
             enough = place in best if place else len(best) == len(objects)
             if enough and all(d.graspable for _, d in best.values()):
@@ -133,7 +159,7 @@ class Eyes:
             if not names:
                 continue
             name = min(names, key=lambda n: float(np.linalg.norm(sim.footprint(n).center[:2] - d.center[:2])))
-            if name not in named or _better(d, named[name]):
+            if name not in named or (d.graspable, d.pixels.sum()) > (named[name].graspable, named[name].pixels.sum()):
                 named[name] = d
         return named
 
@@ -145,8 +171,3 @@ class Eyes:
             Candidate(name, d.key, d, colour_name(look.frame.rgb[d.pixels].mean(axis=0), lexicon))
             for name, (look, d) in self._survey().items()
         ]
-
-
-def _better(a: Any, b: Any) -> bool:
-    """Whether detection a is a better sighting than b: whole rather than in part, then larger."""
-    return (a.graspable, int(a.pixels.sum())) > (b.graspable, int(b.pixels.sum()))

@@ -10,6 +10,8 @@ import time
 from dataclasses import dataclass
 from typing import Any
 
+import numpy as np
+
 from nlrp_repl.perception.locate import Detection, locate, on_the_table
 from nlrp_repl.perception.segmenters import BACKENDS, NetSegmenter, OracleSegmenter, Segmenter, check_backend
 
@@ -48,10 +50,15 @@ class Perception:
         check_backend(name)
         return cls(NetSegmenter() if name == "net" else OracleSegmenter(bodies, robot_body, of))
 
-    def look(self, frame: Any) -> Seen:
-        """Segment one frame, correct its labels with the depth, and locate every object in it."""
+    def look(self, frame: Any, ignore: Any = None) -> Seen:
+        """Segment one frame, correct its labels with the depth, and locate every object in it.
+
+        ignore: pixels (H×W bool) to take for background whatever they show, e.g. what the hand holds.
+        """
         t = time.perf_counter()
         labels, probability = self.segmenter.segment(frame)
         labels = on_the_table(frame, labels, self.segmenter.classes)
+        if ignore is not None:
+            labels = np.where(ignore, 0, labels)
         detections = locate(frame, labels, probability, self.segmenter.classes)
         return Seen(detections, frame, labels, self.segmenter.classes, time.perf_counter() - t)

@@ -29,6 +29,9 @@ EDGE_PX = 3
 before the border)."""
 ON_TABLE_M = 0.004
 """A point this close to the table top is the table (the box's floor is 8 mm up, a lying book 3 cm)."""
+ABOVE_THE_REST_M = 0.05
+"""In a region beside the arm, points this far above its median height are the arm (objects here are
+at most 17 cm tall and seen mostly from above: their median is high when they are)."""
 HIDDEN_PIXELS = 3
 """More of an object's pixels than this beside the arm's: the arm may hide part of it (its pose would be off)."""
 
@@ -115,6 +118,8 @@ def locate(frame: Any, labels: np.ndarray, probability: np.ndarray, classes: lis
                 problem = "it is cut off at the edge of the image"
             elif (near_robot & pixels).sum() > HIDDEN_PIXELS:
                 problem = "the arm hides part of it"
+                # beside the arm, what stands well above the rest of the region is the arm taken for it
+                points = points[points[:, 2] <= np.median(points[:, 2]) + ABOVE_THE_REST_M]
             out.append(_detection(key, points, pixels, float(probability[pixels].mean()), problem, cv2))
     return out
 

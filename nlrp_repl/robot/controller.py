@@ -447,7 +447,8 @@ class Controller:
         target, words = self.release_target(sdc, held)
         q0 = self.sim.arm_q()
         current = self.kin.fk(q0)
-        tallest = max((f.top_m for f in self._seen(sdc.place).values()), default=0.0)
+        place = sdc.place if sdc.place in self.sim.bodies else None  # not 'Down', 'Table'
+        tallest = max((f.top_m for f in self._seen(place).values()), default=0.0)
         carry_z = max(current.translation[2], target[2] + APPROACH_M, tallest + 0.1 + self.grasp_offset_m)
         segments: list[Segment] = []
         q = q0
@@ -474,7 +475,7 @@ class Controller:
         assert down.q is not None
         retreat = target + np.array([0.0, 0.0, APPROACH_M])
         segments.append(
-            self._line(down.q[-1], retreat, current.rotation, "backing away", ignore=(held, sdc.place or ""))
+            self._line(down.q[-1], retreat, current.rotation, "backing away", ignore=(held, sdc.place or "", *inside))
         )
         return Plan(segments, f"{held} put {words}")
 
