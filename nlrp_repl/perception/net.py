@@ -15,6 +15,8 @@ from torch import nn
 
 from nlrp_repl.errors import NlrpError
 
+INPUTS = "rgb+height"
+"""What the net takes, as its card says."""
 HEIGHT_SCALE_M = 0.1
 """The height channel's unit: 10 cm above the table is 1.0."""
 WIDTHS = (16, 32, 48, 64)
@@ -67,6 +69,11 @@ class UNet(nn.Module):
         return nn.functional.interpolate(self.head(x), size=image.shape[-2:], mode="bilinear", align_corners=False)
 
 
+def takes_heights(card: dict[str, Any]) -> bool:
+    """Whether a checkpoint's net takes heights beside the colours (cards from before say no inputs: RGB)."""
+    return card.get("inputs") == INPUTS
+
+
 def to_input(rgb: np.ndarray, height: np.ndarray | None = None) -> torch.Tensor:
     """H×W×3 uint8 (or N×H×W×3), and heights [m] H×W (or N×H×W) if the net takes them → N×C×H×W float."""
     x = torch.from_numpy(np.ascontiguousarray(rgb)).float() / 127.5 - 1.0
@@ -113,7 +120,7 @@ def load(path: Path) -> tuple[UNet, dict[str, Any]]:
     try:
         data = torch.load(path, map_location="cpu", weights_only=True)
         card = data["card"]
-        model = UNet(len(card["classes"]), tuple(card["widths"]), len(card.get("inputs", "rgb").split("+")) + 2)
+        model = UNet(len(card["classes"]), tuple(card["widths"]), 4 if takes_heights(card) else 3)
         model.load_state_dict({k: v.float() if v.is_floating_point() else v for k, v in data["state"].items()})
     except (RuntimeError, KeyError, TypeError, EOFError, pickle.UnpicklingError) as exc:
         first = str(exc).splitlines()[0][:80] if str(exc) else type(exc).__name__

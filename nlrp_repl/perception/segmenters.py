@@ -79,9 +79,9 @@ class NetSegmenter:
     def segment(self, frame: Any) -> tuple[np.ndarray, np.ndarray]:
         """The network's most probable class per pixel (from the colours, and the heights if it takes them)."""
         from nlrp_repl.perception.locate import heights
-        from nlrp_repl.perception.net import predict
+        from nlrp_repl.perception.net import predict, takes_heights
 
-        height = heights(frame) if self.card.get("inputs") == "rgb+height" else None
+        height = heights(frame) if takes_heights(self.card) else None
         return predict(self.model, frame.rgb, height, self.card.get("class_weights"))
 
 

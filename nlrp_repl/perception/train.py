@@ -18,7 +18,7 @@ from torch import nn
 
 from nlrp_repl.perception.dataset import HAND_SHARE, Randomiser
 from nlrp_repl.perception.locate import heights
-from nlrp_repl.perception.net import WIDTHS, UNet, predict, save, to_input
+from nlrp_repl.perception.net import INPUTS, WIDTHS, UNet, predict, save, to_input
 from nlrp_repl.perception.segmenters import ROBOT_CLASS
 from nlrp_repl.scene import load_scene
 
@@ -139,7 +139,7 @@ def train(
     card = {
         "classes": classes,
         "widths": list(WIDTHS),
-        "inputs": "rgb+height",
+        "inputs": INPUTS,
         "crop": list(CROP),
         "batch": BATCH,
         "scenes": list(scenes),
