@@ -36,6 +36,12 @@ def _writer(directory: Path, prefix: str, count: int) -> subprocess.Popen[str]:
     )
 
 
+def _acknowledged(out: str) -> set[str]:
+    """The words a killed writer acknowledged: complete lines only (the kill may cut the last one short)."""
+    complete = out.split("\n")[:-1]  # whatever follows the last newline is a torn line
+    return {fields[1] for fields in (line.split() for line in complete) if fields[:1] == ["ack"] and len(fields) == 2}
+
+
 def _words(directory: Path) -> set[str]:
     return {w.word for w in LearnedOverlay(directory).read()}
 
@@ -49,7 +55,7 @@ def test_killing_a_writer_at_any_instant_loses_no_acknowledged_word(tmp_path: Pa
         time.sleep(rng.uniform(0.15, 0.6))
         proc.kill()
         out, _ = proc.communicate()
-        acked = {line.split()[1] for line in out.splitlines() if line.startswith("ack")}
+        acked = _acknowledged(out)
         if not (d / "learned.json").exists():
             assert not acked
             continue
@@ -81,3 +87,10 @@ def test_a_refused_change_writes_nothing(tmp_path: Path) -> None:
         overlay.update(refuse)
     assert (tmp_path / "learned.json").read_bytes() == before
     assert not list(tmp_path.glob(".learned-*"))  # no temp file left behind
+
+
+def test_a_line_torn_by_the_kill_is_no_acknowledgement() -> None:
+    # unbuffered, print writes "ack", " ", the word and the newline separately: a kill may fall between them
+    assert _acknowledged("ack w0\nack w1\nack") == {"w0", "w1"}
+    assert _acknowledged("ack w0\nack w1") == {"w0"}  # "w1" may be the start of "w12"
+    assert _acknowledged("") == set()
