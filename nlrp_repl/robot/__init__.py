@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -68,7 +69,7 @@ class Robot:
 
     def execute(self, plan: Plan) -> Outcome:
         """Run a plan and its follow-ups (e.g. the place after an implied grab)."""
-        outcome = self.executor.run(plan.segments)
+        outcome = self._run(plan.segments)
         ticks, done = outcome.ticks, [plan.summary] if outcome.status == "done" else []
         followups = list(plan.followups)
         while outcome.status == "done" and followups:
@@ -79,7 +80,7 @@ class Robot:
             except Unreachable as exc:  # e.g. the place became unreachable once the object was in hand
                 outcome = Outcome("refused", str(exc))
                 break
-            outcome = self.executor.run(follow.segments)
+            outcome = self._run(follow.segments)
             ticks += outcome.ticks
             done += [follow.summary] if outcome.status == "done" else []
         outcome.ticks, outcome.done = ticks, done
@@ -89,11 +90,40 @@ class Robot:
     def resume(self) -> Outcome:
         """Continue what was stopped (a done outcome with no ticks if nothing was)."""
         remaining, self.remaining = self.remaining, []
-        outcome = self.executor.resume(remaining)
+        outcome = self._run(remaining, resume=True)
         self._after(outcome)
         return outcome
 
+    def _run(self, segments: list[Segment], resume: bool = False) -> Outcome:
+        """Run (or resume) segments; a target the simulator refuses stops the arm and fails the command."""
+        start = self.sim.ticks
+        try:
+            return self.executor.resume(segments) if resume else self.executor.run(segments)
+        except UnsafeTarget as exc:
+            self._hold()
+            return Outcome("failed", str(exc), self.sim.ticks - start)
+
+    def _hold(self) -> None:
+        """Hold the arm where it is (a target the simulator accepts even past a limit: no farther out)."""
+        q = self.sim.arm_q()
+        self.executor.target_q = q
+        with contextlib.suppress(UnsafeTarget):  # not even where it is is a number: the last safe target stands
+            self.sim.command_arm(q)
+
+    def check_world(self) -> list[str]:
+        """What is unsafe in the world now: joints past limits, the TCP under the table, NaN anywhere."""
+        objects = {k: self.sim.object_state(k).position for k in self.sim.object_keys()}
+        return world_problems(self.sim.arm_q(), self.sim.lower, self.sim.upper, self.sim.tcp_pose()[0], objects)
+
     def _after(self, outcome: Outcome) -> None:
+        problems = self.check_world()
+        if problems:  # after every command: a violation stops the arm and is reported
+            self._hold()
+            outcome.status, outcome.remaining, outcome.done = "failed", [], []
+            outcome.reason = (
+                f"the safety check after the command found {'; '.join(problems)}: the arm is stopped"
+                " (say 'recover')"
+            )
         if outcome.status == "stopped":
             self.remaining = outcome.remaining
         elif outcome.status == "failed":

@@ -21,6 +21,7 @@ from nlrp_repl.lexicon.model import Lexicon
 from nlrp_repl.robot import trajectory as traj
 from nlrp_repl.robot.kinematics import PandaKinematics, rotation_top_down
 from nlrp_repl.robot.plan import Plan, Segment
+from nlrp_repl.robot.safety import check_clause, check_trajectory
 from nlrp_repl.robot.sim import Sim
 
 REACH_M = 0.855
@@ -101,10 +102,16 @@ class Controller:
         handler = handlers.get((sdc.level, sdc.event))
         if handler is None:
             raise Unreachable(f"{sdc.event} at the {sdc.level} level is not something the arm can do")
+        check_clause(sdc, self.sim.lower, self.sim.upper)  # whatever the parser gave: finite, physical numbers
         self._located_now = {}
         if not followup:
             self._surveyed = None  # each command looks afresh
-        return handler(sdc)
+        plan = handler(sdc)
+        start = self.sim.arm_q()
+        for segment in plan.segments:
+            if segment.q is not None:
+                check_trajectory(segment.q, start, self.sim.lower, self.sim.upper, segment.label)
+        return plan
 
     def _seen(self, place: str | None = None) -> dict[str, Footprint]:
         """The objects on the table but the held one, surveyed once per command (making sure of the place)."""
@@ -223,15 +230,41 @@ class Controller:
         return Plan([segment], f"TCP moved {sdc.path.value:.3f} m {sdc.place.lower()}")
 
     def _rotate(self, sdc: SDC) -> Plan:
+        """Turn the gripper about the vertical, in pieces of at most 90° so that a long turn winds the wrist.
+
+        A turn the wrist's range cannot take from where it is is refused with that range.
+        """
         assert sdc.path is not None and sdc.path.unit == "deg"
         angle = math.radians(sdc.path.value) * (self.senses.get(sdc.place or "", 0.0) or 1.0)
         q0 = self.sim.arm_q()
         start = self.kin.fk(q0)
-        c, s = math.cos(angle), math.sin(angle)
-        rz = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
         what = f"turning the gripper {math.degrees(angle):+.0f}°"
-        segment = self._line(q0, start.translation, rz @ start.rotation, what)
-        return Plan([segment], f"gripper turned {math.degrees(angle):+.1f}°")
+        if abs(angle) < 1e-9:
+            raise Unreachable(f"{what} would not move anything; give a turn, e.g. 'rotate the gripper 30 degrees'")
+        # the wrist turns the other way when the hand looks down (the TCP's z axis points down)
+        sense = -1.0 if start.rotation[2, 2] < 0 else 1.0
+        wrist, lo, hi = q0[6], self.sim.lower[6], self.sim.upper[6]
+        turns = sorted(((lo - wrist) * sense, (hi - wrist) * sense))
+        range_words = (
+            f"the wrist (joint 7) turns from {math.degrees(lo):.0f}° to {math.degrees(hi):.0f}° and is at"
+            f" {math.degrees(wrist):.0f}°, so from here the gripper turns between {math.degrees(turns[0]):+.0f}°"
+            f" and {math.degrees(turns[1]):+.0f}°"
+        )
+        if not turns[0] - 0.02 <= angle <= turns[1] + 0.02:
+            raise Unreachable(f"{what} is past the wrist's range: {range_words}; nothing moved")
+        pieces = max(1, math.ceil(abs(angle) / math.radians(90)))
+        segments, q, rotation = [], q0, start.rotation
+        for _ in range(pieces):
+            c, s = math.cos(angle / pieces), math.sin(angle / pieces)
+            rotation = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]) @ rotation
+            try:
+                segment = self._line(q, start.translation, rotation, what)
+            except Unreachable as exc:
+                raise Unreachable(f"{exc} ({range_words})") from None
+            assert segment.q is not None
+            segments.append(segment)
+            q = segment.q[-1]
+        return Plan(segments, f"gripper turned {math.degrees(angle):+.1f}°")
 
     # -- joint space ------------------------------------------------------------------------
 
@@ -432,6 +465,9 @@ class Controller:
         return np.array([spot[0], spot[1], lift]), f"{self._rel_words(relation)} the {place}"
 
     def _place(self, sdc: SDC) -> Plan:
+        if sdc.object is not None and sdc.object == sdc.place:
+            into = self._rel_words(sdc.relation or "On")
+            raise Unreachable(f"the {sdc.object} cannot be put {into} itself; name another place, e.g. 'on the table'")
         if sdc.object is not None and sdc.object != self.holding and self.kinds.get(sdc.object) == "scene":
             if self.holding is not None:
                 raise Unreachable(

@@ -19,6 +19,7 @@ import numpy as np
 
 from nlrp_repl.domain import Footprint
 from nlrp_repl.errors import SceneError
+from nlrp_repl.robot.safety import UnsafeTarget, check_target
 from nlrp_repl.scene import Scene, SceneObject
 
 HZ = 240
@@ -211,13 +212,19 @@ class Sim:
         return float(sum(s[0] for s in self.p.getJointStates(self.robot, self.fingers)))
 
     def reset_arm(self, q: np.ndarray) -> None:
-        """Teleport the arm to q (no physics) and hold it there."""
+        """Teleport the arm to q (no physics) and hold it there; UnsafeTarget if q is not finite or past the limits."""
+        check_target(q, self.arm_q(), self.lower, self.upper)
         for j, v in zip(self.arm, q, strict=True):
             self.p.resetJointState(self.robot, j, float(v))
         self.command_arm(q)
 
     def command_arm(self, q: np.ndarray) -> None:
-        """Position targets for the arm joints (the controller's command for this tick)."""
+        """Position targets for the arm joints (the controller's command for this tick).
+
+        Refused (UnsafeTarget) when not finite or past the joint limits, whatever the planner said:
+        the arm then keeps its last safe target.
+        """
+        check_target(q, self.arm_q(), self.lower, self.upper)
         self.p.setJointMotorControlArray(
             self.robot,
             self.arm,
@@ -229,7 +236,9 @@ class Sim:
         )
 
     def set_gripper(self, opening_m: float, force_n: float = GRIPPER_FORCE_N) -> None:
-        """Drive both fingers towards a total opening [m], with at most `force_n` each."""
+        """Drive both fingers towards a total opening [m], with at most `force_n` each (UnsafeTarget if not finite)."""
+        if not (math.isfinite(opening_m) and math.isfinite(force_n)):
+            raise UnsafeTarget(f"the simulator refused a gripper opening of {opening_m} m with {force_n} N")
         target = min(max(opening_m / 2, 0.0), FINGER_MAX_M)
         for j in self.fingers:
             self.p.setJointMotorControl2(
