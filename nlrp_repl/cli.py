@@ -109,7 +109,9 @@ def cmd_run(args: argparse.Namespace) -> int:
     from nlrp_repl.engine import Session
 
     _require_input(args)
-    session = Session(args.lexicon_dir, scene=args.scene, snapshots=args.snapshots, perception=args.perception)
+    session = Session(
+        args.lexicon_dir, scene=args.scene, snapshots=args.snapshots, perception=args.perception, jitter=args.jitter
+    )
     console = None if args.json else _console()
     steps = []
     try:
@@ -208,7 +210,7 @@ def cmd_replay(args: argparse.Namespace) -> int:
     from nlrp_repl.transcript import replay
 
     for path in args.files:
-        mismatches = replay(Path(path), update=args.update)
+        mismatches = replay(Path(path), update=args.update, jitter=args.jitter)
         if args.update:
             print(f"updated {path}")
             continue
@@ -276,6 +278,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--vi", action="store_true", help="vi editing keys in the console (default: emacs)")
     perception = {"choices": ["net", "oracle"], "default": "net", "help": "how objects are found in the camera images"}
     p.add_argument("--perception", **perception)  # type: ignore[arg-type]
+    jitter = {
+        "type": int,
+        "metavar": "SEED",
+        "help": "perturb the scene reproducibly from SEED (poses, friction, masses, cameras, light)",
+    }
     sub = p.add_subparsers(dest="command")
 
     def common(sp: argparse.ArgumentParser) -> None:
@@ -294,6 +301,7 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--json", action="store_true", help="print one JSON object at the end: steps, world, snapshots")
     sp.add_argument("--snapshots", metavar="DIR", help="write camera snapshots (PNG) to DIR after each command")
     sp.add_argument("--perception", **perception)  # type: ignore[arg-type]
+    sp.add_argument("--jitter", **jitter)  # type: ignore[arg-type]
     sp.add_argument("text", nargs="*", metavar="TEXT", help="a command; '-' reads one per line from stdin")
     sp.add_argument("--audio", nargs="+", metavar="FILE.wav", help="recognise these recordings first, in order")
     sp.set_defaults(func=cmd_run)
@@ -318,6 +326,7 @@ def build_parser() -> argparse.ArgumentParser:
     sp = sub.add_parser("replay", help="replay transcripts as tests (non-zero at the first mismatch)")
     common(sp)
     sp.add_argument("--update", action="store_true", help="rewrite the expectations from what happens now")
+    sp.add_argument("--jitter", **jitter)  # type: ignore[arg-type]
     sp.add_argument("files", nargs="+", metavar="FILE")
     sp.set_defaults(func=cmd_replay)
 

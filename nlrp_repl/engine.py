@@ -82,10 +82,13 @@ class Session:
         scene: str = "tabletop",
         snapshots: str | Path | None = None,
         perception: str = "net",
+        jitter: int | None = None,
     ) -> None:
         self.lexicon_dir = user_dir(lexicon_dir)
         self.base_lexicon = base_lexicon
         self.scene_name = scene
+        self.jitter = jitter
+        """The seed every scene of this session is perturbed with (`--jitter SEED`), None for none."""
         self.snapshots_dir = Path(snapshots) if snapshots else None
         self.snapshot_paths: list[str] = []
         self._robot: Any = None
@@ -257,7 +260,7 @@ class Session:
             if self._robot is None:
                 from nlrp_repl.robot import Robot
 
-                self._robot = self._with_eyes(Robot(self.scene_name, self.lexicon))
+                self._robot = self._with_eyes(Robot(self.scene_name, self.lexicon, self.jitter))
             return self._robot
 
     def warm_up(self) -> threading.Thread:
@@ -277,7 +280,7 @@ class Session:
         """Replace the world with a fresh one of scene `name` (SceneError if there is none)."""
         from nlrp_repl.robot import Robot
 
-        robot = self._with_eyes(Robot(name, self.lexicon))
+        robot = self._with_eyes(Robot(name, self.lexicon, self.jitter))
         self.close()
         self._robot, self.scene_name, self._undo, self.last_seen = robot, name, [], None
 

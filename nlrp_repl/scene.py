@@ -37,6 +37,8 @@ class SceneObject:
     scale: float = 1.0
     fixed: bool = False
     of: str = ""
+    friction: float = 1.0
+    """Its lateral friction coefficient (pybullet's, combined with the fingers' and the table's)."""
 
     def __post_init__(self) -> None:
         if not self.of:
@@ -58,6 +60,8 @@ class Camera:
     eye: tuple[float, float, float] | None = None
     target: tuple[float, float, float] | None = None
     up: tuple[float, float, float] = (0.0, 0.0, 1.0)
+    tilt_deg: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    """A camera on a link: a small turn about its own x, y, z axes [deg] (how it sits in its mount)."""
 
 
 @dataclass(frozen=True)
@@ -74,6 +78,10 @@ class Scene:
     poses_deg: dict[str, dict[str, float]]
     objects: tuple[SceneObject, ...]
     cameras: dict[str, Camera]
+    light_direction: tuple[float, float, float] | None = None
+    """Where the light comes from (a vector towards it, base frame); None: the renderer's own."""
+    jitter: int | None = None
+    """The seed this scene was perturbed with (`--jitter SEED`), None for the scene as written."""
 
     def object(self, key: str) -> SceneObject:
         """The object with lexicon key `key` (SceneError listing the scene's objects if none)."""
@@ -136,8 +144,9 @@ OBJECT_KEYS = (
     "urdf",
     "scale",
     "fixed",
+    "friction",
 )
-CAMERA_KEYS = ("link", "offset", "eye", "target", "up", "fov_deg", "width", "height", "near", "far")
+CAMERA_KEYS = ("link", "offset", "eye", "target", "up", "fov_deg", "width", "height", "near", "far", "tilt_deg")
 ROBOT_KEYS = ("urdf", "tcp_link", "hand_link", "finger_joints", "finger_links")
 
 
@@ -178,6 +187,7 @@ def _object(ck: _Checker, i: int, body: dict[str, Any]) -> SceneObject | None:
         scale=ck.number(f"{where}.scale", body.get("scale", 1.0)),
         fixed=bool(body.get("fixed", False)),
         of=str(body.get("of") or body.get("key")),
+        friction=ck.number(f"{where}.friction", body.get("friction", 1.0)),
     )
 
 
@@ -199,6 +209,7 @@ def _camera(ck: _Checker, name: str, body: dict[str, Any]) -> Camera:
         eye=vec(f"{where}.eye", body["eye"], 3) if "eye" in body else None,  # type: ignore[arg-type]
         target=vec(f"{where}.target", body.get("target", [0, 0, 0]), 3) if "eye" in body else None,  # type: ignore[arg-type]
         up=vec(f"{where}.up", body.get("up", [0, 0, 1]), 3),  # type: ignore[arg-type]
+        tilt_deg=vec(f"{where}.tilt_deg", body.get("tilt_deg", [0, 0, 0]), 3),  # type: ignore[arg-type]
     )
 
 
@@ -217,7 +228,7 @@ def load_scene(name_or_path: str | Path, directory: Path = SCENES_DIR) -> Scene:
     ck.keys(
         "",
         data,
-        ("name", "description", "table", "robot", "poses", "objects", "cameras"),
+        ("name", "description", "table", "robot", "poses", "objects", "cameras", "light_direction"),
         ("table", "robot", "objects"),
     )
     table = data.get("table", {})
@@ -246,6 +257,7 @@ def load_scene(name_or_path: str | Path, directory: Path = SCENES_DIR) -> Scene:
     size = ck.vector("table.size", table.get("size"), 3, positive=True)
     center = ck.vector("table.center", table.get("center", [0.4, 0.0]), 2)
     colour = ck.vector("table.colour", table.get("colour", [0.78, 0.64, 0.47, 1.0]), 4)
+    light = ck.vector("light_direction", data["light_direction"], 3) if "light_direction" in data else None
     if ck.problems:
         raise SceneError(f"scene {path} has problems:\n  " + "\n  ".join(ck.problems))
     return Scene(
@@ -259,4 +271,5 @@ def load_scene(name_or_path: str | Path, directory: Path = SCENES_DIR) -> Scene:
         poses_deg=poses,
         objects=tuple(objects),
         cameras=cameras,
+        light_direction=(light[0], light[1], light[2]) if light else None,
     )

@@ -17,19 +17,27 @@ A transcript is plain text, readable and diffable: the scene, then each input (a
       in: Bottle Box
       holding: none
 
-A `perception: oracle` line after the scene replays with the oracle backend (default: net).
+A `perception: oracle` line after the scene replays with the oracle backend (default: net); a
+`jitter: SEED` line replays on the scene perturbed from SEED (`nlrp replay --jitter SEED` overrides it).
 Facts: `status`, `clause` (event and its fields; path as 0.3m / 15deg), `taught`, `reason`
-(`~text` means "contains"), `holding`, `in: OBJECT CONTAINER`, `on: OBJECT SUPPORT`,
-`tcp: x y z ±tol` [m].  An input may end with `[stop after 0.5 s]` (stop the motion after that
+(`~text` means "contains"), `holding`, `in: OBJECT CONTAINER`, `on: OBJECT SUPPORT` (`on: X Table`
+for the objects the input names), `next_to: A B` (either order: side by side, at most 6 cm apart,
+for the objects the input names), `tcp: x y z ±tol` [m], `moved: dx dy dz ±tol` [m] (how far the
+TCP went during this input), `joint: N angle ±tol` [deg] (a joint the input names), `yaw: angle ±tol`
+[deg] (the hand's heading, after a turn of the gripper), `gripper: open|closed|partly open` (after
+opening or closing it).  What a user cares about after a task-level input is what is held and
+what is in or on what, so recording leaves out `tcp` there; the position is the point of an
+operational or joint one.  An input may end with `[stop after 0.5 s]` (stop the motion after that
 much simulated time, as a user typing `stop` would), or start with `(spoken)` (the text came from
 speech: replay needs no audio).  `:restart` starts a new session on the same learned words.
 """
 
 from __future__ import annotations
 
+import math
 import re
 import tempfile
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -42,6 +50,7 @@ from nlrp_repl.errors import NlrpError
 _STOP = re.compile(r"\s*\[stop after ([\d.]+) s\]\s*$")
 _SPOKEN = "(spoken) "
 TCP_TOLERANCE_M = 0.01
+ANGLE_TOLERANCE_DEG = 1.0
 
 
 @dataclass
@@ -71,6 +80,8 @@ class Transcript:
     perception: str = "net"
     comments: list[str] = field(default_factory=list)
     turns: list[Turn] = field(default_factory=list)
+    jitter: int | None = None
+    """Replay on the scene perturbed from this seed (a `jitter:` line), None for the scene as written."""
 
 
 @dataclass(frozen=True)
@@ -108,6 +119,12 @@ def parse(path: Path) -> Transcript:
         if line.startswith("perception:") and not t.turns:
             t.perception = line.split(":", 1)[1].strip()
             continue
+        if line.startswith("jitter:") and not t.turns:
+            seed = line.split(":", 1)[1].strip()
+            if not seed.isdigit():
+                raise NlrpError(f"{path}:{n}: jitter is a seed, a whole number; got {seed!r}")
+            t.jitter = int(seed)
+            continue
         if not line.startswith((" ", "\t")):
             spoken = line.startswith(_SPOKEN)
             body = line[len(_SPOKEN) :] if spoken else line
@@ -142,8 +159,13 @@ def clause_fact(c: SDC) -> str:
     return " ".join(parts)
 
 
-def facts(reply: Reply | None, result: CommandResult | None, world: dict[str, Any] | None) -> list[tuple[str, str]]:
-    """The facts recorded (and compared) for one turn."""
+def facts(
+    reply: Reply | None,
+    result: CommandResult | None,
+    world: dict[str, Any] | None,
+    tcp_before: list[float] | None = None,
+) -> list[tuple[str, str]]:
+    """The facts compared for one turn (`moved` only when the TCP before the turn is given)."""
     out: list[tuple[str, str]] = []
     if result is not None and reply is None and result.lines:
         out.append(("output", result.lines[0]))
@@ -159,15 +181,42 @@ def facts(reply: Reply | None, result: CommandResult | None, world: dict[str, An
         if reply.reason:
             out.append(("reason", "~" + reply.reason[:60]))
     if world is not None:
+        named = {c.object for c in reply.parse.clauses if c.object} if reply is not None else set()
         out.append(("holding", world["holding"] or "none"))
         for key, o in world["objects"].items():
             if o["in"]:
                 out.append(("in", f"{key} {o['in']}"))
-            elif o["on"] and o["on"] != "Table":
+            elif o["on"] and (o["on"] != "Table" or key in named):
                 out.append(("on", f"{key} {o['on']}"))
+        for key in sorted(named & set(world["objects"])):
+            out.extend(("next_to", f"{key} {other}") for other in world["objects"][key].get("next_to", []))
+        out.extend(_commanded(reply.parse.clauses if reply is not None else [], world))
         x, y, z = world["tcp"]["position"]
         out.append(("tcp", f"{x:.3f} {y:.3f} {z:.3f} ±{TCP_TOLERANCE_M}"))
+        if tcp_before is not None:
+            dx, dy, dz = (a - b for a, b in zip(world["tcp"]["position"], tcp_before, strict=True))
+            out.append(("moved", f"{dx:.3f} {dy:.3f} {dz:.3f} ±{TCP_TOLERANCE_M}"))
     return out
+
+
+def _commanded(clauses: Sequence[SDC], world: dict[str, Any]) -> list[tuple[str, str]]:
+    """What the clauses command, where it is not a position: a joint's angle, the hand's yaw, the gripper."""
+    out: list[tuple[str, str]] = []
+    for c in clauses:
+        if c.joint is not None and 1 <= c.joint <= len(world["joints_deg"]):
+            out.append(("joint", f"{c.joint} {world['joints_deg'][c.joint - 1]:.1f} ±{ANGLE_TOLERANCE_DEG:g}"))
+        elif c.event == "Rotate":
+            out.append(("yaw", f"{math.degrees(world['tcp']['rpy'][2]):.1f} ±{ANGLE_TOLERANCE_DEG:g}"))
+        elif c.event in ("Open", "Close"):
+            opening = world["gripper_opening_m"]
+            out.append(("gripper", "closed" if opening < 0.002 else "open" if opening > 0.075 else "partly open"))
+    return out
+
+
+def recorded(reply: Reply | None, turn_facts: list[tuple[str, str]]) -> list[tuple[str, str]]:
+    """The facts worth writing down: no hand position after a task-level input (grab, put), nor a distance."""
+    task = reply is not None and bool(reply.parse.clauses) and all(c.level == "task" for c in reply.parse.clauses)
+    return [(k, v) for k, v in turn_facts if k != "moved" and not (task and k == "tcp")]
 
 
 def _matches(key: str, expected: str, actual: list[str]) -> bool:
@@ -175,7 +224,11 @@ def _matches(key: str, expected: str, actual: list[str]) -> bool:
         return any(expected[1:].strip() in a.lstrip("~") for a in actual)
     if key == "output" and expected.startswith("~"):
         return any(expected[1:].strip() in a for a in actual)
-    if key == "tcp":
+    if key == "next_to":
+        return expected in actual or " ".join(reversed(expected.split())) in actual
+    if key in ("joint", "yaw"):
+        return any(_angle_matches(expected, a, joint=key == "joint") for a in actual)
+    if key in ("tcp", "moved"):
         want = [float(v) for v in expected.replace("±", " ").split()]
         tol = want[3] if len(want) > 3 else TCP_TOLERANCE_M
         for a in actual:
@@ -186,21 +239,35 @@ def _matches(key: str, expected: str, actual: list[str]) -> bool:
     return expected in actual
 
 
+def _angle_matches(expected: str, actual: str, joint: bool) -> bool:
+    """`[N] angle ±tol` against `[N] angle` [deg]: the same joint (if `joint`), the angle within the tolerance."""
+    want, got = expected.replace("±", " ").split(), actual.replace("±", " ").split()
+    if joint and want[:1] != got[:1]:
+        return False
+    i = 1 if joint else 0
+    tol = float(want[i + 1]) if len(want) > i + 1 else ANGLE_TOLERANCE_DEG
+    diff = (float(got[i]) - float(want[i]) + 180.0) % 360.0 - 180.0  # a heading is the same a turn later
+    return abs(diff) <= tol
+
+
 class Player:
     """Runs a transcript's turns through a real Session (in a temporary lexicon dir)."""
 
-    def __init__(self, scene: str, lexicon_dir: Path, perception: str = "net") -> None:
-        self.scene, self.lexicon_dir, self.perception = scene, lexicon_dir, perception
-        self.session = Session(lexicon_dir, scene=scene, perception=perception)
+    def __init__(self, scene: str, lexicon_dir: Path, perception: str = "net", jitter: int | None = None) -> None:
+        self.scene, self.lexicon_dir, self.perception, self.jitter = scene, lexicon_dir, perception, jitter
+        self.session = Session(lexicon_dir, scene=scene, perception=perception, jitter=jitter)
+        self.last_reply: Reply | None = None
+        """The reply to the last turn played (None for a console command without one)."""
 
     def restart(self) -> None:
         """A new session on the same learned words (as if the console were started again)."""
         self.session.close()
-        self.session = Session(self.lexicon_dir, scene=self.scene, perception=self.perception)
+        self.session = Session(self.lexicon_dir, scene=self.scene, perception=self.perception, jitter=self.jitter)
 
     def play(self, turn: Turn) -> list[tuple[str, str]]:
         """Run one turn; the facts it produced."""
         s = self.session
+        self.last_reply = None
         if turn.text == ":restart":
             self.restart()
             return [("output", "restarted")]
@@ -209,16 +276,17 @@ class Player:
                 result = s.registry.run(turn.text)
             except NlrpError as exc:
                 return [("error", str(exc))]
-            reply = result.data if isinstance(result.data, Reply) else None
+            reply = self.last_reply = result.data if isinstance(result.data, Reply) else None
             world = s.world() if reply is not None and reply.world is not None else None
             return facts(reply, result, world)
+        tcp_before = s.world()["tcp"]["position"]
         stopper = _stop_after(s, turn.stop_after_s) if turn.stop_after_s is not None else None
         try:
-            reply = s.handle(turn.text)
+            reply = self.last_reply = s.handle(turn.text)
         finally:
             if stopper is not None:
                 s.robot.executor.observers.remove(stopper)
-        return facts(reply, None, reply.world)
+        return facts(reply, None, reply.world, tcp_before if reply.world is not None else None)
 
     def close(self) -> None:
         """Free the simulator."""
@@ -237,17 +305,20 @@ def _stop_after(session: Session, seconds: float) -> Callable[[Any], None]:
     return observer
 
 
-def replay(path: Path, update: bool = False) -> list[Mismatch]:
-    """Replay a transcript; every expected fact not reproduced (or, with `update`, rewrite the file)."""
+def replay(path: Path, update: bool = False, jitter: int | None = None) -> list[Mismatch]:
+    """Replay a transcript; every expected fact not reproduced (or, with `update`, rewrite the file).
+
+    `jitter`: replay on the scene perturbed from this seed (default: the file's `jitter:` line, if any).
+    """
     t = parse(path)
     mismatches: list[Mismatch] = []
     with tempfile.TemporaryDirectory(prefix="nlrp-replay-") as home:
-        player = Player(t.scene, Path(home), t.perception)
+        player = Player(t.scene, Path(home), t.perception, t.jitter if jitter is None else jitter)
         try:
             for turn in t.turns:
                 actual = player.play(turn)
                 if update:
-                    turn.expects = [(0, k, v) for k, v in actual]
+                    turn.expects = [(0, k, v) for k, v in recorded(player.last_reply, actual)]
                     continue
                 by_key: dict[str, list[str]] = {}
                 for k, v in actual:
@@ -269,7 +340,13 @@ def replay(path: Path, update: bool = False) -> list[Mismatch]:
 
 def format_transcript(t: Transcript) -> str:
     """The text of a transcript file."""
-    lines = [*t.comments, f"scene: {t.scene}", *([f"perception: {t.perception}"] if t.perception != "net" else []), ""]
+    lines = [
+        *t.comments,
+        f"scene: {t.scene}",
+        *([f"perception: {t.perception}"] if t.perception != "net" else []),
+        *([f"jitter: {t.jitter}"] if t.jitter is not None else []),
+        "",
+    ]
     for turn in t.turns:
         lines.append(turn.header())
         lines.extend(f"  {k}: {v}" for _, k, v in turn.expects)
@@ -306,6 +383,6 @@ class Recorder:
         stop_after_s: float | None = None,
     ) -> None:
         """Append one turn with the facts it produced, and save."""
-        turn = Turn(0, text, spoken, stop_after_s, [(0, k, v) for k, v in facts(reply, result, world)])
+        turn = Turn(0, text, spoken, stop_after_s, [(0, k, v) for k, v in recorded(reply, facts(reply, result, world))])
         self.transcript.turns.append(turn)
         write(self.transcript)

@@ -350,3 +350,47 @@ def test_a_place_refused_after_its_implied_grab_leaves_the_world_unchanged(fresh
     reply = fresh.handle("put the cup in the box")
     assert reply.status == "refused" and reply.reason == "the box moved out of reach; nothing was done"
     assert fresh.world() == before
+
+
+def test_jitter_perturbs_the_world_within_its_bounds_and_the_same_seed_gives_the_same_world(base_lexicon) -> None:
+    from nlrp_repl.robot.jitter import RENDERER_LIGHT
+
+    nominal = load_scene("tabletop")
+    worlds = []
+    for seed in (7, 7, 8):
+        robot = Robot("tabletop", base_lexicon, jitter=seed)
+        try:
+            assert robot.scene.jitter == seed
+            states = {k: robot.sim.object_state(k) for k in robot.sim.object_keys()}
+            dynamics = {k: robot.sim.p.getDynamicsInfo(robot.sim.bodies[k], -1)[:2] for k in states}  # mass, friction
+            worlds.append((states, dynamics, robot.frames(["bird"])["bird"].rgb))
+            for written, moved in zip(nominal.objects, robot.scene.objects, strict=True):
+                dx, dy = np.subtract(moved.position_xy, written.position_xy)
+                assert 0 < max(abs(dx), abs(dy)) <= 0.005 and 0 < abs(moved.yaw_deg - written.yaw_deg) <= 5
+                assert 0 < abs(moved.friction / written.friction - 1) <= 0.2
+                assert 0 < abs(moved.mass_kg / written.mass_kg - 1) <= 0.2
+                if not written.fixed:  # the simulator built what the scene says
+                    mass, friction = dynamics[written.key]
+                    assert mass == pytest.approx(moved.mass_kg) and friction == pytest.approx(moved.friction)
+            bird, hand = robot.scene.cameras["bird"], robot.scene.cameras["hand"]
+            assert bird.eye is not None and nominal.cameras["bird"].eye is not None
+            assert 0 < np.abs(np.subtract(bird.eye, nominal.cameras["bird"].eye)).max() <= 0.002
+            assert 0 < np.abs(hand.tilt_deg).max() <= 0.5
+            assert robot.scene.light_direction is not None
+            cos = np.dot(robot.scene.light_direction, RENDERER_LIGHT) / np.linalg.norm(RENDERER_LIGHT) ** 2
+            assert 0.9 < cos < 1.0
+        finally:
+            robot.close()
+    (s7, d7, rgb7), (s7b, d7b, rgb7b), (s8, _, rgb8) = worlds
+    assert s7 == s7b and d7 == d7b and np.array_equal(rgb7, rgb7b)
+    assert s7 != s8 and not np.array_equal(rgb7, rgb8)
+
+
+def test_without_jitter_the_scene_is_as_written(base_lexicon) -> None:
+    robot = Robot("tabletop", base_lexicon)
+    try:
+        assert robot.scene == load_scene("tabletop") and robot.scene.jitter is None
+        cup = robot.sim.object_state("Cup")
+        assert (cup.aabb_min[0] + cup.aabb_max[0]) / 2 == pytest.approx(0.62, abs=1e-3)
+    finally:
+        robot.close()

@@ -13,6 +13,7 @@ from nlrp_repl.lexicon.model import Lexicon
 from nlrp_repl.robot.cameras import Frame, render, write_png
 from nlrp_repl.robot.controller import Controller
 from nlrp_repl.robot.executor import Executor, Outcome
+from nlrp_repl.robot.jitter import jittered
 from nlrp_repl.robot.kinematics import PandaKinematics
 from nlrp_repl.robot.plan import Plan, Segment
 from nlrp_repl.robot.sim import Sim
@@ -35,8 +36,11 @@ class Checkpoint:
 class Robot:
     """One simulated Panda in one scene, with its controller and executor."""
 
-    def __init__(self, scene: str | Scene, lexicon: Lexicon) -> None:
+    def __init__(self, scene: str | Scene, lexicon: Lexicon, jitter: int | None = None) -> None:
+        """Build the world of `scene`, perturbed reproducibly from the seed `jitter` if one is given."""
         self.scene = load_scene(scene) if isinstance(scene, str) else scene
+        if jitter is not None:
+            self.scene = jittered(self.scene, jitter)
         objects = lexicon.category("objects")
         unknown = [o.of for o in self.scene.objects if o.of not in objects]
         if unknown:

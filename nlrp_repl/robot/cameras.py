@@ -37,14 +37,33 @@ def _view(sim: Sim, cam: Camera) -> tuple[list[float], list[float], list[float]]
     state = sim.p.getLinkState(sim.robot, sim.links[cam.link], computeForwardKinematics=True)
     pos, rot = np.array(state[4]), np.array(sim.p.getMatrixFromQuaternion(state[5])).reshape(3, 3)
     eye = pos + rot @ np.array(cam.offset)
+    if any(cam.tilt_deg):
+        rot = rot @ _rotation_xyz(np.radians(cam.tilt_deg))
     forward = rot[:, 2]
     up = rot[:, 0]
     return list(eye), list(eye + forward * 0.1), list(up)
 
 
+def _rotation_xyz(angles_rad: np.ndarray) -> np.ndarray:
+    """The rotation by the angles about x, then y, then z (of the frame turned so far)."""
+    out = np.eye(3)
+    for axis, angle in enumerate(angles_rad):
+        c, s = np.cos(angle), np.sin(angle)
+        i, j = (axis + 1) % 3, (axis + 2) % 3
+        r = np.eye(3)
+        r[i, i], r[i, j], r[j, i], r[j, j] = c, -s, s, c
+        out = out @ r
+    return out
+
+
 def render(sim: Sim, cam: Camera, light: dict[str, Any] | None = None) -> Frame:
-    """Render one camera with pybullet's TinyRenderer (CPU); `light`: getCameraImage's light arguments."""
+    """Render one camera with pybullet's TinyRenderer (CPU); `light`: getCameraImage's light arguments.
+
+    Without `light`, the scene's light direction if it has one (a jittered scene does), else the renderer's.
+    """
     p = sim.p
+    if light is None and sim.scene.light_direction is not None:
+        light = {"lightDirection": list(sim.scene.light_direction)}
     eye, target, up = _view(sim, cam)
     view = p.computeViewMatrix(eye, target, up)
     aspect = cam.width / cam.height

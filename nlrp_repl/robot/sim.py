@@ -171,7 +171,7 @@ class Sim:
         p.resetBasePositionAndOrientation(body, pos, orn)
         self._rest_on_table(body, (x, y))
         p.changeDynamics(
-            body, -1, lateralFriction=1.0, spinningFriction=0.001, rollingFriction=0.0001, frictionAnchor=True
+            body, -1, lateralFriction=obj.friction, spinningFriction=0.001, rollingFriction=0.0001, frictionAnchor=True
         )
         return body
 

@@ -9,6 +9,8 @@ import numpy as np
 from nlrp_repl.robot.sim import ObjectState, Sim
 
 CONTAINER_KINDS = ("container",)
+NEXT_TO_M = 0.06
+"""Side by side: at most this far apart (between their boxes, horizontally) [m]."""
 
 
 def _xy_inside(state: ObjectState, other: ObjectState, shrink_m: float = 0.0) -> bool:
@@ -18,6 +20,33 @@ def _xy_inside(state: ObjectState, other: ObjectState, shrink_m: float = 0.0) ->
         other.aabb_min[0] + shrink_m <= cx <= other.aabb_max[0] - shrink_m
         and other.aabb_min[1] + shrink_m <= cy <= other.aabb_max[1] - shrink_m
     )
+
+
+def _gap_xy(a: ObjectState, b: ObjectState) -> float:
+    """How far apart two objects' boxes are horizontally [m] (0 where they overlap)."""
+    dx = max(a.aabb_min[0] - b.aabb_max[0], b.aabb_min[0] - a.aabb_max[0], 0.0)
+    dy = max(a.aabb_min[1] - b.aabb_max[1], b.aabb_min[1] - a.aabb_max[1], 0.0)
+    return float(np.hypot(dx, dy))
+
+
+def _side_by_side(a: ObjectState, b: ObjectState) -> bool:
+    overlap_z = min(a.aabb_max[2], b.aabb_max[2]) - max(a.aabb_min[2], b.aabb_min[2])
+    return overlap_z > 0.005 and _gap_xy(a, b) <= NEXT_TO_M
+
+
+def next_to(sim: Sim, rel: dict[str, dict[str, str | None]], holding: str | None) -> dict[str, list[str]]:
+    """For each object: the objects beside it (neither in nor on the other, none of them held)."""
+    states = {k: sim.object_state(k) for k in sim.object_keys()}
+    out: dict[str, list[str]] = {k: [] for k in states}
+    for key, s in states.items():
+        for other, o in states.items():
+            if holding in (key, other) or other == key:
+                continue
+            if key in (rel[other]["in"], rel[other]["on"]) or other in (rel[key]["in"], rel[key]["on"]):
+                continue
+            if _side_by_side(s, o):
+                out[key].append(other)
+    return out
 
 
 def relations(sim: Sim, containers: set[str], holding: str | None) -> dict[str, dict[str, str | None]]:
@@ -63,11 +92,12 @@ def world_facts(sim: Sim, containers: set[str], holding: str | None) -> dict[str
     """The `world` object of `nlrp run --json` (positions in metres, base frame)."""
     position, rotation = sim.tcp_pose()
     rel = relations(sim, containers, holding)
+    beside = next_to(sim, rel, holding)
     objects = {}
     for key in sim.object_keys():
         s = sim.object_state(key)
         center = [round((a + b) / 2, 4) for a, b in zip(s.aabb_min, s.aabb_max, strict=True)]
-        objects[key] = {"position": center, **rel[key]}
+        objects[key] = {"position": center, **rel[key], "next_to": beside[key]}
     return {
         "holding": holding,
         "gripper_opening_m": round(sim.gripper_opening_m(), 4),
