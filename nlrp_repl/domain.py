@@ -11,7 +11,8 @@ if TYPE_CHECKING:
 
 Level = Literal["task", "operational", "joint", "action"]
 LEVELS: tuple[Level, ...] = ("task", "operational", "joint", "action")
-Kind = Literal["command", "teach", "not_understood"]
+Kind = Literal["command", "teach", "question", "negated", "not_understood"]
+"""command: SDCs to carry out; question: to answer, never to act on; negated: "don't ..." — never acted on."""
 
 
 @dataclass(frozen=True)
@@ -55,6 +56,16 @@ class SDC:
     directions ("Left": the one furthest that way) and relations to objects ("NextTo:Box")."""
     defaults: tuple[str, ...] = ()
     """Roles filled by a default rather than by the words (e.g. "path"), for explanations."""
+    absolute: bool = False
+    """The path is a target ("move joint 3 to 45 degrees", "turn the gripper to 90 degrees"), not a step."""
+    speed: float | None = None
+    """Speed as a fraction of the normal one when the words state it (slowly 0.5, quickly 1.5), else None."""
+    object_known: bool = True
+    """Whether the object's noun is a lexicon kind; an unknown one keeps its head noun as key ("Trowel")."""
+    place_known: bool = True
+    """The same for the place's object ("on the trowel")."""
+    origin: str | None = None
+    """The taught procedure this clause was expanded from, if any ("wiggle")."""
 
     def to_json(self) -> dict[str, Any]:
         """The interface form used by `nlrp parse --json` ("attributes" only when there are any)."""
@@ -72,6 +83,14 @@ class SDC:
         }
         if self.attributes:
             out["attributes"] = list(self.attributes)
+        out["absolute"] = self.absolute
+        if self.speed is not None:
+            out["speed"] = self.speed
+        out["object_known"] = self.object_known
+        if self.place is not None and self.relation is not None:
+            out["place_known"] = self.place_known
+        if self.origin is not None:
+            out["from"] = self.origin
         return out
 
 
@@ -87,6 +106,46 @@ class Taught:
     def to_json(self) -> dict[str, Any]:
         """The interface form: {"word": "yank", "meaning": "Grab", "category": "events"}."""
         return {"word": self.word, "meaning": self.meaning, "category": self.category}
+
+
+@dataclass(frozen=True)
+class Question:
+    """A question to answer from the world, never to act on.
+
+    topic: "seen" (what do you see?), "held" (what are you holding?), "where" (where is X?),
+    "relation" (is X in/on Y?), "reach" (can you reach X?), "abilities" (what can you do?),
+    "chat" (hello, who are you?).
+    """
+
+    topic: str
+    object: str | None = None
+    object_text: str | None = None
+    relation: str | None = None
+    place: str | None = None
+
+    def to_json(self) -> dict[str, Any]:
+        """The interface form: {"topic": "where", "object": "Cup", ...}."""
+        return {
+            "topic": self.topic,
+            "object": self.object,
+            "object_text": self.object_text,
+            "relation": self.relation,
+            "place": self.place,
+        }
+
+
+@dataclass(frozen=True)
+class Inference:
+    """A word read as a known one: an unknown verb by WordNet, or a typing slip by spelling."""
+
+    word: str
+    meaning: str
+    via: str
+    """"wordnet" or "spelling"."""
+
+    def to_json(self) -> dict[str, Any]:
+        """The interface form: {"word": "snatch", "meaning": "Grab", "via": "wordnet"}."""
+        return {"word": self.word, "meaning": self.meaning, "via": self.via}
 
 
 @dataclass(frozen=True)
@@ -123,16 +182,24 @@ class ParseResult:
     suggestions: tuple[str, ...] = ()
     explanation: tuple[Step, ...] = field(default=(), compare=False)
     tree: tuple[TreeToken, ...] = field(default=(), compare=False)
+    question: Question | None = None
+    inferred: tuple[Inference, ...] = ()
+    """Words read as something the lexicon knows (WordNet senses, spelling corrections)."""
 
     def to_json(self) -> dict[str, Any]:
-        """The interface form used by `nlrp parse --json`."""
-        return {
+        """The interface form used by `nlrp parse --json` ("question" and "inferred" only when set)."""
+        out: dict[str, Any] = {
             "text": self.text,
             "kind": self.kind,
             "clauses": [c.to_json() for c in self.clauses],
             "taught": self.taught.to_json() if self.taught else None,
             "reason": self.reason,
         }
+        if self.question is not None:
+            out["question"] = self.question.to_json()
+        if self.inferred:
+            out["inferred"] = [i.to_json() for i in self.inferred]
+        return out
 
 
 @dataclass(frozen=True)

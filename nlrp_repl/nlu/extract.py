@@ -19,11 +19,12 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
+from functools import lru_cache
 from typing import Any
 
 from nlrp_repl.domain import SDC, Level, ParseResult, Quantity, Step, TreeToken
 from nlrp_repl.errors import listing
-from nlrp_repl.lexicon.model import Lexicon, phrase_key
+from nlrp_repl.lexicon.model import Lexicon, Triggers, phrase_key
 from nlrp_repl.nlu.numbers import parse_number, parse_ordinal
 
 Reading = tuple[str, str]  # (category, key)
@@ -41,6 +42,8 @@ class Mention:
     text: str
     value: float | None = None
     role: str = ""
+    unknown: bool = False
+    """An object noun the lexicon has no kind for: its key is the head noun, capitalised ("Trowel")."""
 
     def has(self, category: str) -> bool:
         """Whether one reading of the mention is of `category`."""
@@ -127,6 +130,11 @@ def tag(doc: Any, lexicon: Lexicon) -> list[Mention]:
         if readings == (("trigger", "anaphora"),) and length == 1 and doc[i].dep_ == "det" and doc[i].head.i > i:
             i += 1  # "that cup", "this box": a determiner of the noun that follows, not a pronoun
             continue
+        if length == 1 and doc[i].pos_ in ("AUX", "VERB", "ADP") and len(readings) > 0:
+            readings = tuple(r for r in readings if r[0] != "objects")  # "can you", "hand it over"
+            if not readings:
+                i += 1
+                continue
         if length:
             after_number = bool(mentions) and mentions[-1].has("number") and mentions[-1].end == i
             if any(c == "units" for c, _ in readings):
@@ -134,12 +142,39 @@ def tag(doc: Any, lexicon: Lexicon) -> list[Mention]:
             mentions.append(Mention(i, i + length, readings, doc[i : i + length].text))
             i += length
             continue
+        if _unknown_object_noun(doc[i], lexicon):
+            key = doc[i].lemma_.lower().capitalize()
+            mentions.append(Mention(i, i + 1, (("objects", key),), doc[i].text, unknown=True))
         i += 1
     return mentions
 
 
+def _unknown_object_noun(tok: Any, lexicon: Lexicon) -> bool:
+    """Whether a token the lexicon does not know names a thing: a noun heading its noun phrase.
+
+    The sentence first, the world second: whether such a thing is on the table is grounding's question.
+    A noun that only modifies the next one ("the cabinet drawer", "the soup ladle") is not one.
+    """
+    if tok.pos_ not in ("NOUN", "PROPN") or not tok.is_alpha or len(tok.text) < 2:
+        return False
+    if tok.dep_ == "compound" and tok.head.i > tok.i and tok.head.pos_ in ("NOUN", "PROPN"):
+        return False
+    if tok.dep_ in ("nsubj", "nsubjpass", "npadvmod", "poss", "vocative"):
+        return False  # "robot, grab the cup": who is spoken to, not what is acted on
+    ignore = _ignored_nouns(lexicon.triggers)
+    return (tok.lower_,) not in ignore and (tok.lemma_.lower(),) not in ignore
+
+
+@lru_cache(maxsize=8)
+def _ignored_nouns(triggers: Triggers) -> frozenset[tuple[str, ...]]:
+    """Nouns never taken for an object: the lexicon's not-objects, fillers, manner and negation words."""
+    words = (*triggers.not_objects, *triggers.filler, *triggers.slow, *triggers.fast, *triggers.negation)
+    return frozenset(phrase_key(w) for w in words)
+
+
 def _numbered(lexicon: Lexicon, m: Mention) -> bool:
-    return m.has("objects") and bool(lexicon.entry("objects", m.key("objects")).get("numbered"))
+    key = m.key("objects") if m.has("objects") else None
+    return key in lexicon.category("objects") and bool(lexicon.entry("objects", key).get("numbered"))
 
 
 # -------------------------------------------------------------------------- 2. split
@@ -198,6 +233,8 @@ def split(doc: Any, mentions: list[Mention]) -> list[Clause]:
     return merged or [Clause(0, len(doc), [])]
 
 
+REGION_OF_SIDE = {"LeftOf": "TableLeft", "RightOf": "TableRight", "InFrontOf": "TableFront", "Behind": "TableBack"}
+"""A side of the table named as a relation to it ("to the left of the table") is that part of the table."""
 CLAUSE_HEADS = ("ROOT", "conj", "ccomp", "dep", "parataxis")
 
 
@@ -268,13 +305,17 @@ def _event_mention(doc: Any, c: Clause) -> Mention | None:
 def _next_mention(c: Clause, m: Mention, doc: Any, gap: int = 3) -> Mention | None:
     """The mention right after m, if only determiners/adjectives (at most `gap` tokens) lie between."""
     later = [x for x in c.mentions if x.start >= m.end and x.role == ""]
-    if not later:
-        return None
-    nxt = min(later, key=lambda x: x.start)
-    between = [doc[k] for k in range(m.end, nxt.start)]
-    if len(between) > gap or any(t.pos_ not in _LINKING_POS for t in between):
-        return None
-    return nxt
+    describing = [x for x in later if x.has("attributes") and not x.has("objects") and not x.has("regions")]
+    while later:
+        nxt = min(later, key=lambda x: x.start)
+        between = [doc[k] for k in range(m.end, nxt.start)]
+        if len(between) > gap or any(t.pos_ not in _LINKING_POS for t in between):
+            return None
+        if nxt not in describing:
+            return nxt
+        later.remove(nxt)  # "in the green bowl": the colour describes the object after it
+        gap += nxt.end - nxt.start
+    return None
 
 
 def _unknown_noun(doc: Any, c: Clause, after: int, taken: set[int]) -> Any:
@@ -306,6 +347,10 @@ class _Filler:
         """Clauses for further conjoined objects ("grab the bear and the bottle")."""
         self.unknown_word: str | None = None
         self._joint_text = ""
+        self.negated: list[str] = []
+        """Clauses dropped as prohibitions ("don't touch the bottle")."""
+        self._recent: list[str] = []
+        self._absolute = False
 
     def fill(self, c: Clause, recent: list[str]) -> SDC | None:
         doc, lex, st = self.doc, self.lex, self.state
@@ -318,8 +363,16 @@ class _Filler:
         if ev_m is None:
             self._no_event(c)
             return None
+        if not inherited and ev_m.role != "event:bare":
+            negation = self._negation(c, ev_m)
+            if negation is not None:
+                self.negated.append(doc[c.start : c.end].text.strip(" ,."))
+                st.note(negation, "negation", f"'{negation}' forbids '{ev_m.text}': this clause is not carried out")
+                return None
+            self._prefer_event(c, ev_m)
         event = ev_m.key("events")
         entry = lex.entry("events", event)
+        self._recent, self._absolute = recent, False
         previous_object = self._antecedent(recent, entry)
         if ev_m.role == "event:bare":
             st.note("", "event", f"{event}: no verb, but a direction — the lexicon's event for bare directions")
@@ -368,9 +421,12 @@ class _Filler:
         if obj_key is None and entry.get("default_object"):
             obj_key = entry.get("default_object")
             st.note("", "object", f"{obj_key}: the default object of {event}")
+        if obj_kind == "joint" and event not in ("Move", "Rotate"):
+            st.note(ev_m.text, "event", f"Move: '{ev_m.text}' a joint moves it")  # "set the wrist to 90 degrees"
+            event, entry = "Move", lex.entry("events", "Move")
         level: Level = entry.get("level")
         by_kind = (entry.get("object_levels") or {}).get(obj_kind)
-        if by_kind and (by_kind != "task" or place is not None):
+        if by_kind and (by_kind != "task" or place is not None or direction is not None):
             level = by_kind
         # place: direction or relation+object; implied by the verb when absent
         pl_key: str | None = None
@@ -399,7 +455,12 @@ class _Filler:
             path_text=path[1] if path else None,
             joint=joint,
             attributes=attributes,
+            absolute=self._absolute and path is not None and path[0].unit == "deg",
+            speed=self._speed(c),
+            object_known=obj_key is None or not any(m.unknown for m, _ in objects[:1]),
+            place_known=not (place is not None and place[0].unknown),
         )
+        sdc, entry = self._reinterpret(sdc, entry, c, ev_m)
         sdc = self._defaults(sdc, entry)
         if not self._check(sdc, entry, c, taken | {i for m in c.mentions for i in range(m.start, m.end)}):
             return None
@@ -437,7 +498,9 @@ class _Filler:
                 m.role = "attribute"
                 found.append(m.key("attributes"))
                 st.note(m.text, "attribute", f"{m.key('attributes')}: describes the {obj_m.text}")
-        takes_place = "place" in (entry.get("needs") or ()) or bool(entry.get("object_levels"))
+        takes_place = (
+            "place" in (entry.get("needs") or ()) or bool(entry.get("object_levels")) or bool(entry.get("takes_place"))
+        )
         if direction is not None and (
             before_noun(direction[0])
             or (not takes_place and direction[0].start >= obj_m.end)
@@ -470,6 +533,7 @@ class _Filler:
         if objects:
             obj_m, obj_key = objects[0]
             obj_text = obj_m.text
+            obj_kind = self._kind(obj_key)
             if obj_key in lex.category("objects"):
                 oentry = lex.entry("objects", obj_key)
                 obj_kind = oentry.get("kind")
@@ -511,13 +575,35 @@ class _Filler:
             if m.role:
                 continue
             tok = doc[m.start]
+            if m.has("objects") and m.end <= ev_m.start and self._kind(m.key("objects")) in ("robot", "surface"):
+                m.role = "ignored"  # "robot, grab the cup": who is spoken to
+                continue
+            if m.has("regions") and place is None:
+                m.role = "place"
+                place = (m, m.key("regions"), "At", None)
+                st.note(m.text, "place", f"{m.key('regions')}: a part of the table")
+                continue
             if m.has("relations") or (m.has("directions") and (m.has("relations"))):
                 nxt = _next_mention(c, m, doc)
+                if nxt is not None and nxt.has("regions") and place is None:
+                    nxt.role, m.role = "place", "relation"
+                    place = (nxt, nxt.key("regions"), m.key("relations"), m)
+                    st.note(doc[m.start : nxt.end].text, "place", f"{nxt.key('regions')}: a part of the table")
+                    continue
+                if nxt is not None and nxt.has("number") and m.key("relations") == "To" if m.has("relations") else False:
+                    m.role = "relation"
+                    self._absolute = True
+                    st.note(m.text, "path", f"'{m.text}' before an amount: a target, not a step")
+                    continue
                 if nxt is not None and (nxt.has("objects") or ("trigger", "anaphora") in nxt.readings):
                     relation_key = m.key("relations")
                     nxt.role = "place"
                     m.role = "relation"
-                    place_key = self._object_key(nxt, previous_object, objects)
+                    place_key = (
+                        self._place_antecedent(nxt, objects)
+                        if ("trigger", "anaphora") in nxt.readings and objects
+                        else self._object_key(nxt, previous_object, objects)
+                    )
                     if place_key is not None and place is None:
                         place = (nxt, place_key, relation_key, m)
                         st.note(
@@ -589,6 +675,107 @@ class _Filler:
                 st.note(m.text, "ignored", f"a second action word; the clause's event is already {event}")
         return _Roles(objects, place, direction, path, bare_numbers)
 
+    def _kind(self, key: str) -> str:
+        """An object key's kind: the lexicon's, "joint" for a numbered joint, "scene" for a kind it lacks."""
+        if key in self.lex.category("objects"):
+            return str(self.lex.entry("objects", key).get("kind"))
+        return "joint" if key.startswith("Joint") and key[5:].isdigit() else "scene"
+
+    def _negation(self, c: Clause, ev_m: Mention) -> str | None:
+        """The word that makes this clause a prohibition ("don't grab", "never put", "stop grabbing"), if any."""
+        doc = self.doc
+        verb = doc[ev_m.start]
+        negation = {phrase_key(w) for w in self.lex.triggers.negation}
+        heads = {verb.i, verb.head.i} if verb.dep_ in ("xcomp", "conj") else {verb.i}
+        for k in range(c.start, c.end):
+            tok = doc[k]
+            if tok.dep_ == "neg" and tok.head.i in heads:
+                return tok.text
+            if k < ev_m.start and ((tok.lower_,) in negation or (tok.lemma_.lower(),) in negation):
+                if tok.lower_ in ("no", "nothing") and k + 1 < len(doc) and doc[k + 1].is_punct:
+                    continue  # "no, grab the cup": a correction, not a prohibition
+                return tok.text
+        stops = {phrase_key(w) for w in self.lex.triggers.stop}
+        if ev_m.key("events") == "Stop":
+            gerund = next((t for t in verb.children if t.tag_ == "VBG" and t.dep_ in ("xcomp", "dobj", "ccomp")), None)
+            acts = gerund is not None and any(m.has("objects") and m.start > gerund.i for m in c.mentions)
+            return verb.text if acts else None  # "stop grabbing the cup" forbids; "stop moving" stops
+        head = verb.head
+        if verb.tag_ == "VBG" and head.i != verb.i and head.i < verb.i and ev_m.key("events") not in ("Stop",):
+            if (head.lower_,) in stops or (head.lemma_.lower(),) in stops:
+                has_object = any(m.has("objects") and m.start > verb.i for m in c.mentions)
+                return head.text if has_object else None  # "stop grabbing the cup"; "stop moving" stops
+        return None
+
+    def _prefer_event(self, c: Clause, ev_m: Mention) -> None:
+        """Of a word's several events ("lift": Move or Grab), the one the clause's roles fit.
+
+        With a thing to act on (a graspable object, not a part of the arm), an event that needs an object
+        ("lift the cup": Grab, "slide the cup": Push); without one, an event that moves the hand.
+        """
+        events = [k for cat, k in ev_m.readings if cat == "events"]
+        if len(events) < 2:
+            return
+        thing = any(
+            (m.has("objects") and self._kind(m.key("objects")) in ("scene", "container", "any"))
+            or ("trigger", "anaphora") in m.readings
+            for m in c.mentions
+            if m is not ev_m and m.start >= ev_m.end
+        )
+
+        def fits(key: str) -> bool:
+            needs = self.lex.entry("events", key).get("needs") or ()
+            return ("object" in needs or "place" in needs) == thing
+
+        best = next((k for k in events if fits(k)), events[0])
+        ev_m.readings = (("events", best), *(r for r in ev_m.readings if r != ("events", best)))
+
+    def _speed(self, c: Clause) -> float | None:
+        """The speed the clause's manner words state (slowly 0.5, quickly 1.5), else None."""
+        lowers = tuple(self.doc[k].lower_ for k in range(c.start, c.end))
+        for name, speed in (("slow", 0.5), ("fast", 1.5)):
+            for phrase in getattr(self.lex.triggers, name):
+                key = phrase_key(phrase)
+                if any(lowers[k : k + len(key)] == key for k in range(len(lowers))):
+                    self.state.note(phrase, "speed", f"{speed:g}× speed: '{phrase}' says how")
+                    return speed
+        return None
+
+    def _reinterpret(self, sdc: SDC, entry: Any, c: Clause, ev_m: Mention) -> tuple[SDC, Any]:
+        """Readings that depend on the whole clause: a hand-over, a reach, a take-to, a region as a place."""
+        doc, lex, st = self.doc, self.lex, self.state
+        words = {doc[k].lower_ for k in range(c.start, c.end)}
+        kind = self._kind(sdc.object) if sdc.object else None
+        thing = kind in ("scene", "container", "any")
+        to_me = bool(words & {"me", "us"}) and sdc.event in ("Grab", "Place", "Give", "Move")
+        if to_me and thing and (sdc.place is None or sdc.relation in ("To", None)):
+            st.note(ev_m.text, "event", "Give: something is to be handed to the speaker ('me')")
+            sdc = replace(sdc, event="Give", level="task", place=None, relation=None, place_text=None)
+            return sdc, lex.entry("events", "Give")
+        if sdc.event == "Move" and sdc.relation in ("To", "Above", "NextTo") and not thing and sdc.place:
+            if sdc.place in lex.category("objects") or not sdc.place_known:
+                st.note(ev_m.text, "event", f"Reach: the hand goes to the {sdc.place}, nothing is grasped")
+                sdc = replace(
+                    sdc, event="Reach", level="task", object=sdc.place, object_text=sdc.place_text,
+                    object_known=sdc.place_known, place=None, relation=None, place_text=None, place_known=True,
+                )
+                return sdc, lex.entry("events", "Reach")
+        if sdc.event == "Grab" and sdc.relation in ("In", "On", "To", "At") and doc[ev_m.start].lemma_ == "take":
+            st.note(ev_m.text, "event", "Place: 'take' with a destination carries the object there")
+            return replace(sdc, event="Place", level="task"), lex.entry("events", "Place")
+        home = next((m for m in c.mentions if m.has("events") and m.key("events") == "Home" and m is not ev_m), None)
+        if sdc.event == "Move" and home is not None and doc[home.start - 1].lower_ in ("to", "your", "its", "my"):
+            st.note(home.text, "event", "Home: going to the home position")  # "go to your home pose"
+            return SDC("Home", "action"), lex.entry("events", "Home")
+        region = REGION_OF_SIDE.get(sdc.relation or "") if sdc.place == "Table" else None
+        if region is not None:  # "on the left side of the table"
+            sdc = replace(sdc, place=region, relation="At")
+        if sdc.place in lex.category("regions"):
+            sdc = replace(sdc, relation="At")
+        if sdc.event in ("Reach", "Give", "Push") and sdc.object is not None:
+            sdc = replace(sdc, level="task")
+        return sdc, entry
+
     def _conjoined(self, objects: list[tuple[Mention, str]]) -> bool:
         if len(objects) < 2:
             return False
@@ -598,10 +785,22 @@ class _Filler:
     def _antecedent(self, recent: list[str], entry: Any) -> str | None:
         """What "it" means for this event: the latest object it can act on, else its default object."""
         for key in reversed(recent):
-            kind = self.lex.entry("objects", key).get("kind") if key in self.lex.category("objects") else "joint"
+            kind = self._kind(key)
             if entry.get("default_object") or entry.get("level") != "task" or kind in ("scene", "container"):
                 return key
         return entry.get("default_object")
+
+    def _place_antecedent(self, m: Mention, objects: list[tuple[Mention, str]]) -> str | None:
+        """What "it" means after a relation when the clause names its object ("put the bottle in it"):
+        the latest other object mentioned, a container first."""
+        moved = {key for _, key in objects}
+        others = [k for k in reversed(self._recent) if k not in moved and self._kind(k) in ("scene", "container")]
+        found = next((k for k in others if self._kind(k) == "container"), others[0] if others else None)
+        if found is None:
+            self.state.fail(f"'{m.text}' refers to nothing yet: name the place, e.g. 'in the box'", ["in the box"])
+            return None
+        self.state.note(m.text, "place", f"{found}: '{m.text}' refers to an object named before")
+        return found
 
     def _object_key(self, m: Mention, previous: str | None, objects: list[tuple[Mention, str]]) -> str | None:
         if m.has("objects"):
@@ -654,24 +853,8 @@ class _Filler:
     def _check(self, sdc: SDC, entry: Any, c: Clause, taken: set[int]) -> bool:
         needs = entry.get("needs") or ()
         st, lex = self.state, self.lex
-        unknown = self._unknown_object(c, taken)
-        if unknown is not None:
-            objects = listing(k for k, e in lex.category("objects").items() if e.get("kind") in ("scene", "container"))
-            st.fail(
-                f"'{unknown.text}' is not an object I know; known objects: {objects}",
-                [f"teach it: '{unknown.lower_} means <object>'"],
-            )
-            return False
         if "object" in needs and sdc.object is None:
-            tok = _unknown_noun(self.doc, c, c.start, taken)
-            objects = listing(k for k, e in lex.category("objects").items() if e.get("kind") in ("scene", "container"))
-            if tok is not None:
-                st.fail(
-                    f"'{tok.text}' is not an object I know; known objects: {objects}",
-                    [f"teach it: '{tok.lower_} means <object>'"],
-                )
-            else:
-                st.fail(f"{sdc.event} needs an object: which one? Known objects: {objects}")
+            st.fail(f"{sdc.event} needs an object: which one? e.g. '{self._example(sdc.event)}'")
             return False
         if "place" in needs and sdc.place is None:
             tok = _unknown_noun(self.doc, c, c.start, taken)
@@ -687,24 +870,9 @@ class _Filler:
             return False
         return True
 
-    def _unknown_object(self, c: Clause, taken: set[int]) -> Any:
-        """A noun in an object's position that the lexicon does not know ("open the drawer")."""
-        ignore = {phrase_key(w) for w in (*self.lex.triggers.not_objects, *self.lex.triggers.filler)}
-        for k in range(c.start, c.end):
-            tok = self.doc[k]
-            if k in taken or not tok.is_alpha or (tok.lower_,) in ignore or (tok.lemma_.lower(),) in ignore:
-                continue
-            if tok.pos_ in ("NOUN", "PROPN") and tok.dep_ in (
-                "dobj",
-                "pobj",
-                "conj",
-                "appos",
-                "attr",
-                "oprd",
-                "compound",
-            ):
-                return tok
-        return None
+    def _example(self, event: str) -> str:
+        words = self.lex.entry("events", event).words
+        return f"{words[0] if words else event.lower()} the cup"
 
     def _candidate_verb(self, c: Clause) -> Any:
         """The first content word of a clause that the lexicon does not know (the likely verb)."""
@@ -723,6 +891,9 @@ class _Filler:
         """Give a clause like "up a bit" (a direction, no verb, no unknown word) the bare event."""
         # a clause with a direction, no verb and no unknown word gets the bare event."""
         direction = next((m for m in c.mentions if m.has("directions")), None)
+        joint = next((m for m in c.mentions if m.has("objects") and _numbered(self.lex, m)), None)
+        if direction is None and joint is not None and any(m.has("number") for m in c.mentions):
+            direction = joint  # "joint 6 to minus 90 degrees"
         if direction is None or self._candidate_verb(c) is not None:
             return None
         bare = next((k for k, e in self.lex.category("events").items() if e.get("bare")), None)
@@ -784,18 +955,23 @@ def extract(doc: Any, lexicon: Lexicon, text: str | None = None, previous_object
     recent = [previous_object] if previous_object else []
     for c in order(clauses, state):
         filler.extra = []
+        negated = len(filler.negated)
         sdc = filler.fill(c, recent)
+        if sdc is None and len(filler.negated) > negated and state.problem is None:
+            continue  # a prohibition: dropped, the rest goes on
         if sdc is None:
             break
         for s in (sdc, *filler.extra):
             sdcs.append(s)
+            if s.place is not None and s.relation is not None and s.place not in lexicon.category("regions"):
+                recent.append(s.place)
             if s.object is not None and s.object_text is not None:
                 recent.append(s.object)
     obj = next(
         (
             o
             for o in reversed(recent)
-            if o in lexicon.category("objects") and lexicon.entry("objects", o).get("kind") in ("scene", "container")
+            if filler._kind(o) in ("scene", "container")
         ),
         previous_object,
     )
@@ -816,6 +992,18 @@ def extract(doc: Any, lexicon: Lexicon, text: str | None = None, previous_object
                 tree=tree,
             ),
             unknown_word=filler.unknown_word,
+        )
+    if filler.negated:
+        dropped = "; ".join(f"'{n}'" for n in filler.negated)
+        if not sdcs:
+            reason = f"{dropped} says not to: nothing was done"
+            return Extraction(
+                ParseResult(text, "negated", reason=reason, explanation=tuple(state.steps), tree=tree)
+            )
+        reason = f"not done, as told: {dropped}"
+        return Extraction(
+            ParseResult(text, "command", tuple(sdcs), reason=reason, explanation=tuple(state.steps), tree=tree),
+            last_object=obj,
         )
     return Extraction(
         ParseResult(text, "command", tuple(sdcs), explanation=tuple(state.steps), tree=tree), last_object=obj

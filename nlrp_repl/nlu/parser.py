@@ -12,7 +12,8 @@ from nlrp_repl.errors import LexiconError
 from nlrp_repl.lexicon.model import Lexicon, phrase_key
 from nlrp_repl.lexicon.teach import SINGULAR, clean_word, resolve_meaning
 from nlrp_repl.nlu import pipeline
-from nlrp_repl.nlu.extract import extract
+from nlrp_repl.nlu.extract import extract, tree_tokens
+from nlrp_repl.nlu.mood import question
 
 
 @dataclass(frozen=True)
@@ -75,6 +76,9 @@ class Parser:
             category = found[0][0] if found else "events"
             return Understanding(ParseResult(raw, "teach", taught=Taught(word, None, category)), forget=word)
         doc = pipeline.nlp()(text)
+        asked = question(doc, self.lexicon)
+        if asked is not None:
+            return Understanding(ParseResult(raw, "question", question=asked, tree=tree_tokens(doc, ())), doc)
         out = extract(doc, self.lexicon, raw, previous_object)
         result = out.result
         if result.kind == "not_understood" and out.unknown_word:

@@ -1,0 +1,131 @@
+"""Questions and small talk: sentences to answer, never to act on.
+
+`question(doc, lexicon)` is pure: a parsed sentence in, a `Question` (what is asked about) or None
+(not a question: a command, or a polite request such as "could you grab the cup?") out.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from nlrp_repl.domain import Question
+from nlrp_repl.lexicon.model import Lexicon, phrase_key
+
+WH_WORDS = {"what", "where", "which", "who", "whom", "whose", "why", "how", "when", "what's", "where's", "whats"}
+AUX_OPENERS = {"is", "are", "am", "was", "were", "do", "does", "did", "have", "has", "had", "can", "could",
+               "will", "would", "shall", "should", "may", "might", "isn't", "aren't", "don't", "doesn't"}
+MODALS = {"can", "could", "will", "would"}
+CAPABILITY_VERBS = {"reach", "see", "hear", "do", "understand", "speak", "feel", "tell", "sense", "detect"}
+"""After "can you ...?" these ask what the robot is able to do; other verbs are polite requests."""
+SEE_VERBS = {"see", "notice", "detect", "spot", "observe", "view", "recognise", "recognize"}
+HOLD_VERBS = {"hold", "carry", "grasp", "have", "grip", "grab"}
+GREETINGS = {"hello", "hi", "hey", "greetings", "morning", "evening", "afternoon", "bye", "goodbye", "thanks",
+             "thank", "cheers", "sorry", "yes", "no", "yeah", "nope", "ok", "okay", "cool", "great", "nice", "wow",
+             "lol", "haha", "good", "awesome", "welcome"}
+
+
+def _objects(doc: Any, lexicon: Lexicon, start: int = 0) -> list[tuple[str, str, int]]:
+    """The object nouns of the sentence from token `start`: (key, words, token index), in order.
+
+    A noun the lexicon has no kind for keeps its head noun as key ("Trowel").
+    """
+    found: list[tuple[str, str, int]] = []
+    i, n = start, len(doc)
+    while i < n:
+        hit = None
+        for length in range(min(lexicon.max_phrase, n - i), 0, -1):
+            words = [t.lower_ for t in doc[i : i + length]]
+            for key in (tuple(words), (*words[:-1], doc[i + length - 1].lemma_.lower())):
+                readings = lexicon.index.get(key, ())
+                obj = next((k for c, k in readings if c == "objects"), None)
+                if obj is not None and lexicon.entry("objects", obj).get("kind") not in ("robot", "joint"):
+                    hit = (obj, doc[i : i + length].text, i + length - 1, length)
+                    break
+            if hit:
+                break
+        if hit:
+            found.append(hit[:3])
+            i += hit[3]
+            continue
+        tok = doc[i]
+        not_objects = {phrase_key(w) for w in lexicon.triggers.not_objects}
+        if (
+            tok.pos_ in ("NOUN", "PROPN")
+            and tok.is_alpha
+            and (tok.lemma_.lower(),) not in not_objects
+            and not (tok.dep_ == "compound" and tok.head.i > tok.i)
+            and not lexicon.index.get((tok.lower_,))
+        ):
+            found.append((tok.lemma_.lower().capitalize(), tok.text, i))
+        i += 1
+    return found
+
+
+def _relation_between(doc: Any, lexicon: Lexicon, first: int, second: int) -> str | None:
+    for length in range(3, 0, -1):
+        for k in range(first + 1, second):
+            readings = lexicon.index.get(tuple(t.lower_ for t in doc[k : k + length]), ())
+            rel = next((key for c, key in readings if c == "relations"), None)
+            if rel is not None:
+                return rel
+    return None
+
+
+def question(doc: Any, lexicon: Lexicon) -> Question | None:
+    """What the sentence asks, if it is a question or small talk rather than a command."""
+    words = [t.lower_ for t in doc if not t.is_punct]
+    if not words:
+        return None
+    asked = doc.text.rstrip().endswith("?")
+    first = words[0]
+    lemmas = {t.lemma_.lower() for t in doc}
+    polite = first in MODALS and len(words) > 2 and words[1] == "you"
+    if not polite and any(c == "events" for c, _ in lexicon.index.get((first,), ())) and doc[0].pos_ == "VERB":
+        return None  # "grab the bottle?": a command, however it ends
+    if polite:
+        verb = words[3] if words[2] in ("please", "kindly", "just") and len(words) > 3 else words[2]
+        if verb not in CAPABILITY_VERBS and not (verb == "tell" and "me" in words):
+            return None  # "could you grab the cup?" is a request
+    elif not (asked or first in WH_WORDS or (first in AUX_OPENERS and _inverted(doc))):
+        if all(w in GREETINGS or (w,) in {phrase_key(f) for f in lexicon.triggers.filler} for w in words):
+            return Question("chat")
+        if first in ("tell", "show") and any(w in WH_WORDS for w in words[1:3]):
+            pass  # "tell me what you see": a question in a command's clothes
+        else:
+            return None
+    if first in AUX_OPENERS and not asked and not _inverted(doc) and first not in WH_WORDS:
+        return None
+    objects = _objects(doc, lexicon)
+    if lemmas & SEE_VERBS or any(w in ("there", "visible", "table") for w in words) and "what" in words:
+        if not objects or (objects and objects[0][0] == "Table") or "what" in words:
+            return Question("seen")
+        return Question("where", objects[0][0], objects[0][1])
+    if "holding" in words or "carrying" in words or ("hand" in words and "what" in words) or (
+        lemmas & HOLD_VERBS and "you" in words
+    ):
+        obj = objects[0] if objects else None
+        return Question("held", obj[0] if obj else None, obj[1] if obj else None)
+    if "reach" in lemmas or "reachable" in words or "able" in words:
+        obj = objects[0] if objects else None
+        return Question("reach", obj[0] if obj else None, obj[1] if obj else None)
+    if "where" in words or "where's" in words:
+        obj = objects[0] if objects else None
+        return Question("where", obj[0] if obj else None, obj[1] if obj else None)
+    if first in AUX_OPENERS and len(objects) >= 2:
+        (a, a_text, ai), (b, _, bi) = objects[0], objects[1]
+        relation = _relation_between(doc, lexicon, ai, bi)
+        if relation is not None:
+            return Question("relation", a, a_text, relation, b)
+    if "do" in lemmas and "can" in words and "what" in words or "help" in words or "commands" in words:
+        return Question("abilities")
+    if first in AUX_OPENERS and objects and ("there" in words or lemmas & {"exist", "see"}):
+        return Question("where", objects[0][0], objects[0][1])
+    return Question("chat")
+
+
+def _inverted(doc: Any) -> bool:
+    """Whether an opening auxiliary is followed by its subject ("is the cup ...", "are you ...")."""
+    toks = [t for t in doc if not t.is_punct]
+    if len(toks) < 2:
+        return False
+    return toks[1].pos_ in ("PRON", "DET", "NOUN", "PROPN", "ADJ", "NUM") or toks[1].dep_ in ("nsubj", "expl")
