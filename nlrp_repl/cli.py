@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -13,15 +14,38 @@ from nlrp_repl import __version__
 
 
 def _inputs(texts: Sequence[str]) -> list[str]:
-    """The TEXT arguments, with '-' meaning one command per line of standard input."""
+    """The TEXT arguments, with '-' meaning one command per line of standard input.
+
+    Lines end at a line feed only (with an optional carriage return before it), not at the other
+    characters `str.splitlines` breaks at (vertical tab, form feed, U+2028 ...): one input line is
+    one answer, blank ones too.
+    """
     out: list[str] = []
     for t in texts:
         if t == "-":
             data = sys.stdin.buffer.read().decode("utf-8", errors="replace")
-            out.extend(line for line in data.splitlines() if line.strip())
+            lines = data.split("\n")
+            if lines and lines[-1] == "":
+                lines.pop()  # the newline that ends the last line starts no new one
+            out.extend(line.removesuffix("\r") for line in lines)
         else:
             out.append(t)
     return out
+
+
+def strict_json(obj: Any) -> str:
+    """One line of strict JSON: a number that is not finite (NaN, infinity) becomes null, never bare NaN."""
+    return json.dumps(_finite(obj), ensure_ascii=False, allow_nan=False)
+
+
+def _finite(obj: Any) -> Any:
+    if isinstance(obj, float):
+        return obj if math.isfinite(obj) else None
+    if isinstance(obj, dict):
+        return {k: _finite(v) for k, v in obj.items()}
+    if isinstance(obj, list | tuple):
+        return [_finite(v) for v in obj]
+    return obj
 
 
 def _heard(session: Any, files: Sequence[str] | None) -> list[Any]:
@@ -52,6 +76,7 @@ def cmd_console(args: argparse.Namespace) -> int:
     from nlrp_repl.engine import Session
     from nlrp_repl.shell import Shell, history_file
 
+    _check_outputs(args)
     session = Session(args.lexicon_dir, scene=args.scene, snapshots=args.snapshots, perception=args.perception)
     if args.vi:
         session.settings.editing_mode = "vi"
@@ -76,7 +101,7 @@ def cmd_parse(args: argparse.Namespace) -> int:
             obj = reply.parse.to_json()
             if heard is not None:
                 obj["heard"] = heard.to_json()
-            print(json.dumps(obj, ensure_ascii=False), flush=True)
+            print(strict_json(obj), flush=True)
         else:
             from nlrp_repl import views
 
@@ -107,13 +132,16 @@ def step_json(reply: Any, heard: Any = None) -> dict[str, Any]:
 def cmd_run(args: argparse.Namespace) -> int:
     """`nlrp run`: carry out each text in order in one session; report steps, world and snapshots."""
     from nlrp_repl.engine import Session
+    from nlrp_repl.errors import NlrpError
 
     _require_input(args)
+    _check_outputs(args)
     session = Session(
         args.lexicon_dir, scene=args.scene, snapshots=args.snapshots, perception=args.perception, jitter=args.jitter
     )
     console = None if args.json else _console()
     steps = []
+    status = 0
     try:
         for warning in session.warnings:
             print(f"warning: {warning}", file=sys.stderr)
@@ -121,7 +149,13 @@ def cmd_run(args: argparse.Namespace) -> int:
         heard_inputs = _heard(session, args.audio)
         inputs = [(h.text, h) for h in heard_inputs] + [(t, None) for t in _inputs(args.text)]
         for text, heard in inputs:
-            reply = session.handle(text) if heard is None or heard.certain else session.unsure(heard)
+            try:
+                reply = session.handle(text) if heard is None or heard.certain else session.unsure(heard)
+            except NlrpError as exc:  # e.g. the disk filled up under the snapshots: say so, keep what was done
+                steps.append({"text": text, "clauses": [], "status": "failed", "reason": str(exc), "sim_time_s": 0.0})
+                print(f"nlrp: {exc}; the inputs after it were not run", file=sys.stderr)
+                status = 1
+                break
             steps.append(step_json(reply, heard))
             if console is not None:
                 from nlrp_repl import views
@@ -134,13 +168,21 @@ def cmd_run(args: argparse.Namespace) -> int:
                     console.print(f"  snapshot: {path}", style="dim")
         world = session.world()
         if args.json:
-            print(json.dumps({"steps": steps, "world": world, "snapshots": session.snapshot_paths}, ensure_ascii=False))
+            print(strict_json({"steps": steps, "world": world, "snapshots": session.snapshot_paths}))
         else:
             assert console is not None
-            console.print_json(json.dumps(world))
+            console.print_json(strict_json(world))
     finally:
         session.close()
-    return 0
+    return status
+
+
+def _check_outputs(args: argparse.Namespace) -> None:
+    """Before anything moves: the snapshot folder can be written (a full disk, a file in its place)."""
+    from nlrp_repl.paths import writable_dir
+
+    if getattr(args, "snapshots", None):
+        writable_dir(args.snapshots, "--snapshots")
 
 
 def cmd_listen(args: argparse.Namespace) -> int:
@@ -157,7 +199,7 @@ def cmd_listen(args: argparse.Namespace) -> int:
         heard = [session.hear(record_utterance())]
     for h in heard:
         if args.json:
-            print(json.dumps(h.to_json(), ensure_ascii=False), flush=True)
+            print(strict_json(h.to_json()), flush=True)
         else:
             print(f"{h.text or '(nothing)'}\t[{h.source}, confidence {h.confidence:.2f}]")
     return 0
@@ -207,10 +249,12 @@ def cmd_train_segmenter(args: argparse.Namespace) -> int:
 
 def cmd_replay(args: argparse.Namespace) -> int:
     """`nlrp replay [--update] FILE...`: replay transcripts; non-zero at the first mismatch."""
+    from nlrp_repl.paths import writable_dir
     from nlrp_repl.transcript import replay
 
     for path in args.files:
-        mismatches = replay(Path(path), update=args.update, jitter=args.jitter)
+        outputs = writable_dir(args.outputs, "--outputs") if args.outputs else None
+        mismatches = replay(Path(path), update=args.update, jitter=args.jitter, outputs=outputs)
         if args.update:
             print(f"updated {path}")
             continue
@@ -253,18 +297,22 @@ def cmd_lexicon(args: argparse.Namespace) -> int:
         if (args.action == "teach" and len(args.words) < 2) or not args.words:
             print("usage: nlrp lexicon teach WORD MEANING | nlrp lexicon forget WORD", file=sys.stderr)
             return 2
-        text = (
-            f"{' '.join(args.words[:-1])} means {args.words[-1]}"
-            if args.action == "teach"
-            else f"forget {' '.join(args.words)}"
-        )
+        from nlrp_repl.lexicon.teach import forget, teach
+
+        # straight to the teaching rules: the word is not parsed as a sentence ("don't" is a word to refuse)
+        word = " ".join(args.words[:-1] if args.action == "teach" else args.words)
         try:
-            reply = session.understand(text)
+            if args.action == "teach":
+                meaning = args.words[-1]
+                taught, _ = teach(session.overlay, lex, word, meaning, f"{word} means {meaning}")
+                print(taught.note or f"{taught.word} → {taught.meaning}, saved")
+            else:
+                taught, _ = forget(session.overlay, lex, word)
+                print(taught.note or f"forgot '{taught.word}', saved")
         except NlrpError as exc:
-            print(exc, file=sys.stderr)
+            print(f"not {'taught' if args.action == 'teach' else 'forgotten'}: {exc}")
             return 1
-        print("; ".join(reply.changes) if reply.status == "taught" else f"not taught: {reply.reason}")
-        return 0 if reply.status == "taught" else 1
+        return 0
     return 2
 
 
@@ -326,6 +374,11 @@ def build_parser() -> argparse.ArgumentParser:
     sp = sub.add_parser("replay", help="replay transcripts as tests (non-zero at the first mismatch)")
     common(sp)
     sp.add_argument("--update", action="store_true", help="rewrite the expectations from what happens now")
+    sp.add_argument(
+        "--outputs",
+        metavar="DIR",
+        help="the only folder replayed commands (:svg, :snapshot) may write to (default: a temporary one)",
+    )
     sp.add_argument("--jitter", **jitter)  # type: ignore[arg-type]
     sp.add_argument("files", nargs="+", metavar="FILE")
     sp.set_defaults(func=cmd_replay)

@@ -45,6 +45,27 @@ class Settings:
     tree: bool = True
     preview: bool = False
     editing_mode: str = "emacs"
+    write_root: Path | None = None
+    """Where commands may write files (replay: a temporary or given folder); None: wherever the user says."""
+
+    def output_path(self, arg: str | None, default: str) -> Path:
+        """The file a command writes: as given, or — with a `write_root` — only inside that folder.
+
+        UsageError when a path names a place outside it (absolute, `~`, or `..` out of it): a
+        transcript someone sent cannot make replay write anywhere else.
+        """
+        if self.write_root is None:
+            return parse_path(arg) if arg else Path(default)
+        name = arg or default
+        root = self.write_root.resolve()
+        path = (root / name).resolve()
+        if Path(name).is_absolute() or name.startswith("~") or not path.is_relative_to(root):
+            raise UsageError(
+                f"'{name}' is outside {root}, where files are written now (replay writes nowhere else);"
+                " give a plain file name such as 'tree.svg'"
+            )
+        path.parent.mkdir(parents=True, exist_ok=True)
+        return path
 
 
 @dataclass
@@ -202,7 +223,8 @@ def core_commands(session: Any, settings: Settings) -> Registry:
 
     @reg.add("snapshot", ":snapshot", "write camera snapshots now")
     def _snapshot(args: list[str]) -> CommandResult:
-        return CommandResult(lines=tuple(f"snapshot: {p}" for p in session.take_snapshots()))
+        directory = settings.output_path("snapshots", "snapshots") if settings.write_root is not None else None
+        return CommandResult(lines=tuple(f"snapshot: {p}" for p in session.take_snapshots(directory)))
 
     @reg.add("preview", ":preview on|off", "show a small picture of the bird's-eye view after each command", 1, 1)
     def _preview(args: list[str]) -> CommandResult:
@@ -229,8 +251,11 @@ def core_commands(session: Any, settings: Settings) -> Registry:
             raise UsageError("no sentence parsed yet: type a command first")
         from spacy import displacy
 
-        path = parse_path(args[0]) if args else Path("nlrp-tree.svg")
-        path.write_text(displacy.render(doc, style="dep", jupyter=False), encoding="utf-8")
+        path = settings.output_path(args[0] if args else None, "nlrp-tree.svg")
+        try:
+            path.write_text(displacy.render(doc, style="dep", jupyter=False), encoding="utf-8")
+        except OSError as exc:
+            raise UsageError(f"cannot write {path}: {exc.strerror or exc}") from None
         return CommandResult(lines=(f"wrote {path}",))
 
     @reg.add("explain", ":explain", "walk through the rules for the last command (or end a command with '?')")

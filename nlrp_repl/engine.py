@@ -302,10 +302,10 @@ class Session:
         if self._robot is not None:
             self._robot.stop()
 
-    def take_snapshots(self) -> list[str]:
-        """Write one snapshot per camera now (to the snapshot folder, or ./snapshots)."""
+    def take_snapshots(self, directory: Path | None = None) -> list[str]:
+        """Write one snapshot per camera now (to `directory`, else the snapshot folder, else ./snapshots)."""
         self.commands += 1
-        return list(self._snapshot(self.snapshots_dir or Path("snapshots")))
+        return list(self._snapshot(directory or self.snapshots_dir or Path("snapshots")))
 
     def _snapshot(self, directory: Path, chosen: str | None = None) -> tuple[str, ...]:
         """One PNG per camera, and what perception sees from the bird's-eye camera, annotated."""

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+import re
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
@@ -115,17 +117,17 @@ class _Checker:
                 self.fail(where or "(top)", f"missing '{k}'")
 
     def vector(self, where: str, value: Any, n: int, positive: bool = False) -> tuple[float, ...]:
-        ok = isinstance(value, list) and len(value) == n and all(isinstance(v, int | float) for v in value)
+        ok = isinstance(value, list) and len(value) == n and all(_finite(v) for v in value)
         if ok and positive and any(v <= 0 for v in value):
             ok = False
         if not ok:
-            self.fail(where, f"must be {n} {'positive ' if positive else ''}numbers, not {value!r}")
+            self.fail(where, f"must be {n} {'positive ' if positive else ''}finite numbers, not {value!r}")
             return tuple([0.1] * n)
         return tuple(float(v) for v in value)
 
     def number(self, where: str, value: Any, positive: bool = True) -> float:
-        if not isinstance(value, int | float) or isinstance(value, bool) or (positive and value <= 0):
-            self.fail(where, f"must be a {'positive ' if positive else ''}number, not {value!r}")
+        if not _finite(value) or (positive and value <= 0):
+            self.fail(where, f"must be a {'positive ' if positive else ''}finite number, not {value!r}")
             return 0.1
         return float(value)
 
@@ -213,18 +215,48 @@ def _camera(ck: _Checker, name: str, body: dict[str, Any]) -> Camera:
     )
 
 
+def _finite(value: Any) -> bool:
+    return isinstance(value, int | float) and not isinstance(value, bool) and math.isfinite(value)
+
+
+_NAME = re.compile(r"[A-Za-z0-9_-]{1,64}")
+_NON_FINITE = re.compile(r"(?<![\w.\-+])[+-]?(?:nan|inf)(?![\w])")
+
+
+def _non_finite_lines(text: str) -> list[tuple[int, str]]:
+    """(line, token) of each TOML `nan` / `inf` value: a scene's numbers are finite."""
+    found: list[tuple[int, str]] = []
+    for n, line in enumerate(text.splitlines(), 1):
+        bare = re.sub(r'"[^"]*"|\'[^\']*\'', '""', line).split("#", 1)[0]  # not inside strings or comments
+        found.extend((n, m.group(0)) for m in _NON_FINITE.finditer(bare))
+    return found
+
+
 def load_scene(name_or_path: str | Path, directory: Path = SCENES_DIR) -> Scene:
     """Read and validate a scene by name (in `directory`) or path; SceneError lists every problem."""
     path = Path(name_or_path)
+    shown = str(name_or_path) if len(str(name_or_path)) <= 80 else str(name_or_path)[:80] + "…"
+    choices = f"available: {', '.join(available(directory)) or 'none'}"
     if path.suffix != ".toml":
+        if not _NAME.fullmatch(str(name_or_path)):
+            raise SceneError(
+                f"no scene '{shown}': a scene name is 1 to 64 letters, digits, '-' or '_' (or a path to a .toml"
+                f" file); {choices}"
+            )
         path = directory / f"{name_or_path}.toml"
-    if not path.is_file():
-        raise SceneError(f"no scene '{name_or_path}'; available: {', '.join(available(directory)) or 'none'}")
     try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
+        if not path.is_file():
+            raise SceneError(f"no scene '{shown}'; {choices}")
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise SceneError(f"cannot read the scene file {shown}: {getattr(exc, 'strerror', None) or exc}") from None
+    try:
+        data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise SceneError(f"{path}: syntax error: {exc}") from None
     ck = _Checker(path)
+    for n, token in _non_finite_lines(text):
+        ck.problems.append(f"{path.name}:{n}: '{token}' is not a finite number; every number must be finite")
     ck.keys(
         "",
         data,

@@ -8,6 +8,7 @@ motion; an NlrpError prints as a message; anything else prints a short traceback
 from __future__ import annotations
 
 import contextlib
+import os
 import sys
 import threading
 import traceback
@@ -226,7 +227,8 @@ class Shell:
         if not text:
             return True
         try:
-            if self.moving and self.session.is_stop(text):
+            if self.moving and self._holds_stop_word(text):
+                # any line with a stop word stops the arm first ("stop moving", "please halt", "freeze!")
                 self.session.stop()
                 self.console.print("[yellow]stopping[/]")
                 return True
@@ -253,6 +255,14 @@ class Shell:
             self.console.print(f"[bold red]internal error:[/] {exc!r}")
             self.console.print("".join(traceback.format_exception(exc, limit=-3)), style="dim", markup=False)
         return True
+
+    def _holds_stop_word(self, text: str) -> bool:
+        """Whether a line holds a stop word anywhere (not a `:` command: ':stop-recording' is no stop)."""
+        if text.startswith(":"):
+            return False
+        from nlrp_repl.lexicon.teach import word_rules
+
+        return self.session.is_stop(text) or word_rules(self.session.lexicon).contains_stop(text)
 
     def _english(self, text: str, spoken: bool = False) -> None:
         answered = self.session.answer(text) if self.session.pending is not None else None
@@ -382,7 +392,11 @@ class Shell:
         self.session.close()
 
 
-def history_file(lexicon_dir: Path) -> Path:
-    """Where the prompt history is kept (beside the learned words)."""
-    lexicon_dir.mkdir(parents=True, exist_ok=True)
-    return lexicon_dir / "history"
+def history_file(lexicon_dir: Path) -> Path | None:
+    """Where the prompt history is kept (beside the learned words); None when that folder cannot be written."""
+    try:
+        lexicon_dir.mkdir(parents=True, exist_ok=True)
+    except OSError:
+        return None  # the history is kept in memory; teaching says why it cannot save
+    path = lexicon_dir / "history"
+    return path if os.access(lexicon_dir, os.W_OK) and (not path.exists() or os.access(path, os.W_OK)) else None

@@ -47,7 +47,24 @@ from nlrp_repl.domain import SDC
 from nlrp_repl.engine import Reply, Session
 from nlrp_repl.errors import NlrpError
 
-_STOP = re.compile(r"\s*\[stop after ([\d.]+) s\]\s*$")
+_STOP = re.compile(r"\s*\[stop after (\d+(?:\.\d+)?) s\]\s*$")
+_STOP_MARK = "[stop after"
+FACT_KEYS = (
+    "status", "clause", "taught", "reason", "holding", "in", "on", "next_to",
+    "tcp", "moved", "joint", "yaw", "gripper", "output", "error",
+)  # fmt: skip
+"""The facts a transcript may expect (what `facts` produces)."""
+_NUMBER = r"[+-]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?"
+_TOLERANCE = rf"(?:\s*±\s*{_NUMBER})?"
+_NUMERIC_FACTS = {
+    "tcp": (
+        re.compile(rf"{_NUMBER}\s+{_NUMBER}\s+{_NUMBER}{_TOLERANCE}"),
+        "x y z ±tolerance [m], e.g. 0.3 0 0.4 ±0.01",
+    ),
+    "moved": (re.compile(rf"{_NUMBER}\s+{_NUMBER}\s+{_NUMBER}{_TOLERANCE}"), "dx dy dz ±tolerance [m]"),
+    "joint": (re.compile(rf"\d+\s+{_NUMBER}{_TOLERANCE}"), "JOINT angle ±tolerance [deg], e.g. 4 -125 ±1"),
+    "yaw": (re.compile(rf"{_NUMBER}{_TOLERANCE}"), "angle ±tolerance [deg], e.g. 90 ±1"),
+}
 _SPOKEN = "(spoken) "
 TCP_TOLERANCE_M = 0.01
 ANGLE_TOLERANCE_DEG = 1.0
@@ -100,6 +117,7 @@ class Mismatch:
 def parse(path: Path) -> Transcript:
     """Read a transcript file (NlrpError naming file:line for a line it cannot read)."""
     t = Transcript(Path(path))
+    has_scene = False
     try:
         text = Path(path).read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as exc:
@@ -115,6 +133,7 @@ def parse(path: Path) -> Transcript:
             continue
         if line.startswith("scene:") and not t.turns:
             t.scene = line.split(":", 1)[1].strip()
+            has_scene = True
             continue
         if line.startswith("perception:") and not t.turns:
             t.perception = line.split(":", 1)[1].strip()
@@ -129,6 +148,11 @@ def parse(path: Path) -> Transcript:
             spoken = line.startswith(_SPOKEN)
             body = line[len(_SPOKEN) :] if spoken else line
             stop = _STOP.search(body)
+            if stop is None and _STOP_MARK in body:
+                raise NlrpError(
+                    f"{path}:{n}: a stop marker is '[stop after SECONDS s]' at the end of the input, SECONDS a"
+                    f" number such as 0.5; got {body[body.index(_STOP_MARK) :]!r}"
+                )
             stop_after = float(stop.group(1)) if stop else None
             body = body[: stop.start()] if stop else body
             if body.startswith("> "):
@@ -141,8 +165,26 @@ def parse(path: Path) -> Transcript:
         if not t.turns or ":" not in stripped:
             raise NlrpError(f"{path}:{n}: a fact is 'key: value' under an input; got {stripped!r}")
         key, value = (s.strip() for s in stripped.split(":", 1))
+        problem = _fact_problem(key, value)
+        if problem:
+            raise NlrpError(f"{path}:{n}: {problem}")
         t.turns[-1].expects.append((n, key, value))
+    if not has_scene:
+        raise NlrpError(f"{path}: no 'scene:' line; a transcript starts with one, e.g. 'scene: tabletop'")
+    if not t.turns:
+        raise NlrpError(f"{path}: no inputs to replay (an input line starts with '> ' or ':')")
     return t
+
+
+def _fact_problem(key: str, value: str) -> str | None:
+    """Why an expected fact cannot be checked (an unknown key, a number that is not one), or None."""
+    if key not in FACT_KEYS:
+        return f"'{key}' is not a fact a transcript checks; valid: {', '.join(FACT_KEYS)}"
+    if key in _NUMERIC_FACTS:
+        pattern, form = _NUMERIC_FACTS[key]
+        if not pattern.fullmatch(value):
+            return f"'{key}: {value}' is not {form}"
+    return None
 
 
 def clause_fact(c: SDC) -> str:
@@ -251,18 +293,36 @@ def _angle_matches(expected: str, actual: str, joint: bool) -> bool:
 
 
 class Player:
-    """Runs a transcript's turns through a real Session (in a temporary lexicon dir)."""
+    """Runs a transcript's turns through a real Session (in a temporary lexicon dir).
 
-    def __init__(self, scene: str, lexicon_dir: Path, perception: str = "net", jitter: int | None = None) -> None:
+    Read-only by default: what its commands write (`:svg`, `:snapshot`) goes into `outputs` only
+    (a folder inside the lexicon dir unless one is given), and a path outside it is refused.
+    """
+
+    def __init__(
+        self,
+        scene: str,
+        lexicon_dir: Path,
+        perception: str = "net",
+        jitter: int | None = None,
+        outputs: Path | None = None,
+    ) -> None:
         self.scene, self.lexicon_dir, self.perception, self.jitter = scene, lexicon_dir, perception, jitter
-        self.session = Session(lexicon_dir, scene=scene, perception=perception, jitter=jitter)
+        self.outputs = Path(outputs) if outputs is not None else Path(lexicon_dir) / "outputs"
+        self.outputs.mkdir(parents=True, exist_ok=True)
+        self.session = self._session()
         self.last_reply: Reply | None = None
         """The reply to the last turn played (None for a console command without one)."""
 
     def restart(self) -> None:
         """A new session on the same learned words (as if the console were started again)."""
         self.session.close()
-        self.session = Session(self.lexicon_dir, scene=self.scene, perception=self.perception, jitter=self.jitter)
+        self.session = self._session()
+
+    def _session(self) -> Session:
+        session = Session(self.lexicon_dir, scene=self.scene, perception=self.perception, jitter=self.jitter)
+        session.settings.write_root = self.outputs
+        return session
 
     def play(self, turn: Turn) -> list[tuple[str, str]]:
         """Run one turn; the facts it produced."""
@@ -305,15 +365,16 @@ def _stop_after(session: Session, seconds: float) -> Callable[[Any], None]:
     return observer
 
 
-def replay(path: Path, update: bool = False, jitter: int | None = None) -> list[Mismatch]:
+def replay(path: Path, update: bool = False, jitter: int | None = None, outputs: Path | None = None) -> list[Mismatch]:
     """Replay a transcript; every expected fact not reproduced (or, with `update`, rewrite the file).
 
     `jitter`: replay on the scene perturbed from this seed (default: the file's `jitter:` line, if any).
+    `outputs`: the only folder its commands may write files into (default: a temporary one, removed after).
     """
     t = parse(path)
     mismatches: list[Mismatch] = []
     with tempfile.TemporaryDirectory(prefix="nlrp-replay-") as home:
-        player = Player(t.scene, Path(home), t.perception, t.jitter if jitter is None else jitter)
+        player = Player(t.scene, Path(home), t.perception, t.jitter if jitter is None else jitter, outputs)
         try:
             for turn in t.turns:
                 actual = player.play(turn)

@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import json
+import math
+import re
 import shutil
 from pathlib import Path
 
@@ -134,3 +137,165 @@ def test_missing_base_file_is_named(tmp_path: Path) -> None:
     (d / "units.toml").unlink()
     with pytest.raises(LexiconError, match=r"units\.toml is missing"):
         load_lexicon(None, d)
+
+
+# -- issue 12: every bad input gets a clear error, not a traceback --------------------------------
+
+
+def _cli(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str], *argv: str, stdin: bytes = b""
+) -> tuple[int, str, str]:
+    import io
+    import sys
+
+    from nlrp_repl import cli
+
+    monkeypatch.setattr(sys, "stdin", io.TextIOWrapper(io.BytesIO(stdin), encoding="utf-8"))
+    code = cli.main(list(argv))
+    out = capsys.readouterr()
+    return code, out.out, out.err
+
+
+def test_parse_json_gives_one_object_per_input_line_exactly(monkeypatch, capsys, tmp_path: Path) -> None:
+    junk = "grab the cup\rmove up\x0b2 cm\x0c\x1c\x1d\x1e\x85\u2028\u2029x\n\n   \nopen the gripper\r\n"
+    code, out, _ = _cli(
+        monkeypatch, capsys, "parse", "--json", "--lexicon-dir", str(tmp_path), "-", stdin=junk.encode()
+    )
+    assert code == 0
+    lines = out.split("\n")
+    assert lines[-1] == "" and len(lines) - 1 == 4  # four input lines, four answers, blank ones too
+    objects = [json.loads(line) for line in lines[:-1]]
+    assert objects[1]["kind"] == "not_understood" and objects[1]["text"] == ""
+    assert objects[3]["text"] == "open the gripper"
+
+
+def test_strict_json_never_holds_nan_or_infinity() -> None:
+    from nlrp_repl.cli import strict_json
+
+    text = strict_json({"a": math.inf, "b": [math.nan, 1.5, -math.inf], "c": "x"})
+    assert json.loads(text) == {"a": None, "b": [None, 1.5, None], "c": "x"}
+    assert "NaN" not in text and "Infinity" not in text
+
+
+def test_deeply_nested_learned_file_is_a_warning_not_a_recursion_error(tmp_path: Path) -> None:
+    (tmp_path / "learned.json").write_text("[" * 100_000)
+    lexicon, warnings = load_lexicon(tmp_path)
+    assert lexicon.learned == () and warnings and "learned.json:1: the learned-words file is damaged" in warnings[0]
+    assert (tmp_path / "learned.json").read_text() == "[" * 100_000  # the file is kept
+
+
+def test_a_newer_overlay_format_is_refused_and_not_rewritten(tmp_path: Path) -> None:
+    from nlrp_repl.engine import Session
+
+    word = {"word": "yank", "category": "events", "key": "Grab", "taught_at": "x", "sentence": "y"}
+    body = json.dumps({"format": 99, "words": [word]})
+    (tmp_path / "learned.json").write_text(body)
+    session = Session(tmp_path)
+    assert any("written by a newer nlrp (format 99" in w for w in session.warnings)
+    reply = session.understand("snag means grab")
+    assert reply.status == "not_understood" and "format 99" in (reply.reason or "")
+    assert (tmp_path / "learned.json").read_text() == body
+
+
+@pytest.mark.parametrize("make", ["file", "under_a_file"])
+def test_an_unwritable_lexicon_dir_is_a_clear_message_and_nothing_is_taught(tmp_path: Path, make: str) -> None:
+    from nlrp_repl.engine import Session
+
+    blocker = tmp_path / "blocker"
+    blocker.write_text("not a folder")
+    directory = blocker if make == "file" else blocker / "lexicon"
+    reply = Session(directory).understand("yank means grab")
+    assert reply.status == "not_understood"
+    assert (
+        reply.reason and f"cannot save taught words in {directory}" in reply.reason and "--lexicon-dir" in reply.reason
+    )
+
+
+def test_a_stray_temporary_file_from_a_killed_writer_is_cleaned(tmp_path: Path) -> None:
+    from nlrp_repl.lexicon import LearnedOverlay
+    from nlrp_repl.lexicon.model import LearnedWord
+
+    (tmp_path / ".learned-abc123.tmp").write_text('{"format": 1, "wo')
+    LearnedOverlay(tmp_path).update(lambda ws: (*ws, LearnedWord("yank", "events", "Grab", "t", "yank means grab")))
+    assert not list(tmp_path.glob(".learned-*.tmp"))
+    assert [w.word for w in LearnedOverlay(tmp_path).read()] == ["yank"]
+
+
+@pytest.mark.parametrize("target", ["/dev/full", "a_file"])
+def test_snapshots_into_something_unwritable_fail_before_anything_moves(
+    monkeypatch, capsys, tmp_path: Path, target: str
+) -> None:
+    if target == "a_file":
+        target = str(tmp_path / "a_file")
+        Path(target).write_text("x")
+    code, out, err = _cli(
+        monkeypatch, capsys, "run", "--json", "--lexicon-dir", str(tmp_path), "--snapshots", target, "move up 2 cm"
+    )
+    assert code == 2 and out == ""  # no step ran: nothing moved
+    assert f"--snapshots {target} is not a folder" in err
+
+
+def test_a_snapshot_that_cannot_be_written_leaves_no_temporary_file(tmp_path: Path) -> None:
+    import numpy as np
+
+    from nlrp_repl.errors import NlrpError
+    from nlrp_repl.robot.cameras import write_png
+
+    (tmp_path / "0001-bird.png").mkdir()  # the rename cannot replace a folder
+    with pytest.raises(NlrpError, match="cannot write the snapshot"):
+        write_png(tmp_path / "0001-bird.png", np.zeros((4, 4, 3), dtype=np.uint8))
+    assert not list(tmp_path.glob("*.tmp"))
+
+
+def test_a_very_long_scene_name_is_a_clear_message(monkeypatch, capsys, tmp_path: Path) -> None:
+    code, _, err = _cli(
+        monkeypatch, capsys, "run", "--lexicon-dir", str(tmp_path), "--scene", "x" * 5000, "move up 1 cm"
+    )
+    assert code == 1 and "a scene name is 1 to 64 letters" in err and "available: " in err
+    assert len(err) < 600
+
+
+def test_a_scene_file_with_nan_is_rejected_with_file_and_line(tmp_path: Path) -> None:
+    from nlrp_repl.errors import SceneError
+    from nlrp_repl.paths import SCENES_DIR
+    from nlrp_repl.scene import load_scene
+
+    text = (SCENES_DIR / "tabletop.toml").read_text()
+    lines = text.splitlines()
+    n = next(i for i, line in enumerate(lines) if line.startswith("panda_joint4"))
+    lines[n] = "panda_joint4 = nan"
+    (tmp_path / "bad.toml").write_text("\n".join(lines))
+    with pytest.raises(SceneError) as err:
+        load_scene(tmp_path / "bad.toml")
+    assert f"bad.toml:{n + 1}: 'nan' is not a finite number" in str(err.value)
+    assert "poses.home.panda_joint4: must be a finite number, not nan" in str(err.value)
+
+
+@pytest.mark.parametrize(
+    ("line", "needle"),
+    [
+        ("  tcp: abc", "'tcp: abc' is not x y z"),
+        ("  tcp: nan 0 0", "'tcp: nan 0 0' is not x y z"),
+        ("  colour: red", "'colour' is not a fact a transcript checks"),
+        ("> move up 1 cm  [stop after 1.2.3 s]", "a stop marker is '[stop after SECONDS s]'"),
+    ],
+)
+def test_bad_transcript_lines_are_rejected_with_file_and_line(tmp_path: Path, line: str, needle: str) -> None:
+    from nlrp_repl.errors import NlrpError
+    from nlrp_repl.transcript import parse
+
+    path = tmp_path / "bad.nlrp"
+    path.write_text(f"scene: tabletop\n\n> move up 1 cm\n  status: done\n{line}\n")
+    with pytest.raises(NlrpError, match=re.escape(f"{path}:5: {needle}")):
+        parse(path)
+
+
+@pytest.mark.parametrize("text", ["", "# only a comment\n", "> move up 1 cm\n  status: done\n"])
+def test_an_empty_transcript_or_one_without_a_scene_is_an_error_naming_the_file(
+    monkeypatch, capsys, tmp_path: Path, text: str
+) -> None:
+    path = tmp_path / "empty.nlrp"
+    path.write_text(text)
+    code, out, err = _cli(monkeypatch, capsys, "replay", str(path))
+    assert code == 1 and "ok" not in out
+    assert str(path) in err and ("no 'scene:' line" in err or "no inputs to replay" in err)

@@ -25,15 +25,19 @@ __all__ = [
 def load_lexicon(learned_dir: Path | None, base_dir: Path = BASE_LEXICON_DIR) -> tuple[Lexicon, list[str]]:
     """The base lexicon plus the words learned in `learned_dir`, and any warnings.
 
-    A damaged learned overlay is a warning (the base lexicon still loads); a damaged base is
-    a LexiconError.
+    A damaged learned overlay is a warning (the base lexicon still loads), and so is each learned
+    word that breaks the teaching rules (it is ignored); a damaged base is a LexiconError.
     """
     entries, triggers, vague = load_base(base_dir)
     warnings: list[str] = []
     learned: tuple[LearnedWord, ...] = ()
-    if learned_dir is not None:
+    overlay = LearnedOverlay(learned_dir) if learned_dir is not None else None
+    if overlay is not None:
         try:
-            learned = LearnedOverlay(learned_dir).read()
+            learned = overlay.read()
         except LexiconError as exc:
             warnings.append(str(exc))
-    return Lexicon.build(entries, triggers, vague, learned), warnings
+    lexicon = Lexicon.build(entries, triggers, vague, learned)
+    if overlay is not None:  # bad entries are named and ignored; the file is kept as it is
+        warnings.extend(f"{overlay.path}: {problem}" for problem in lexicon.rejected)
+    return lexicon, warnings

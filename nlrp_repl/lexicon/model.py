@@ -5,6 +5,7 @@ from __future__ import annotations
 import re
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field, replace
+from functools import cached_property
 from types import MappingProxyType
 from typing import Any
 
@@ -82,6 +83,8 @@ class Lexicon:
     learned: tuple[LearnedWord, ...] = ()
     index: Mapping[tuple[str, ...], tuple[tuple[str, str], ...]] = field(default_factory=dict, compare=False)
     max_phrase: int = field(default=1, compare=False)
+    rejected: tuple[str, ...] = field(default=(), compare=False)
+    """Why each learned word that breaks the teaching rules (or names no base key) was ignored."""
 
     @classmethod
     def build(
@@ -91,16 +94,29 @@ class Lexicon:
         vague: Mapping[str, Any],
         learned: Iterable[LearnedWord] = (),
     ) -> Lexicon:
-        """Make a snapshot, folding the learned words into their entries and indexing every phrase."""
-        learned = tuple(learned)
+        """Make a snapshot, folding the learned words into their entries and indexing every phrase.
+
+        Learned words are screened by the teaching rules first (a hand-edited overlay cannot make
+        "stop" grab): those that break them, or name a key the base no longer has, are left out and
+        named in `rejected`.  Linear in the number of words.
+        """
+        from nlrp_repl.lexicon.rules import rules_for
+
         merged: dict[str, dict[str, Entry]] = {c: dict(entries.get(c, {})) for c in CATEGORIES}
-        for lw in learned:
-            entry = merged.get(lw.category, {}).get(lw.key)
-            if entry is None:
-                continue  # taught against a key the base no longer has: ignored, not fatal
-            merged[lw.category][lw.key] = replace(
-                entry, words=(*entry.words, lw.word), learned=(*entry.learned, lw.word)
-            )
+        stop_entry = merged["events"].get("Stop")
+        rules = rules_for(triggers, stop_entry.words if stop_entry else ())
+        kept, rejected = rules.screen(learned)
+        learned = []
+        by_entry: dict[tuple[str, str], list[str]] = {}
+        for i, lw in kept:
+            if lw.key not in merged.get(lw.category, {}):
+                rejected.append(f"words[{i}] is ignored: '{lw.word}' means {lw.category}.{lw.key}, which is not known")
+                continue
+            learned.append(lw)
+            by_entry.setdefault((lw.category, lw.key), []).append(lw.word)
+        for (category, key), words in by_entry.items():
+            entry = merged[category][key]
+            merged[category][key] = replace(entry, words=(*entry.words, *words), learned=(*entry.learned, *words))
         index: dict[tuple[str, ...], list[tuple[str, str]]] = {}
         for category in CATEGORIES:
             for entry in merged[category].values():
@@ -121,25 +137,47 @@ class Lexicon:
             entries=MappingProxyType({c: MappingProxyType(merged[c]) for c in CATEGORIES}),
             triggers=triggers,
             vague=vague,
-            learned=learned,
+            learned=tuple(learned),
             index=MappingProxyType(frozen),
             max_phrase=longest,
+            rejected=tuple(rejected),
         )
 
     def with_learned(self, learned: Iterable[LearnedWord]) -> Lexicon:
         """A new snapshot of the same base with a different set of learned words."""
-        base = {
-            c: {
-                k: replace(
-                    e,
-                    words=tuple(w for w in e.words if w not in e.learned),
-                    learned=(),
-                )
-                for k, e in es.items()
-            }
-            for c, es in self.entries.items()
-        }
+        base = {c: {k: _without_learned(e) for k, e in es.items()} for c, es in self.entries.items()}
         return Lexicon.build(base, self.triggers, self.vague, learned)
+
+    def with_word(self, lw: LearnedWord) -> Lexicon:
+        """A snapshot with one more learned word (what teaching does), without re-indexing the rest.
+
+        The same as `with_learned((*self.learned, lw))`, in time independent of how many words are taught.
+        """
+        from nlrp_repl.lexicon.rules import rules_for
+
+        stop_entry = self.entries["events"].get("Stop")
+        problem = rules_for(self.triggers, stop_entry.words if stop_entry else ()).problem(lw.word)
+        entry = self.entries.get(lw.category, {}).get(lw.key)
+        if problem is not None or entry is None:
+            return self.with_learned((*self.learned, lw))  # the general path names why it is ignored
+        entries = dict(self.entries)
+        category = dict(entries[lw.category])
+        category[lw.key] = replace(entry, words=(*entry.words, lw.word), learned=(*entry.learned, lw.word))
+        entries[lw.category] = MappingProxyType(category)
+        index = dict(self.index)
+        k = phrase_key(lw.word)
+        if k and (lw.category, lw.key) not in index.get(k, ()):
+            index[k] = (*index.get(k, ()), (lw.category, lw.key))
+        out = replace(
+            self,
+            entries=MappingProxyType(entries),
+            learned=(*self.learned, lw),
+            index=MappingProxyType(index),
+            max_phrase=max(self.max_phrase, len(k)),
+        )
+        if "_learned_keys" in self.__dict__:  # carried over, not recomputed from every taught word
+            out.__dict__["_learned_keys"] = self._learned_keys | {k}
+        return out
 
     def category(self, name: str) -> Mapping[str, Entry]:
         """The entries of one category (events, objects, directions, relations, units)."""
@@ -163,8 +201,19 @@ class Lexicon:
 
     def is_learned(self, word: str) -> bool:
         """Whether `word` came from the learned overlay."""
-        k = phrase_key(word)
-        return any(phrase_key(lw.word) == k for lw in self.learned)
+        return phrase_key(word) in self._learned_keys
+
+    @cached_property
+    def _learned_keys(self) -> frozenset[tuple[str, ...]]:
+        return frozenset(phrase_key(lw.word) for lw in self.learned)
+
+
+def _without_learned(entry: Entry) -> Entry:
+    """The entry with its base words only."""
+    if not entry.learned:
+        return entry
+    taught = set(entry.learned)
+    return replace(entry, words=tuple(w for w in entry.words if w not in taught), learned=())
 
 
 def vague_phrases(vague: Mapping[str, Any]) -> tuple[str, ...]:

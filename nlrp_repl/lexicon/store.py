@@ -10,10 +10,12 @@ from __future__ import annotations
 
 import contextlib
 import fcntl
+import functools
 import json
 import os
 import tempfile
 from collections.abc import Callable, Iterator
+from json.encoder import encode_basestring
 from pathlib import Path
 
 from nlrp_repl.errors import LexiconError
@@ -21,6 +23,9 @@ from nlrp_repl.lexicon.model import LearnedWord
 
 FILENAME = "learned.json"
 FORMAT = 1
+_KNOWN: dict[Path, tuple[tuple[int, int, int], tuple[LearnedWord, ...]]] = {}
+"""Each overlay file's words as last read or written in this process, by the file's (inode, mtime, size):
+a file that has not changed is not parsed again (every teach reads the freshest words under the lock)."""
 
 
 class LearnedOverlay:
@@ -33,6 +38,10 @@ class LearnedOverlay:
     def read(self) -> tuple[LearnedWord, ...]:
         """The taught words on disk; a damaged file raises LexiconError naming the file and line."""
         try:
+            stamp = _stamp(self.path)
+            known = _KNOWN.get(self.path)
+            if known is not None and known[0] == stamp:
+                return known[1]
             text = self.path.read_text(encoding="utf-8")
         except FileNotFoundError:
             return ()
@@ -45,18 +54,41 @@ class LearnedOverlay:
                 f"{self.path}:{exc.lineno}: the learned-words file is damaged ({exc.msg});"
                 " starting from the base lexicon — fix or remove the file to keep its words"
             ) from None
-        return _parse(data, self.path)
+        except RecursionError:  # "[[[[..." nested deeper than any overlay is
+            raise LexiconError(
+                f"{self.path}:1: the learned-words file is damaged (nested too deeply to be an overlay);"
+                " starting from the base lexicon — fix or remove the file to keep its words"
+            ) from None
+        words = _parse(data, self.path)
+        _KNOWN[self.path] = (stamp, words)
+        return words
 
     def update(self, change: Callable[[tuple[LearnedWord, ...]], tuple[LearnedWord, ...]]) -> tuple[LearnedWord, ...]:
         """Apply `change` to the freshest words on disk, under the lock, and write the result atomically.
 
-        `change` may raise (an NlrpError) to refuse; then nothing is written.
+        `change` may raise (an NlrpError) to refuse; then nothing is written.  A directory that
+        cannot be written (a file, read-only, a full disk) is a LexiconError naming it; what was
+        learned before stays as it was.
         """
-        self.directory.mkdir(parents=True, exist_ok=True)
-        with self._locked():
-            words = change(self.read())
-            self._write(words)
-            return words
+        try:
+            self.directory.mkdir(parents=True, exist_ok=True)
+            with self._locked():
+                self._remove_stray_temporaries()
+                words = change(self.read())
+                self._write(words)
+                return words
+        except OSError as exc:
+            reason = exc.strerror or str(exc)
+            raise LexiconError(
+                f"cannot save taught words in {self.directory}: {reason}; nothing was taught —"
+                " give a writable folder with --lexicon-dir or $NLRP_HOME"
+            ) from None
+
+    def _remove_stray_temporaries(self) -> None:
+        """Temporary files a killed writer left (under the lock, no writer is mid-write)."""
+        for stray in self.directory.glob(".learned-*.tmp"):
+            with contextlib.suppress(OSError):
+                stray.unlink()
 
     @contextlib.contextmanager
     def _locked(self) -> Iterator[None]:
@@ -70,7 +102,13 @@ class LearnedOverlay:
             os.close(fd)
 
     def _write(self, words: tuple[LearnedWord, ...]) -> None:
-        body = json.dumps({"format": FORMAT, "words": [w.to_json() for w in words]}, indent=2, ensure_ascii=False)
+        # one word per line, readable and diffable; each line encoded once per process
+        rows = ",\n".join(_line(w) for w in words)
+        body = (
+            f'{{\n  "format": {FORMAT},\n  "words": [\n{rows}\n  ]\n}}'
+            if words
+            else f'{{"format": {FORMAT}, "words": []}}'
+        )
         fd, tmp = tempfile.mkstemp(prefix=".learned-", suffix=".tmp", dir=self.directory)
         try:
             with os.fdopen(fd, "w", encoding="utf-8") as fp:
@@ -78,6 +116,7 @@ class LearnedOverlay:
                 fp.flush()
                 os.fsync(fp.fileno())
             os.replace(tmp, self.path)
+            _KNOWN[self.path] = (_stamp(self.path), words)
         except BaseException:
             with contextlib.suppress(FileNotFoundError):
                 os.unlink(tmp)
@@ -92,10 +131,35 @@ class LearnedOverlay:
 def _parse(data: object, path: Path) -> tuple[LearnedWord, ...]:
     if not isinstance(data, dict) or not isinstance(data.get("words"), list):
         raise LexiconError(f'{path}: expected {{"format": {FORMAT}, "words": [...]}}')
+    version = data.get("format", FORMAT)
+    if not isinstance(version, int) or isinstance(version, bool) or version < 1:
+        raise LexiconError(f"{path}: 'format' is {version!r}; this nlrp reads format {FORMAT}")
+    if version > FORMAT:  # refused, never rewritten: the newer words stay for the newer nlrp
+        raise LexiconError(
+            f"{path}: written by a newer nlrp (format {version}; this one reads format {FORMAT});"
+            " its words are not used and the file is left as it is — teaching is refused until it is upgraded"
+        )
     out = []
     fields = ("word", "category", "key", "taught_at", "sentence")
     for i, item in enumerate(data["words"]):
-        if not isinstance(item, dict) or not all(isinstance(item.get(f), str) for f in fields):
+        try:
+            values = [item[f] for f in fields]
+        except (TypeError, KeyError):
+            values = []
+        if len(values) != len(fields) or not all(type(v) is str for v in values):
             raise LexiconError(f"{path}: words[{i}] must have the string fields {', '.join(fields)}")
-        out.append(LearnedWord(**{f: item[f] for f in fields}))
+        out.append(LearnedWord(*values))
     return tuple(out)
+
+
+@functools.lru_cache(maxsize=200_000)
+def _line(word: LearnedWord) -> str:
+    """One taught word as a line of the overlay file (JSON strings escaped by json's C encoder)."""
+    quoted = [encode_basestring(v) for v in (word.word, word.category, word.key, word.taught_at, word.sentence)]
+    return '    {{"word": {}, "category": {}, "key": {}, "taught_at": {}, "sentence": {}}}'.format(*quoted)
+
+
+def _stamp(path: Path) -> tuple[int, int, int]:
+    """What tells one version of a file from another: inode (a rename gives a new one), mtime [ns], size."""
+    st = os.stat(path)
+    return st.st_ino, st.st_mtime_ns, st.st_size

@@ -2,15 +2,14 @@
 
 from __future__ import annotations
 
-import re
 from datetime import UTC, datetime
 
 from nlrp_repl.domain import Taught
 from nlrp_repl.errors import LexiconError, listing
 from nlrp_repl.lexicon.model import CATEGORIES, LearnedWord, Lexicon, phrase_key
+from nlrp_repl.lexicon.rules import WordRules, rules_for
 from nlrp_repl.lexicon.store import LearnedOverlay
 
-_WORD = re.compile(r"^[a-z][a-z'\-]*( [a-z][a-z'\-]*){0,3}$")
 _ARTICLES = ("a ", "an ", "the ", "to ")
 SINGULAR = {
     "events": "action",
@@ -47,19 +46,16 @@ def resolve_meaning(lexicon: Lexicon, meaning: str) -> tuple[str, str]:
     )
 
 
+def word_rules(lexicon: Lexicon) -> WordRules:
+    """The teaching rules of a lexicon's base (stop words, negations, function words)."""
+    stop = lexicon.category("events").get("Stop")
+    return rules_for(lexicon.triggers, stop.words if stop else ())
+
+
 def _check_new_word(lexicon: Lexicon, word: str) -> None:
-    if not word:
-        raise LexiconError("nothing to teach: say e.g. 'yank means grab'")
-    if not _WORD.match(word):
-        raise LexiconError(
-            f"'{word}' cannot be taught: a taught word is one to four words of letters"
-            " (hyphens and apostrophes allowed), e.g. 'yank' or 'pick up'"
-        )
-    key = phrase_key(word)
-    triggers = lexicon.triggers
-    for name in ("learn", "split", "reverse", "stop", "anaphora"):
-        if key in {phrase_key(t) for t in getattr(triggers, name)}:
-            raise LexiconError(f"'{word}' is a {name} trigger word and cannot be given another meaning")
+    problem = word_rules(lexicon).problem(word)
+    if problem is not None:
+        raise LexiconError(problem)
 
 
 def teach(overlay: LearnedOverlay, lexicon: Lexicon, word: str, meaning: str, sentence: str) -> tuple[Taught, Lexicon]:
@@ -69,16 +65,23 @@ def teach(overlay: LearnedOverlay, lexicon: Lexicon, word: str, meaning: str, se
     category, key = resolve_meaning(lexicon, meaning)
     note: list[str] = []
 
+    base = lexicon.with_learned(()) if lexicon.learned else lexicon
+    phrase = phrase_key(word)
+
     def change(fresh: tuple[LearnedWord, ...]) -> tuple[LearnedWord, ...]:
-        current = lexicon.with_learned(fresh)
-        existing = current.lookup(word)
+        # what the word means now: in the base, or as taught (the freshest words on disk) — no rebuild
+        if fresh == lexicon.learned and not lexicon.is_learned(word):
+            taught = []  # the usual case: nobody else taught since this snapshot, and the word is new
+        else:
+            taught = [(w.category, w.key) for w in fresh if phrase_key(w.word) == phrase]
+        existing = [*base.lookup(word), *taught]
         if (category, key) in existing:
             note.append(f"'{word}' already means {key}")
             return fresh
         if existing:
             other_cat, other_key = existing[0]
-            origin = "was taught as" if current.is_learned(word) else "already means"
-            hint = f"; forget it first with 'forget {word}'" if current.is_learned(word) else ""
+            origin = "was taught as" if taught and existing[0] in taught else "already means"
+            hint = f"; forget it first with 'forget {word}'" if origin == "was taught as" else ""
             raise LexiconError(
                 f"'{word}' {origin} {other_key} ({SINGULAR[other_cat]}), so it cannot also mean"
                 f" {key} ({SINGULAR[category]}){hint}"
@@ -88,6 +91,8 @@ def teach(overlay: LearnedOverlay, lexicon: Lexicon, word: str, meaning: str, se
 
     words = overlay.update(change)
     taught = Taught(word, key, category, note[0] if note else None)
+    if words[:-1] == lexicon.learned and not note:
+        return taught, lexicon.with_word(words[-1])
     return taught, lexicon.with_learned(words)
 
 

@@ -16,6 +16,7 @@ from nlrp_repl.robot.executor import Executor, Outcome
 from nlrp_repl.robot.jitter import jittered
 from nlrp_repl.robot.kinematics import PandaKinematics
 from nlrp_repl.robot.plan import Plan, Segment
+from nlrp_repl.robot.safety import UnsafeTarget, world_problems
 from nlrp_repl.robot.sim import Sim
 from nlrp_repl.robot.world import world_facts
 from nlrp_repl.scene import Scene, load_scene

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import struct
 import zlib
 from dataclasses import dataclass
@@ -10,6 +11,7 @@ from typing import Any
 
 import numpy as np
 
+from nlrp_repl.errors import NlrpError
 from nlrp_repl.robot.sim import Sim
 from nlrp_repl.scene import Camera
 
@@ -99,7 +101,12 @@ def write_png(path: Path, rgb: np.ndarray) -> None:
 
     png = b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", width, height, 8, 2, 0, 0, 0))
     png += chunk(b"IDAT", zlib.compress(raw, 6)) + chunk(b"IEND", b"")
-    path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_suffix(".tmp")
-    tmp.write_bytes(png)
-    tmp.replace(path)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp.write_bytes(png)
+        tmp.replace(path)
+    except OSError as exc:  # a full disk, a folder gone read-only: no 0-byte .tmp is left behind
+        with contextlib.suppress(OSError):
+            tmp.unlink()
+        raise NlrpError(f"cannot write the snapshot {path}: {exc.strerror or exc}") from None

@@ -1,0 +1,67 @@
+"""Lexicon scale: loading and teaching with many taught words (linear, not quadratic)."""
+
+from __future__ import annotations
+
+import json
+import tempfile
+import time
+from pathlib import Path
+
+from nlrp_repl.lexicon import LearnedOverlay, load_lexicon
+from nlrp_repl.lexicon.store import FILENAME, FORMAT
+from nlrp_repl.lexicon.teach import teach
+
+LETTERS = "abcdefghijklmnopqrstuvwxyz"
+
+
+def _word(i: int) -> str:
+    """A distinct made-up word of letters for each i ("zqa", "zqb", ...)."""
+    out = ""
+    while True:
+        out = LETTERS[i % 26] + out
+        i //= 26
+        if i == 0:
+            return "zq" + out
+
+
+def write_overlay(directory: Path, n: int) -> None:
+    """An overlay of n taught words, as teaching would leave it."""
+    words = [
+        {
+            "word": _word(i),
+            "category": "events",
+            "key": "Grab",
+            "taught_at": "2026-12-15T00:00:00+00:00",
+            "sentence": f"{_word(i)} means grab",
+        }
+        for i in range(n)
+    ]
+    (directory / FILENAME).write_text(json.dumps({"format": FORMAT, "words": words}), encoding="utf-8")
+
+
+def measure(n: int) -> tuple[float, float]:
+    """Seconds to load a lexicon with n taught words, and the slowest of three teachings on top."""
+    with tempfile.TemporaryDirectory() as tmp:
+        d = Path(tmp)
+        write_overlay(d, n)
+        start = time.perf_counter()
+        lexicon, warnings = load_lexicon(d)
+        load_s = time.perf_counter() - start
+        assert not warnings and len(lexicon.learned) == n
+        overlay = LearnedOverlay(d)
+        times = []
+        for word in ("yankity", "yankety", "yankoty"):  # as in a session: one teach after another
+            start = time.perf_counter()
+            _, lexicon = teach(overlay, lexicon, word, "grab", f"{word} means grab")
+            times.append(time.perf_counter() - start)
+        teach_s = max(times)
+    return load_s, teach_s
+
+
+def run() -> list[tuple[str, str]]:
+    """The figures: load and teach times at 5 k, 20 k and 50 k taught words."""
+    rows = []
+    for n in (5_000, 20_000, 50_000):
+        load_s, teach_s = measure(n)
+        rows.append((f"{n // 1000} k taught words: load / teach", f"{load_s:.3f} s / {teach_s:.3f} s"))
+    return rows
