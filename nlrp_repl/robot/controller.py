@@ -18,6 +18,7 @@ import numpy as np
 from nlrp_repl.domain import SDC, Footprint
 from nlrp_repl.errors import Unreachable, listing
 from nlrp_repl.lexicon.model import Lexicon
+from nlrp_repl.robot import carrying, handover, pacing, pushing, reaching, regions, targets
 from nlrp_repl.robot import trajectory as traj
 from nlrp_repl.robot.kinematics import PandaKinematics, rotation_top_down
 from nlrp_repl.robot.plan import Plan, Segment
@@ -59,6 +60,9 @@ class Controller:
         self.senses = {k: float(e.get("sense", 0.0)) for k, e in lexicon.category("directions").items()}
         self.kinds = {k: str(e.get("kind")) for k, e in lexicon.category("objects").items()}
         self.kinds.update({o.key: self.kinds[o.of] for o in sim.scene.objects})  # "RedCup" is a Cup
+        self.lexicon = lexicon
+        self.regions = regions.from_lexicon(lexicon)
+        """Parts of the table as places (TableCentre, TableFrontLeft ...): their `at` fractions."""
         self.holding: str | None = None
         self.grasp_offset_m = 0.0
         """For the held object: the TCP's height above the object's bottom [m]."""
@@ -87,13 +91,22 @@ class Controller:
         then only the object now in the hand has moved.
         """
         handlers: dict[tuple[str, str], Callable[[SDC], Plan]] = {
-            ("joint", "Move"): self._joint,
-            ("joint", "Rotate"): self._joint,
+            ("joint", "Move"): lambda s: targets.joint_to(self, s) if s.absolute else self._joint(s),
+            ("joint", "Rotate"): lambda s: targets.joint_to(self, s) if s.absolute else self._joint(s),
             ("operational", "Move"): self._translate,
-            ("operational", "Rotate"): self._rotate,
+            ("operational", "Rotate"): lambda s: targets.yaw_to(self, s) if s.absolute else self._rotate(s),
             ("task", "Grab"): self._grab,
-            ("task", "Place"): self._place,
-            ("task", "Move"): self._place,
+            ("task", "Place"): lambda s: regions.place(self, s) if s.place in self.regions else self._place(s),
+            ("task", "Move"): lambda s: (
+                carrying.move_by(self, s)
+                if s.place in self.directions and s.relation is None
+                else regions.place(self, s)
+                if s.place in self.regions
+                else self._place(s)
+            ),
+            ("task", "Give"): lambda s: handover.give(self, s),
+            ("task", "Reach"): lambda s: reaching.reach(self, s),
+            ("task", "Push"): lambda s: pushing.push(self, s),
             ("action", "Open"): self._open,
             ("action", "Close"): self._close,
             ("action", "Home"): self._home,
@@ -106,7 +119,7 @@ class Controller:
         self._located_now = {}
         if not followup:
             self._surveyed = None  # each command looks afresh
-        plan = handler(sdc)
+        plan = pacing.paced(handler(sdc), sdc.speed, self.kin.velocity_limit, self.sim.hz)
         start = self.sim.arm_q()
         for segment in plan.segments:
             if segment.q is not None:

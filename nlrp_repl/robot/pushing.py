@@ -1,0 +1,216 @@
+"""Contact pushing: "push the cup 10 cm to the left", "slide the book to the left side of the table".
+
+Nothing is grasped: the fingers close, come down beside the object on the side away from the push,
+push it along the table by the distance, back off a centimetre and lift away.  The fingers lean
+into the push (`TILT_RAD`) so that their tips, low on the object, touch it first, not the hand:
+pushed low, a tall thing slides instead of tipping.  The sweep must stay on the table and clear of
+the other objects seen; every motion goes through the controller's checks.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING
+
+import numpy as np
+import pinocchio as pin
+
+from nlrp_repl.domain import SDC, Footprint
+from nlrp_repl.errors import Unreachable, listing
+from nlrp_repl.robot import carrying, regions
+from nlrp_repl.robot.kinematics import rotation_top_down
+from nlrp_repl.robot.plan import Plan, Segment
+
+if TYPE_CHECKING:
+    from nlrp_repl.robot.controller import Controller
+
+TILT_RAD = math.radians(30)
+"""How far the closed fingers lean into the push from straight down."""
+TIP_CORNERS = tuple(
+    np.array(p) for p in ((0.0105, 0, 0.007), (-0.0105, 0, 0.007), (0, 0.017, 0.007), (0, -0.017, 0.007))
+)
+"""The lower edges of the closed fingertips, each side, in the TCP frame [m] (measured on the Panda's hull)."""
+TURNS_RAD = (0.0, math.pi, math.pi / 2, -math.pi / 2)
+"""Headings of the hand tried, in order, about the push direction: its broad side across the push first
+(the fingertips side by side), then along it (which suits low things: the hand passes over them)."""
+TIP_HEIGHT_M = 0.012
+"""The fingertips this high above the table while pushing [m]."""
+GAP_M = 0.015
+"""The fingertips start this far from the object's side [m]."""
+SQUEEZE_M = 0.002
+"""How much farther the hand goes than the distance: the contact gives a little [m]."""
+BACK_OFF_M = 0.01
+"""After the push, the hand backs off this much before it lifts (not to drag the object up) [m]."""
+FINGERS_HALF_SPAN_M = 0.025
+"""Half the width of the fingertips side by side, across the push [m]."""
+SWEEP_STEP_M = 0.02
+"""The sweep is checked for other objects every this much [m]."""
+
+
+def reach_along(f: Footprint, direction: np.ndarray, strip_m: float = FINGERS_HALF_SPAN_M) -> float:
+    """How far behind the object's centre, against a horizontal direction, the fingertips meet it [m].
+
+    The fingertips sweep a strip `strip_m` either side of the line through the centre: a round object
+    meets them at its radius; a box turned across the push meets them at the nearest point of its
+    back within that strip (a corner, or its side where it crosses the centre line).
+    """
+    if f.wide_m - f.narrow_m < 0.01:
+        return f.wide_m / 2
+    narrow = np.array([math.cos(f.narrow_yaw_rad), math.sin(f.narrow_yaw_rad)])
+    wide = np.array([-narrow[1], narrow[0]])
+    half = np.array([f.narrow_m, f.wide_m]) / 2
+    back = -np.array([direction[:2] @ narrow, direction[:2] @ wide])  # from the centre towards the hand
+    across = np.array([-back[1], back[0]])
+    reach = 0.0
+    for s in np.linspace(-strip_m, strip_m, 9):
+        origin = s * across
+        if np.any(np.abs(origin) > half):
+            continue  # the strip passes beside the box here
+        exits = [(half[i] - origin[i] * np.sign(back[i])) / abs(back[i]) for i in range(2) if abs(back[i]) > 1e-9]
+        reach = max(reach, min(exits))
+    return reach
+
+
+def pushing_rotation(direction: np.ndarray, turn_rad: float) -> tuple[np.ndarray, np.ndarray]:
+    """The TCP orientation for a push (fingers down, leaning into it) and the fingertips' leading edge in it."""
+    yaw = math.atan2(direction[1], direction[0]) + turn_rad
+    yaw = (yaw + math.pi) % (2 * math.pi) - math.pi
+    axis = np.cross(np.array([0.0, 0.0, 1.0]), direction)
+    rotation = pin.exp3(axis * TILT_RAD) @ rotation_top_down(yaw)
+    if rotation[:, 2] @ direction < 0:
+        rotation = pin.exp3(-axis * TILT_RAD) @ rotation_top_down(yaw)
+    lead = max(TIP_CORNERS, key=lambda p: float((rotation @ p) @ direction))
+    return rotation, rotation @ lead
+
+
+def _direction(ctrl: Controller, sdc: SDC, key: str, f: Footprint) -> tuple[np.ndarray, float, str]:
+    """The unit direction of the push, its length [m], and how to say it."""
+    if sdc.place in ctrl.directions:
+        axis = ctrl.directions[sdc.place]
+        if abs(axis[2]) > 0.5:
+            raise Unreachable(
+                f"I can push the {key} along the table (left, right, forward, back), not {sdc.place.lower()}"
+            )
+        if sdc.path is not None and sdc.path.unit != "m":
+            raise Unreachable(f"pushing the {key} needs a length (e.g. '10 cm'), not {sdc.path}")
+        length = sdc.path.value if sdc.path is not None else carrying.default_length_m(ctrl.lexicon, "Push")
+        if length < 0:
+            axis, length = -axis, -length
+        return axis / np.linalg.norm(axis), length, f"{carrying.fmt_m(length)} {sdc.place.lower()}"
+    if sdc.place in ctrl.regions:
+        others = carrying.others_seen(ctrl, key)
+        spot = regions.spot(ctrl, sdc.place, carrying.half_width_m(f), others)
+        way = np.array([spot[0] - f.center[0], spot[1] - f.center[1], 0.0])
+        length = float(np.linalg.norm(way))
+        if length < 0.01:
+            raise Unreachable(f"the {key} is at {regions.words(sdc.place)} already")
+        return way / length, length, f"to {regions.words(sdc.place)}"
+    flat = (k.lower() for k, a in ctrl.directions.items() if abs(a[2]) < 0.5)
+    raise Unreachable(
+        f"push the {key} which way? Give a direction ({listing(flat)})"
+        f" or a part of the table ({listing(regions.words(r) for r in ctrl.regions)})"
+    )
+
+
+def _check_sweep(ctrl: Controller, key: str, f: Footprint, direction: np.ndarray, length: float, way: str) -> None:
+    """The object's path stays on the table and clear of the other objects seen."""
+    radius = carrying.half_width_m(f)
+    end = f.center[:2] + direction[:2] * length
+    if not carrying.on_table(ctrl, end, radius):
+        raise Unreachable(f"pushing the {key} {way} would push it off the table; nothing moved")
+    others = carrying.others_seen(ctrl, key)
+    steps = max(1, math.ceil(length / SWEEP_STEP_M))
+    for i in range(1, steps + 1):
+        blocked = carrying.in_the_way(f.center[:2] + direction[:2] * length * i / steps, radius, others)
+        if blocked:
+            raise Unreachable(f"pushing the {key} {way}: the {listing(blocked)} is in the way; nothing moved")
+
+
+def _hand_against(ctrl: Controller, key: str, q: np.ndarray, shift: np.ndarray) -> str | None:
+    """Which part of the arm but the fingers would touch the object at the push's end (None: only they do).
+
+    Once the fingertips touch the object it moves with the hand, so where the two are at the end is where
+    they were all along the push: one look there tells whether the hand, not the fingers, would shove it.
+    """
+    sim = ctrl.sim
+    body = sim.bodies[key]
+    fingers = set(sim.scene.robot["finger_links"])
+    state = sim.save()
+    try:
+        for joint, value in zip(sim.arm, q, strict=True):
+            sim.p.resetJointState(sim.robot, joint, float(value))
+        position, orientation = sim.p.getBasePositionAndOrientation(body)
+        sim.p.resetBasePositionAndOrientation(body, (np.array(position) + shift).tolist(), orientation)
+        others = {b for k, b in sim.bodies.items() if k != key}
+        return next((link for link, _ in sim.robot_hits(others, margin_m=0.003) if link not in fingers), None)
+    finally:
+        sim.restore(state)
+        sim.forget(state)
+
+
+def push(ctrl: Controller, sdc: SDC) -> Plan:
+    """Push an object along the table with the closed fingers, by a distance that way or to a region."""
+    key = ctrl._scene_object(sdc.object, "Push")
+    if ctrl.holding is not None:
+        what = f"the {key} is in the hand" if ctrl.holding == key else f"the hand holds the {ctrl.holding}"
+        raise Unreachable(f"{what}: put it down first, pushing needs the hand free")
+    if ctrl.sim.scene.object(key).fixed or ctrl.kinds.get(key) != "scene":
+        raise Unreachable(f"the {key} cannot be pushed (it is fixed in place)")
+    ctrl._seen()  # first: looking may move the arm
+    f = ctrl._located_now.get(key) or ctrl.locate(key)
+    ctrl.located[key] = ctrl._located_now[key] = f
+    direction, length, way = _direction(ctrl, sdc, key, f)
+    _check_sweep(ctrl, key, f, direction, length, way)
+    tallest = max((o.top_m for o in ctrl._seen().values()), default=0.0)
+    first: Unreachable | None = None
+    for turn in TURNS_RAD:
+        try:
+            segments = _pushing(ctrl, key, f, direction, length, way, tallest, turn)
+        except Unreachable as exc:
+            first = first or exc
+            continue
+        return Plan(segments, f"{key} pushed {way}")
+    assert first is not None
+    raise first
+
+
+def _pushing(
+    ctrl: Controller,
+    key: str,
+    f: Footprint,
+    direction: np.ndarray,
+    length: float,
+    way: str,
+    tallest: float,
+    turn_rad: float,
+) -> list[Segment]:
+    rotation, lead = pushing_rotation(direction, turn_rad)
+    tip = f.center.copy()
+    tip[:2] -= direction[:2] * (reach_along(f, direction) + GAP_M)
+    tip[2] = max(f.bottom_m, 0.0) + TIP_HEIGHT_M
+    start = tip - lead
+    above = start.copy()
+    above[2] = max(tallest, f.top_m) + 0.1
+    q0 = ctrl.sim.arm_q()
+    what = f"pushing the {key} {way}"
+    q_start = ctrl._ik(start, rotation, q0, what)
+    q_above = ctrl._ik(above, rotation, q_start, f"moving behind the {key}")
+    segments = [Segment("gripper", "closing the fingers to push", opening_m=0.0)]
+    segments.append(ctrl._joints_to(q0, q_above, f"moving behind the {key}"))
+    down = ctrl._line(q_above, start, rotation, f"coming down behind the {key}")
+    segments.append(down)
+    end = start + direction * (GAP_M + length + SQUEEZE_M)
+    assert down.q is not None
+    along = ctrl._line(down.q[-1], end, rotation, what, ignore=(key,))  # the fingertips touch it: checked below
+    segments.append(along)
+    assert along.q is not None
+    clash = _hand_against(ctrl, key, along.q[-1], direction * length)
+    if clash is not None:
+        raise Unreachable(f"{what} would press the {key} with the {clash}, not the fingertips; nothing moved")
+    back = ctrl._line(along.q[-1], end - direction * BACK_OFF_M, rotation, "backing off", ignore=(key,))
+    segments.append(back)
+    assert back.q is not None
+    lift = end - direction * BACK_OFF_M
+    lift[2] = max(f.top_m, end[2]) + 0.08
+    segments.append(ctrl._line(back.q[-1], lift, rotation, f"lifting away from the {key}", ignore=(key,)))
+    return segments

@@ -1,0 +1,337 @@
+"""Task shapes beyond grab and place, in the real simulator: targets, speed, moving an object by an offset,
+hand-over, reaching, pushing, table regions — each checked by what the world looks like afterwards."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterator
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from nlrp_repl.domain import SDC, ParseResult, Quantity
+from nlrp_repl.engine import Reply, Session
+from nlrp_repl.errors import Unreachable
+from nlrp_repl.lexicon import Lexicon
+from nlrp_repl.robot import Outcome, Robot, regions
+from nlrp_repl.robot.pacing import peak_velocity_share
+from nlrp_repl.scene import load_scene
+
+PLACED_TOLERANCE_M = 0.015
+"""How far from the asked-for spot an object put down may end (what a user would accept)."""
+PUSHED_TOLERANCE_M = 0.02
+"""How far from the asked-for distance a pushed object may end."""
+
+
+@pytest.fixture(scope="module")
+def robot(base_lexicon: Lexicon) -> Iterator[Robot]:
+    r = Robot("tabletop", base_lexicon)
+    yield r
+    r.close()
+
+
+@pytest.fixture
+def world(robot: Robot) -> Robot:
+    robot.restore(robot.initial)
+    return robot
+
+
+def run(robot: Robot, sdc: SDC) -> Outcome:
+    outcome = robot.execute(robot.plan(sdc))
+    assert outcome.status == "done", outcome.reason
+    return outcome
+
+
+def position(robot: Robot, key: str) -> np.ndarray:
+    return np.array(robot.world()["objects"][key]["position"])
+
+
+def tcp(robot: Robot) -> np.ndarray:
+    return np.array(robot.world()["tcp"]["position"])
+
+
+def joints_deg(robot: Robot) -> np.ndarray:
+    return np.array(robot.world()["joints_deg"])
+
+
+def tilt_deg(robot: Robot, key: str) -> float:
+    """How far the object leans from standing as it stood in the scene [deg]."""
+    orientation = robot.sim.object_state(key).orientation
+    rotation = np.array(robot.sim.p.getMatrixFromQuaternion(orientation)).reshape(3, 3)
+    return math.degrees(math.acos(min(1.0, abs(rotation[2, 2]))))
+
+
+def within_limits(robot: Robot) -> bool:
+    q = robot.sim.arm_q()
+    return bool(np.all(q >= robot.sim.lower - 1e-3) and np.all(q <= robot.sim.upper + 1e-3))
+
+
+def refused(robot: Robot, sdc: SDC) -> str:
+    """The refusal's reason; the world must be as it was."""
+    before = robot.world()
+    with pytest.raises(Unreachable) as info:
+        robot.plan(sdc)
+    after = robot.world()
+    assert after["holding"] == before["holding"]
+    assert np.allclose(after["joints_deg"], before["joints_deg"], atol=0.05)
+    for key, fact in before["objects"].items():
+        assert np.allclose(after["objects"][key]["position"], fact["position"], atol=1e-3), key
+    return str(info.value)
+
+
+# -- 1. targets ------------------------------------------------------------------------------
+
+
+def test_move_joint_3_to_45_degrees_is_a_target(world: Robot) -> None:
+    before = joints_deg(world)
+    sdc = SDC("Move", "joint", object="Joint3", joint=3, path=Quantity(45, "deg"), absolute=True)
+    run(world, sdc)
+    after = joints_deg(world)
+    assert after[2] == pytest.approx(45.0, abs=0.5)
+    assert np.abs(np.delete(after - before, 2)).max() < 0.3
+    run(world, sdc)  # again: already there, it stays
+    assert joints_deg(world)[2] == pytest.approx(45.0, abs=0.5)
+
+
+def test_set_the_wrist_to_90_degrees(world: Robot) -> None:
+    run(world, SDC("Rotate", "joint", object="Wrist", joint=7, path=Quantity(90, "deg"), absolute=True))
+    assert joints_deg(world)[6] == pytest.approx(90.0, abs=0.5)
+
+
+def test_relative_joint_moves_stay_steps(world: Robot) -> None:
+    run(world, SDC("Move", "joint", object="Joint3", joint=3, path=Quantity(45, "deg"), absolute=True))
+    run(world, SDC("Move", "joint", object="Joint3", joint=3, path=Quantity(10, "deg")))
+    assert joints_deg(world)[2] == pytest.approx(55.0, abs=0.5)
+
+
+def test_a_joint_target_past_its_limits_is_refused_naming_them(world: Robot) -> None:
+    lower, upper = (math.degrees(v[3]) for v in (world.sim.lower, world.sim.upper))
+    sdc = SDC("Move", "joint", object="Joint4", joint=4, path=Quantity(upper + 20, "deg"), absolute=True)
+    reason = refused(world, sdc)
+    assert "joint 4" in reason and f"{lower:.0f}° to {upper:.0f}°" in reason
+
+
+def test_turn_the_gripper_to_a_heading(world: Robot) -> None:
+    for heading in (90.0, -30.0):
+        run(world, SDC("Rotate", "operational", object="Gripper", path=Quantity(heading, "deg"), absolute=True))
+        yaw = math.degrees(world.world()["tcp"]["rpy"][2])
+        assert (yaw - heading + 180) % 360 - 180 == pytest.approx(0.0, abs=1.0)
+        assert within_limits(world)
+
+
+# -- 2. speed --------------------------------------------------------------------------------
+
+
+def test_speed_scales_the_duration_within_the_velocity_limits(world: Robot) -> None:
+    def planned(speed: float | None) -> tuple[int, float]:
+        plan = world.plan(SDC("Move", "operational", place="Forward", path=Quantity(0.1, "m"), speed=speed))
+        q = plan.segments[0].q
+        assert q is not None
+        return len(q), peak_velocity_share(q, world.kin.velocity_limit, world.sim.hz)
+
+    normal, share = planned(None)
+    slow, slow_share = planned(0.5)
+    fast, fast_share = planned(1.5)
+    assert slow / normal == pytest.approx(2.0, rel=0.02)
+    assert fast / normal == pytest.approx(1 / 1.5, rel=0.02)
+    assert slow_share < share < fast_share <= 0.9
+    _, frantic = planned(50.0)
+    assert frantic <= 0.9  # asked for far too fast: as fast as the joints allow, no faster
+    start = tcp(world)
+    ticks = run(world, SDC("Move", "operational", place="Forward", path=Quantity(0.1, "m"), speed=0.5)).ticks
+    assert tcp(world)[0] - start[0] == pytest.approx(0.1, abs=0.003)  # the same motion, only slower
+    assert ticks >= slow
+
+
+# -- 3. moving an object by an offset ----------------------------------------------------------
+
+
+@pytest.mark.parametrize(("key", "place", "sign"), [("Bottle", "Left", 1), ("Cup", "Right", -1)])
+def test_move_the_cup_5_cm_to_the_left_moves_the_cup(world: Robot, key: str, place: str, sign: int) -> None:
+    start = position(world, key)
+    run(world, SDC("Move", "task", object=key, place=place, path=Quantity(0.05, "m")))
+    moved = position(world, key) - start
+    assert world.holding is None
+    assert moved[1] == pytest.approx(sign * 0.05, abs=PLACED_TOLERANCE_M)
+    assert abs(moved[0]) < PLACED_TOLERANCE_M
+    assert world.world()["objects"][key]["on"] == "Table"
+    assert tilt_deg(world, key) < 5
+    assert within_limits(world)
+
+
+def test_move_an_object_without_a_length_goes_the_default_10_cm(world: Robot) -> None:
+    start = position(world, "Bottle")
+    run(world, SDC("Move", "task", object="Bottle", place="Backward"))
+    moved = position(world, "Bottle") - start
+    assert moved[0] == pytest.approx(-0.10, abs=PLACED_TOLERANCE_M)
+    assert abs(moved[1]) < PLACED_TOLERANCE_M and world.holding is None
+
+
+@pytest.mark.parametrize(
+    ("sdc", "needle"),
+    [
+        (SDC("Move", "task", object="Cup", place="Left", path=Quantity(0.14, "m")), "Scissors"),
+        (SDC("Move", "task", object="Cup", place="Forward", path=Quantity(0.4, "m")), "off the table"),
+        (SDC("Move", "task", object="Cup", place="Up", path=Quantity(0.05, "m")), "along the table"),
+        (SDC("Move", "task", object="Box", place="Left", path=Quantity(0.05, "m")), "fixed"),
+    ],
+)
+def test_moving_an_object_where_it_cannot_go_is_refused(world: Robot, sdc: SDC, needle: str) -> None:
+    assert needle in refused(world, sdc)
+
+
+# -- 4. hand-over ------------------------------------------------------------------------------
+
+
+def test_give_me_the_bottle_holds_it_out_until_let_go(world: Robot) -> None:
+    outcome = run(world, SDC("Give", "task", object="Bottle"))
+    assert outcome.done == ["holding the Bottle out at the hand-over pose"]
+    assert world.holding == "Bottle"
+    out = world.kin.fk(world.sim.named_pose("handover")).translation
+    assert np.linalg.norm(tcp(world) - out) < 0.02
+    bottle = position(world, "Bottle")
+    assert bottle[2] > 0.25 and tilt_deg(world, "Bottle") < 10  # held up, upright
+    assert all(world.sim.fingers_touching("Bottle"))
+    run(world, SDC("Open", "action", object="Gripper"))
+    assert world.holding is None
+
+
+def test_a_scene_without_a_hand_over_pose_refuses_give(base_lexicon: Lexicon) -> None:
+    scene = load_scene("tabletop")
+    poses = {k: v for k, v in scene.poses_deg.items() if k != "handover"}
+    bare = Robot(replace(scene, poses_deg=poses), base_lexicon)
+    try:
+        reason = refused(bare, SDC("Give", "task", object="Bottle"))
+    finally:
+        bare.close()
+    assert "hand-over pose" in reason and "[poses.handover]" in reason
+
+
+# -- 5. reaching -------------------------------------------------------------------------------
+
+
+def test_point_at_the_cup_puts_the_hand_above_it_grasping_nothing(world: Robot) -> None:
+    cup = position(world, "Cup")
+    run(world, SDC("Reach", "task", object="Cup"))
+    hand = tcp(world)
+    assert np.linalg.norm(hand[:2] - cup[:2]) < 0.01
+    assert hand[2] > world.sim.footprint("Cup").top_m + 0.05
+    assert world.holding is None
+    assert np.allclose(position(world, "Cup"), cup, atol=2e-3)
+
+
+def test_reaching_what_is_not_there_is_refused(world: Robot) -> None:
+    assert "no Banana here" in refused(world, SDC("Reach", "task", object="Banana"))
+
+
+# -- 6. pushing --------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    ("key", "place", "axis", "amount"),
+    [
+        ("Bottle", "Left", 1, 0.10),
+        ("Bottle", "Forward", 0, 0.08),
+        ("Book", "Backward", 0, -0.05),
+        ("Book", "Right", 1, -0.08),
+    ],
+)
+def test_push_moves_the_object_that_far_that_way_and_it_stays_upright(
+    world: Robot, key: str, place: str, axis: int, amount: float
+) -> None:
+    start = position(world, key)
+    run(world, SDC("Push", "task", object=key, place=place, path=Quantity(abs(amount), "m")))
+    moved = position(world, key) - start
+    assert moved[axis] == pytest.approx(amount, abs=PUSHED_TOLERANCE_M)
+    assert abs(np.delete(moved[:2], axis)[0]) < PUSHED_TOLERANCE_M
+    assert world.holding is None and world.world()["objects"][key]["on"] == "Table"
+    assert tilt_deg(world, key) < 5
+    assert within_limits(world)
+
+
+def test_push_without_a_length_goes_the_default_10_cm(world: Robot) -> None:
+    start = position(world, "Bottle")
+    run(world, SDC("Push", "task", object="Bottle", place="Left"))
+    assert (position(world, "Bottle") - start)[1] == pytest.approx(0.10, abs=PUSHED_TOLERANCE_M)
+
+
+@pytest.mark.parametrize(
+    ("sdc", "needle"),
+    [
+        (SDC("Push", "task", object="Cup", place="Forward", path=Quantity(0.3, "m")), "off the table"),
+        (SDC("Push", "task", object="Bottle", place="Right", path=Quantity(0.3, "m")), "Box is in the way"),
+        (SDC("Push", "task", object="Box", place="Left", path=Quantity(0.1, "m")), "fixed"),
+        (SDC("Push", "task", object="Cup", place="Up", path=Quantity(0.1, "m")), "along the table"),
+        (SDC("Push", "task", object="Cup", place="Box", relation="To"), "which way"),
+    ],
+)
+def test_pushes_that_cannot_be_done_are_refused(world: Robot, sdc: SDC, needle: str) -> None:
+    assert needle in refused(world, sdc)
+
+
+# -- 7. regions --------------------------------------------------------------------------------
+
+
+def test_the_regions_come_from_the_lexicon_or_a_default_table(world: Robot, base_lexicon: Lexicon) -> None:
+    assert set(world.controller.regions) == set(regions.DEFAULT_REGIONS)
+    assert regions.words("TableFrontLeft") == "the front left corner of the table"
+    assert regions.words("TableCentre") == "the centre of the table"
+
+
+def test_put_the_cup_in_the_centre_of_the_table(world: Robot) -> None:
+    run(world, SDC("Place", "task", object="Cup", place="TableCentre", relation="At"))
+    cup = position(world, "Cup")
+    centre = np.array(world.scene.table_center_xy)
+    assert np.linalg.norm(cup[:2] - centre) < 0.03
+    assert world.holding is None and world.world()["objects"]["Cup"]["on"] == "Table"
+    assert tilt_deg(world, "Cup") < 5
+
+
+def test_a_region_spot_is_kept_within_reach_and_clear_of_objects(world: Robot) -> None:
+    c = world.controller
+    for region in c.regions:
+        xy = regions.spot(c, region, 0.035, c._seen())
+        assert regions.NEAR_M - 1e-6 <= math.hypot(*xy) <= regions.FAR_M + 1e-6, region
+        assert not any(f.holds(xy, 0.035) for f in c._seen().values()), region
+    near = regions.spot(c, "TableBack", 0.035, {})
+    assert near[0] > 0  # in front of the base, not behind it
+
+
+def test_move_the_bottle_to_the_front_left_corner(world: Robot) -> None:
+    run(world, SDC("Move", "task", object="Bottle", place="TableFrontLeft", relation="To"))
+    bottle = position(world, "Bottle")
+    assert bottle[0] > 0.5 and bottle[1] > 0.3  # out front, on the left
+    assert world.holding is None and tilt_deg(world, "Bottle") < 5
+
+
+def test_push_the_book_to_the_left_side_of_the_table(world: Robot) -> None:
+    start = position(world, "Book")
+    run(world, SDC("Push", "task", object="Book", place="TableLeft", relation="To"))
+    book = position(world, "Book")
+    assert book[1] - start[1] > 0.2 and abs(book[0] - start[0]) < 0.05
+    assert world.holding is None and world.world()["objects"]["Book"]["on"] == "Table"
+
+
+def test_a_region_needs_an_object_to_put_there(world: Robot) -> None:
+    assert "holds nothing" in refused(world, SDC("Place", "task", place="TableCentre", relation="At"))
+
+
+# -- through the session ---------------------------------------------------------------------------
+
+
+def test_the_session_carries_out_the_new_shapes(tmp_path_factory: pytest.TempPathFactory) -> None:
+    session = Session(tmp_path_factory.mktemp("lex"), perception="oracle")
+    try:
+        clauses = (
+            SDC("Give", "task", object="Bottle", object_text="bottle"),
+            SDC("Open", "action", object="Gripper"),
+        )
+        reply = session.carry_out(
+            Reply("give me the bottle", ParseResult("give me the bottle", "command", clauses), "parsed")
+        )
+        assert reply.status == "done", reply.reason
+        assert reply.changes[0] == "holding the Bottle out at the hand-over pose"
+        assert reply.world is not None and reply.world["holding"] is None
+    finally:
+        session.close()
