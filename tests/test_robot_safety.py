@@ -28,7 +28,7 @@ def turn(degrees: float) -> SDC:
     return SDC("Rotate", "operational", object="Gripper", path=Quantity(degrees, "deg"))
 
 
-@pytest.mark.parametrize("metres", [math.inf, -math.inf, math.nan, 1e300, 1e5, 10.0])
+@pytest.mark.parametrize("metres", [math.inf, -math.inf, math.nan, 1e300, 1e5, 11.0])
 def test_a_cartesian_distance_that_is_not_finite_or_absurd_is_refused_with_the_reach(metres: float) -> None:
     with pytest.raises(Unreachable, match=r"the arm reaches about 0\.8\d m"):
         check_clause(move("Forward", metres), LOWER, UPPER)

@@ -51,6 +51,11 @@ def _fmt_m(value: float) -> str:
     return f"{value * 100:.0f} cm" if abs(value) < 1 else f"{value:.2f} m"
 
 
+def _fmt_amount_m(value: float) -> str:
+    """An amount as the user gave it: 37.5 cm, not 38 cm."""
+    return f"{round(value * 100, 1):g} cm" if abs(value) < 1 else f"{value:.2f} m"
+
+
 class Controller:
     """Plans and checks motions for one simulated Panda; tracks what the hand holds."""
 
@@ -186,9 +191,14 @@ class Controller:
                 f"{what} is out of reach: that point is {distance:.2f} m from the shoulder and the arm reaches about"
                 f" {REACH_M:.2f} m"
             )
-        if position[2] < MIN_TCP_Z_M:
+        if position[2] < 0:
             raise Unreachable(
                 f"{what} would go through the table: the hand would end {_fmt_m(-position[2])} below the table top"
+            )
+        if position[2] < MIN_TCP_Z_M:
+            raise Unreachable(
+                f"{what} would take the hand to {_fmt_amount_m(position[2])} above the table top; it keeps at least"
+                f" {_fmt_amount_m(MIN_TCP_Z_M)} above it"
             )
 
     def _line(
@@ -238,7 +248,7 @@ class Controller:
         assert sdc.path is not None and sdc.path.unit == "m", "the language core gives every Move a length"
         axis = self.directions[sdc.place]
         goal = start.translation + axis * sdc.path.value
-        what = f"{sdc.place.lower()} {_fmt_m(sdc.path.value)}"
+        what = f"{sdc.place.lower()} {_fmt_amount_m(sdc.path.value)}"
         segment = self._line(q0, goal, start.rotation, what)
         return Plan([segment], f"TCP moved {sdc.path.value:.3f} m {sdc.place.lower()}")
 

@@ -24,6 +24,8 @@ LIMIT_TOLERANCE_RAD = math.radians(0.5)
 """How far past a joint limit the simulated arm may sag before the world is called unsafe [rad]."""
 TABLE_TOLERANCE_M = 0.005
 """How far below the table top the TCP may read (fingers pressing on it) before the world is unsafe [m]."""
+MAX_DISTANCE_M = 10.0
+"""No straight move longer than this is ever meant: refused before any arithmetic on it (1e300 m, 10^400 cm)."""
 MAX_TURN_DEG = 360.0
 """No joint or gripper turn of more than a full circle is ever meant (the joints' ranges are smaller)."""
 
@@ -40,10 +42,10 @@ def finite_amount(value: float, what: str, unit: str, valid: str) -> float:
 
 
 def check_distance_m(value: float, what: str) -> float:
-    """A Cartesian distance [m]: finite and no longer than twice the arm's reach (a longer one is never meant)."""
+    """A Cartesian distance [m]: finite and not absurd (shorter ones past the reach are the controller's to explain)."""
     valid = f"the arm reaches about {REACH_M:.2f} m"
     value = finite_amount(value, what, "m", valid)
-    if abs(value) > 2 * REACH_M:
+    if abs(value) > MAX_DISTANCE_M:
         raise Unreachable(f"{what} {value:g} m is out of reach: {valid}; nothing moved")
     return value
 
