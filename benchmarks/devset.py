@@ -18,8 +18,14 @@ from nlrp_repl.lexicon.model import Lexicon, phrase_key
 
 DEVSET = Path(__file__).resolve().parent.parent / "tests" / "data" / "real-commands.jsonl"
 FIELDS = ("event", "object", "place", "relation", "path")
-SI = {"cm": ("m", 0.01), "mm": ("m", 0.001), "m": ("m", 1.0), "inch": ("m", 0.0254), "deg": ("deg", 1.0),
-      "rad": ("deg", 57.29577951308232)}
+SI = {
+    "cm": ("m", 0.01),
+    "mm": ("m", 0.001),
+    "m": ("m", 1.0),
+    "inch": ("m", 0.0254),
+    "deg": ("deg", 1.0),
+    "rad": ("deg", 57.29577951308232),
+}
 
 
 def load(path: Path = DEVSET) -> list[dict[str, Any]]:
@@ -64,7 +70,9 @@ def got(result: ParseResult, lexicon: Lexicon) -> list[dict[str, Any]]:
                 "object": c.object if c.object_text is not None else None,
                 "place": c.place,
                 "relation": c.relation,
-                "path": (round(c.path.value, 6), c.path.unit) if c.path and "path" not in c.defaults and not vague else None,
+                "path": (round(c.path.value, 6), c.path.unit)
+                if c.path and "path" not in c.defaults and not vague
+                else None,
                 "level": c.level,
             }
         )

@@ -24,8 +24,9 @@ from nlrp_repl.paths import BASE_LEXICON_DIR, user_dir
 class Reply:
     """What the session made of one input: the parse, the outcome, and what changed.
 
-    status: "done" | "refused" | "stopped" | "failed" | "not_understood" | "taught" | "asked" (which
-    object did you mean? — the next input may answer).
+    status: "done" | "refused" | "stopped" | "failed" | "not_understood" | "taught" | "parsed" (understood,
+    not yet carried out) | "asked" (which object did you mean? — the next input may answer) | "answered"
+    (a question: `answer` holds the reply; nothing moved).
     """
 
     text: str
@@ -36,9 +37,12 @@ class Reply:
     snapshots: tuple[str, ...] = ()
     sim_time_s: float = 0.0
     world: dict[str, Any] | None = field(default=None, compare=False)
+    answer: str | None = None
 
 
-STATUS_RANK = {"done": 0, "taught": 0, "asked": 1, "stopped": 1, "refused": 2, "failed": 3, "not_understood": 4}
+STATUS_RANK = {
+    "done": 0, "taught": 0, "answered": 0, "asked": 1, "stopped": 1, "refused": 2, "failed": 3, "not_understood": 4
+}
 ALWAYS_ALLOWED = ("Recover", "Home", "Open", "Stop", "Start")
 """Events the arm still takes in an error state."""
 UNDO_DEPTH = 20
@@ -134,7 +138,36 @@ class Session:
             return self._apply_teaching(text, understanding)
         if result.kind == "not_understood":
             return Reply(text, result, "not_understood", result.reason)
+        if result.kind == "negated":
+            return Reply(text, result, "refused", result.reason)
+        if result.kind == "question":
+            return Reply(text, result, "parsed")
         return Reply(text, result, "parsed")
+
+    def _answer(self, reply: Reply) -> Reply:
+        """A question answered from what the cameras see and the world facts; nothing moves."""
+        from nlrp_repl.answers import answer
+
+        question = reply.parse.question
+        assert question is not None
+        robot = self.robot
+        seen = self.eyes.candidates(self.lexicon) if question.topic not in ("chat", "abilities") else []
+        checkpoint = robot.checkpoint()  # looking may move the arm: the world goes back as it was
+
+        def can_reach(name: str) -> str | None:
+            try:
+                robot.plan(SDC("Grab", "task", object=name))
+            except Unreachable as exc:
+                return str(exc)
+            return None
+
+        scene = robot.scene
+        table = {"center": scene.table_center_xy, "half_extents": (scene.table_size[0] / 2, scene.table_size[1] / 2)}
+        try:
+            text = answer(question, self.lexicon, seen, robot.world(), self._kind_of, can_reach, table)
+        finally:
+            robot.restore(checkpoint)
+        return replace(reply, status="answered", reason=None, answer=text, world=robot.world())
 
     def _apply_teaching(self, text: str, understanding: Understanding) -> Reply:
         result = understanding.result
@@ -340,6 +373,9 @@ class Session:
                 reply, start = answered
                 return self.carry_out(reply, start) if reply.status == "parsed" else reply
         reply = self.understand(text)
+        if reply.status == "parsed" and reply.parse.kind == "question":
+            with self._lock:
+                return self._remember(self._answer(reply))
         return self.carry_out(reply) if reply.status == "parsed" else self._remember(reply)
 
     def carry_out(self, reply: Reply, start: int = 0) -> Reply:
@@ -377,7 +413,7 @@ class Session:
         statuses: list[str] = []
         changes: list[str] = []
         reason: str | None = None
-        clauses = list(reply.parse.clauses)
+        clauses = self._every_one(list(reply.parse.clauses), start)
         for n_clause, sdc in enumerate(clauses):
             if n_clause < start:
                 continue
@@ -433,6 +469,30 @@ class Session:
             world=robot.world(),
         )
 
+    def _every_one(self, clauses: list[SDC], start: int) -> list[SDC]:
+        """Clauses about "all the blocks" / "both cups", one per such object seen, nearest the hand first."""
+        out: list[SDC] = []
+        for n, sdc in enumerate(clauses):
+            if n < start or "All" not in sdc.attributes or sdc.object is None:
+                out.append(sdc)
+                continue
+            rest = tuple(a for a in sdc.attributes if a != "All")
+            kinds = self.robot.controller.kinds
+            seen = self.eyes.candidates(self.lexicon)
+            place = sdc.place
+            fits = [
+                c for c in seen
+                if (c.key == sdc.object or (sdc.object == "Thing" and kinds.get(c.key) == "scene")) and c.name != place
+                and self._kind_of(c.name) != place
+            ]
+            if not fits:
+                out.append(replace(sdc, attributes=rest))  # grounding says there is none
+                continue
+            tcp = self.robot.world()["tcp"]["position"]
+            fits.sort(key=lambda c: float((c.xy[0] - tcp[0]) ** 2 + (c.xy[1] - tcp[1]) ** 2))
+            out.extend(replace(sdc, object=c.name, attributes=rest) for c in fits)
+        return out
+
     def _carry_out(self, robot: Any, sdc: SDC) -> tuple[str, str]:
         """One clause: (status, what changed or why not); motion time is read off the simulator by the caller."""
         if sdc.event == "Stop":
@@ -473,6 +533,9 @@ class Session:
             key = getattr(sdc, role)
             attributes = sdc.attributes if role == "object" else ()
             text = (sdc.object_text if role == "object" else sdc.place_text) or (key or "").lower()
+            known = sdc.object_known if role == "object" else sdc.place_known
+            if key and not known:
+                return self._absent(text, key).reason
             found = self._which(key, text, attributes) if key else None
             if isinstance(found, Pending):
                 return replace(found, role=role)
@@ -500,7 +563,7 @@ class Session:
         if len(instances) == 1 and not attributes:
             return instances[0]
         if not instances and key != "Thing":
-            return None  # the controller says there is none here
+            return self._absent(text, key)
         noun = (
             "object"
             if key == "Thing"
@@ -515,6 +578,24 @@ class Session:
         if found.question is not None:
             return Pending(question=found.question, matches=found.matches, seen=tuple(seen), noun=noun)
         return Refusal(found.reason or f"I cannot tell which {noun}")
+
+    def _absent(self, text: str, key: str) -> Refusal:
+        """Why a kind the sentence names cannot be acted on here: none is seen (and what is, and how to teach)."""
+        from nlrp_repl.answers import words_of
+        from nlrp_repl.errors import listing
+        from nlrp_repl.nlu.wordnet import related_category
+
+        anaphora = {phrase_key(a) for a in self.lexicon.triggers.anaphora}
+        noun = key.lower() if phrase_key(text) in anaphora else text.split()[-1] if text else key.lower()
+        seen = self.eyes.candidates(self.lexicon)
+        kinds = sorted({c.key for c in seen})
+        there = f"; I see: {listing(words_of(self.lexicon, k) for k in kinds)}" if kinds else "; I see nothing"
+        hint = ""
+        related = related_category(noun, self.lexicon, "n")
+        if related is not None and related[1] in kinds and related[1] != key:
+            example = words_of(self.lexicon, related[1])
+            hint = f" — if you mean the {example}, teach it: '{noun} means {example}'"
+        return Refusal(f"there is no {noun} here{there}{hint}")
 
     def answer(self, text: str) -> tuple[Reply, int] | None:
         """Text read as the answer to "which one?".

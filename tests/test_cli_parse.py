@@ -18,6 +18,8 @@ CLAUSE_KEYS = [
     "path",
     "path_text",
     "joint",
+    "absolute",
+    "object_known",
 ]
 
 
@@ -54,6 +56,8 @@ def test_parse_json_interface(tmp_path: Path) -> None:
         "path": {"value": 0.3, "unit": "m"},
         "path_text": "30 centimetres",
         "joint": None,
+        "absolute": False,
+        "object_known": True,
     }
     assert (second["event"], second["level"], second["object"]) == ("Open", "action", "Gripper")
 

@@ -59,8 +59,8 @@ def test_multi_word_teaching_is_used_whole(lexicon_dir: Path) -> None:
 
 def test_taught_object_and_direction(lexicon_dir: Path) -> None:
     s = Session(lexicon_dir)
-    assert s.understand("jar means cup").status == "taught"
-    assert s.understand("grab the jar").parse.clauses[0].object == "Cup"
+    assert s.understand("flagon means cup").status == "taught"
+    assert s.understand("grab the flagon").parse.clauses[0].object == "Cup"
     assert s.understand("skyward-ish means up").status == "taught"
     assert s.understand("move skyward-ish 3 cm").parse.clauses[0].place == "Up"
 

@@ -36,12 +36,27 @@ def test_suggest_lists_only_words_not_yet_known(base_lexicon) -> None:
 
 
 def test_not_understood_names_the_wordnet_category(parser) -> None:
-    result = parser.parse("snatch the cup").result
+    result = parser.parse("yank the cup").result  # WordNet: yank is a kind of pull (a Push word), not a sense of it
     assert result.kind == "not_understood"
-    assert "WordNet relates it to Grab" in (result.reason or "")
-    assert "snatch means grab" in (result.reason or "")
+    assert "WordNet relates it to Push" in (result.reason or "")
+    assert "yank means push" in (result.reason or "")
 
 
-def test_close_spellings_are_suggested(parser) -> None:
-    result = parser.parse("grap the cup").result
-    assert "did you mean" in (result.reason or "") and "'grab'" in (result.reason or "")
+def test_a_verb_of_the_same_wordnet_sense_is_read_as_that_word_and_said(parser) -> None:
+    result = parser.parse("hoist the cup").result  # WordNet: hoist, lift, wind — one sense
+    assert result.kind == "command" and result.clauses[0].event == "Grab" and result.clauses[0].object == "Cup"
+    assert [i.to_json() for i in result.inferred] == [{"word": "hoist", "meaning": "Grab", "via": "wordnet"}]
+
+
+def test_unambiguous_typing_slips_are_corrected_and_said(parser) -> None:
+    for text, slip, read in (("grap the cup", "grap", "grab"), ("move rigth 4 cm", "rigth", "right"),
+                             ("go forward 10 centimetrs", "centimetrs", "centimetre")):
+        result = parser.parse(text).result
+        assert result.kind == "command", text
+        assert [(i.word, i.meaning, i.via) for i in result.inferred] == [(slip, read, "spelling")], text
+    assert parser.parse("put the cap on the jar").result.clauses[0].object == "Lid"  # a real word: not 'cup'
+
+
+def test_close_spellings_are_suggested_when_no_single_correction_fits(parser) -> None:
+    result = parser.parse("plack the cup").result  # place? pack? pluck? — not one meaning
+    assert result.kind == "not_understood" and "did you mean" in (result.reason or "")

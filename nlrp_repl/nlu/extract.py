@@ -127,8 +127,16 @@ def tag(doc: Any, lexicon: Lexicon) -> list[Mention]:
                 i += length
                 continue
         length, readings = _lookup(lexicon, lowers, lemmas, i)
-        if readings == (("trigger", "anaphora"),) and length == 1 and doc[i].dep_ == "det" and doc[i].head.i > i:
-            i += 1  # "that cup", "this box": a determiner of the noun that follows, not a pronoun
+        if (
+            readings == (("trigger", "anaphora"),)
+            and length == 1
+            and ((doc[i].dep_ == "det" and doc[i].head.i > i) or doc[i].dep_ in ("nsubj", "nsubjpass", "expl"))
+        ):
+            i += 1  # "that cup": a determiner of the noun after it; "this is odd": a subject, not an object
+            continue
+        filler = _filler_at(lexicon, lowers, i)
+        if filler > max(length, 1):
+            i += filler  # "stop right now": padding, however its words read alone
             continue
         if length == 1 and doc[i].pos_ in ("AUX", "VERB", "ADP") and len(readings) > 0:
             readings = tuple(r for r in readings if r[0] != "objects")  # "can you", "hand it over"
@@ -147,6 +155,20 @@ def tag(doc: Any, lexicon: Lexicon) -> list[Mention]:
             mentions.append(Mention(i, i + 1, (("objects", key),), doc[i].text, unknown=True))
         i += 1
     return mentions
+
+
+def _filler_at(lexicon: Lexicon, lowers: Sequence[str], i: int) -> int:
+    """The length of the longest filler phrase of two words or more at token i, else 0."""
+    fillers = _fillers(lexicon.triggers)
+    for length in range(min(6, len(lowers) - i), 1, -1):
+        if tuple(lowers[i : i + length]) in fillers:
+            return length
+    return 0
+
+
+@lru_cache(maxsize=8)
+def _fillers(triggers: Triggers) -> frozenset[tuple[str, ...]]:
+    return frozenset(phrase_key(f) for f in triggers.filler)
 
 
 def _unknown_object_noun(tok: Any, lexicon: Lexicon) -> bool:
@@ -173,8 +195,8 @@ def _ignored_nouns(triggers: Triggers) -> frozenset[tuple[str, ...]]:
 
 
 def _numbered(lexicon: Lexicon, m: Mention) -> bool:
-    key = m.key("objects") if m.has("objects") else None
-    return key in lexicon.category("objects") and bool(lexicon.entry("objects", key).get("numbered"))
+    entry = lexicon.category("objects").get(m.key("objects")) if m.has("objects") else None
+    return entry is not None and bool(entry.get("numbered"))
 
 
 # -------------------------------------------------------------------------- 2. split
@@ -212,9 +234,15 @@ def split(doc: Any, mentions: list[Mention]) -> list[Clause]:
     for c in clauses:
         if not c.mentions and merged:
             continue  # a trailing "then" or a doubled comma
-        if merged and not _has_event(c.mentions):
+        first_word = next((doc[k] for k in range(c.start, c.end) if not doc[k].is_punct), None)
+        if merged and not _has_event(c.mentions) and not (first_word is not None and first_word.pos_ == "VERB"):
             previous = merged[-1]
-            if any(m.has("directions") or m.has("number") or m.has("vague") for m in c.mentions):
+            own_place = (
+                any(m.has("relations") or m.has("regions") for m in c.mentions)
+                and any(m.has("objects") for m in c.mentions)
+                and any(m.has("relations") or m.has("regions") for m in previous.mentions)
+            )  # "put the apple in the bowl and the banana on the plate"; not "put the bear and the bottle in the box"
+            if own_place or any(m.has("directions") or m.has("number") or m.has("vague") for m in c.mentions):
                 c.inherit_event = previous.inherit_event or next(
                     (m for m in previous.mentions if m.has("events")), None
                 )
@@ -493,6 +521,11 @@ class _Filler:
                 m.end <= obj_m.start and m.start >= ev_m.end and all(t.pos_ in ("DET", "ADJ", "ADV") for t in between)
             )
 
+        quantifiers = {w for q in self.lex.triggers.all for w in phrase_key(q)} - {"the", "of"}
+        span = range(max(c.start, ev_m.end), obj_m.start)
+        if obj_m.text.lower() in quantifiers or any(doc[k].lower_ in quantifiers for k in span):
+            found.append("All")  # "all the blocks", "both cups", "everything"
+            st.note(obj_m.text, "attribute", f"All: every {obj_m.text} seen, one after the other")
         for m in c.mentions:
             if m.has("attributes") and before_noun(m) and m.role == "":
                 m.role = "attribute"
@@ -575,8 +608,16 @@ class _Filler:
             if m.role:
                 continue
             tok = doc[m.start]
-            if m.has("objects") and m.end <= ev_m.start and self._kind(m.key("objects")) in ("robot", "surface"):
-                m.role = "ignored"  # "robot, grab the cup": who is spoken to
+            before = m.end <= ev_m.start
+            aside = before and any(doc[j].is_punct for j in range(m.end, ev_m.start))
+            if before and m.has("objects") and (aside or self._kind(m.key("objects")) in ("robot", "surface")):
+                m.role = "ignored"  # "robot, grab the cup": who is spoken to; "the wrist is off, turn it"
+                st.note(m.text, "ignored", "before the action word, not what it acts on")
+                if previous_object is None:
+                    previous_object = m.key("objects")
+                continue
+            if aside and (m.has("vague") or m.has("number") or m.has("directions")):
+                m.role = "ignored"
                 continue
             if m.has("regions") and place is None:
                 m.role = "place"
@@ -590,7 +631,11 @@ class _Filler:
                     place = (nxt, nxt.key("regions"), m.key("relations"), m)
                     st.note(doc[m.start : nxt.end].text, "place", f"{nxt.key('regions')}: a part of the table")
                     continue
-                if nxt is not None and nxt.has("number") and m.key("relations") == "To" if m.has("relations") else False:
+                if (
+                    nxt is not None and nxt.has("number") and m.key("relations") == "To"
+                    if m.has("relations")
+                    else False
+                ):
                     m.role = "relation"
                     self._absolute = True
                     st.note(m.text, "path", f"'{m.text}' before an amount: a target, not a step")
@@ -701,10 +746,10 @@ class _Filler:
             acts = gerund is not None and any(m.has("objects") and m.start > gerund.i for m in c.mentions)
             return verb.text if acts else None  # "stop grabbing the cup" forbids; "stop moving" stops
         head = verb.head
-        if verb.tag_ == "VBG" and head.i != verb.i and head.i < verb.i and ev_m.key("events") not in ("Stop",):
-            if (head.lower_,) in stops or (head.lemma_.lower(),) in stops:
-                has_object = any(m.has("objects") and m.start > verb.i for m in c.mentions)
-                return head.text if has_object else None  # "stop grabbing the cup"; "stop moving" stops
+        stopped = (head.lower_,) in stops or (head.lemma_.lower(),) in stops
+        if verb.tag_ == "VBG" and head.i < verb.i and stopped:
+            has_object = any(m.has("objects") and m.start > verb.i for m in c.mentions)
+            return head.text if has_object else None  # "stop grabbing the cup"; "stop moving" stops
         return None
 
     def _prefer_event(self, c: Clause, ev_m: Mention) -> None:
@@ -747,24 +792,38 @@ class _Filler:
         words = {doc[k].lower_ for k in range(c.start, c.end)}
         kind = self._kind(sdc.object) if sdc.object else None
         thing = kind in ("scene", "container", "any")
-        to_me = bool(words & {"me", "us"}) and sdc.event in ("Grab", "Place", "Give", "Move")
+        lemma = doc[ev_m.start].lemma_.lower()
+        here = "here" in words and lemma in ("bring", "fetch", "get", "pass", "hand", "give", "carry")
+        to_me = (bool(words & {"me", "us"}) or here) and sdc.event in ("Grab", "Place", "Give", "Move")
         if to_me and thing and (sdc.place is None or sdc.relation in ("To", None)):
             st.note(ev_m.text, "event", "Give: something is to be handed to the speaker ('me')")
             sdc = replace(sdc, event="Give", level="task", place=None, relation=None, place_text=None)
             return sdc, lex.entry("events", "Give")
-        if sdc.event == "Move" and sdc.relation in ("To", "Above", "NextTo") and not thing and sdc.place:
-            if sdc.place in lex.category("objects") or not sdc.place_known:
-                st.note(ev_m.text, "event", f"Reach: the hand goes to the {sdc.place}, nothing is grasped")
-                sdc = replace(
-                    sdc, event="Reach", level="task", object=sdc.place, object_text=sdc.place_text,
-                    object_known=sdc.place_known, place=None, relation=None, place_text=None, place_known=True,
-                )
-                return sdc, lex.entry("events", "Reach")
+        reach = sdc.event == "Move" and sdc.relation in ("To", "Above", "NextTo") and not thing and sdc.place
+        if reach and (sdc.place in lex.category("objects") or not sdc.place_known):
+            st.note(ev_m.text, "event", f"Reach: the hand goes to the {sdc.place}, nothing is grasped")
+            sdc = replace(
+                sdc,
+                event="Reach",
+                level="task",
+                object=sdc.place,
+                object_text=sdc.place_text,
+                object_known=sdc.place_known,
+                place=None,
+                relation=None,
+                place_text=None,
+                place_known=True,
+            )
+            return sdc, lex.entry("events", "Reach")
         if sdc.event == "Grab" and sdc.relation in ("In", "On", "To", "At") and doc[ev_m.start].lemma_ == "take":
             st.note(ev_m.text, "event", "Place: 'take' with a destination carries the object there")
             return replace(sdc, event="Place", level="task"), lex.entry("events", "Place")
         home = next((m for m in c.mentions if m.has("events") and m.key("events") == "Home" and m is not ev_m), None)
-        if sdc.event == "Move" and home is not None and doc[home.start - 1].lower_ in ("to", "your", "its", "my"):
+        if (
+            sdc.event == "Move"
+            and home is not None
+            and doc[home.start - 1].lower_ in ("to", "the", "your", "its", "my")
+        ):
             st.note(home.text, "event", "Home: going to the home position")  # "go to your home pose"
             return SDC("Home", "action"), lex.entry("events", "Home")
         region = REGION_OF_SIDE.get(sdc.relation or "") if sdc.place == "Table" else None
@@ -791,10 +850,17 @@ class _Filler:
         return entry.get("default_object")
 
     def _place_antecedent(self, m: Mention, objects: list[tuple[Mention, str]]) -> str | None:
-        """What "it" means after a relation when the clause names its object ("put the bottle in it"):
-        the latest other object mentioned, a container first."""
+        """What "it" means after a relation when the clause names its object ("put the bottle in it").
+
+        The latest other object mentioned, a container first.
+        """
+        if m.text.lower() == "one" and objects:
+            self.state.note(m.text, "place", f"{objects[0][1]}: 'one' is another of the kind just named")
+            return objects[0][1]  # "stack the green block on the blue one"
         moved = {key for _, key in objects}
         others = [k for k in reversed(self._recent) if k not in moved and self._kind(k) in ("scene", "container")]
+        if not others:  # "put the green block on top of it" after the blue one: a block too
+            others = [k for k in reversed(self._recent) if self._kind(k) in ("scene", "container")]
         found = next((k for k in others if self._kind(k) == "container"), others[0] if others else None)
         if found is None:
             self.state.fail(f"'{m.text}' refers to nothing yet: name the place, e.g. 'in the box'", ["in the box"])
@@ -968,11 +1034,7 @@ def extract(doc: Any, lexicon: Lexicon, text: str | None = None, previous_object
             if s.object is not None and s.object_text is not None:
                 recent.append(s.object)
     obj = next(
-        (
-            o
-            for o in reversed(recent)
-            if filler._kind(o) in ("scene", "container")
-        ),
+        (o for o in reversed(recent) if filler._kind(o) in ("scene", "container")),
         previous_object,
     )
     ignored = [
@@ -997,9 +1059,7 @@ def extract(doc: Any, lexicon: Lexicon, text: str | None = None, previous_object
         dropped = "; ".join(f"'{n}'" for n in filler.negated)
         if not sdcs:
             reason = f"{dropped} says not to: nothing was done"
-            return Extraction(
-                ParseResult(text, "negated", reason=reason, explanation=tuple(state.steps), tree=tree)
-            )
+            return Extraction(ParseResult(text, "negated", reason=reason, explanation=tuple(state.steps), tree=tree))
         reason = f"not done, as told: {dropped}"
         return Extraction(
             ParseResult(text, "command", tuple(sdcs), reason=reason, explanation=tuple(state.steps), tree=tree),

@@ -12,16 +12,66 @@ from nlrp_repl.domain import Question
 from nlrp_repl.lexicon.model import Lexicon, phrase_key
 
 WH_WORDS = {"what", "where", "which", "who", "whom", "whose", "why", "how", "when", "what's", "where's", "whats"}
-AUX_OPENERS = {"is", "are", "am", "was", "were", "do", "does", "did", "have", "has", "had", "can", "could",
-               "will", "would", "shall", "should", "may", "might", "isn't", "aren't", "don't", "doesn't"}
+AUX_OPENERS = {
+    "is",
+    "are",
+    "am",
+    "was",
+    "were",
+    "do",
+    "does",
+    "did",
+    "have",
+    "has",
+    "had",
+    "can",
+    "could",
+    "will",
+    "would",
+    "shall",
+    "should",
+    "may",
+    "might",
+    "isn't",
+    "aren't",
+    "don't",
+    "doesn't",
+}
 MODALS = {"can", "could", "will", "would"}
 CAPABILITY_VERBS = {"reach", "see", "hear", "do", "understand", "speak", "feel", "tell", "sense", "detect"}
 """After "can you ...?" these ask what the robot is able to do; other verbs are polite requests."""
 SEE_VERBS = {"see", "notice", "detect", "spot", "observe", "view", "recognise", "recognize"}
 HOLD_VERBS = {"hold", "carry", "grasp", "have", "grip", "grab"}
-GREETINGS = {"hello", "hi", "hey", "greetings", "morning", "evening", "afternoon", "bye", "goodbye", "thanks",
-             "thank", "cheers", "sorry", "yes", "no", "yeah", "nope", "ok", "okay", "cool", "great", "nice", "wow",
-             "lol", "haha", "good", "awesome", "welcome"}
+GREETINGS = {
+    "hello",
+    "hi",
+    "hey",
+    "greetings",
+    "morning",
+    "evening",
+    "afternoon",
+    "bye",
+    "goodbye",
+    "thanks",
+    "thank",
+    "cheers",
+    "sorry",
+    "yes",
+    "no",
+    "yeah",
+    "nope",
+    "ok",
+    "okay",
+    "cool",
+    "great",
+    "nice",
+    "wow",
+    "lol",
+    "haha",
+    "good",
+    "awesome",
+    "welcome",
+}
 
 
 def _objects(doc: Any, lexicon: Lexicon, start: int = 0) -> list[tuple[str, str, int]]:
@@ -43,11 +93,11 @@ def _objects(doc: Any, lexicon: Lexicon, start: int = 0) -> list[tuple[str, str,
                     break
             if hit:
                 break
-        if hit:
+        tok = doc[i]
+        if hit and not (hit[3] == 1 and tok.pos_ in ("AUX", "VERB")):  # "can you ...": no can
             found.append(hit[:3])
             i += hit[3]
             continue
-        tok = doc[i]
         not_objects = {phrase_key(w) for w in lexicon.triggers.not_objects}
         if (
             tok.pos_ in ("NOUN", "PROPN")
@@ -86,6 +136,8 @@ def question(doc: Any, lexicon: Lexicon) -> Question | None:
         verb = words[3] if words[2] in ("please", "kindly", "just") and len(words) > 3 else words[2]
         if verb not in CAPABILITY_VERBS and not (verb == "tell" and "me" in words):
             return None  # "could you grab the cup?" is a request
+    elif first in ("when", "once", "if") and not asked:
+        return None  # "when you get a moment, pick up the cup": a command with a condition
     elif not (asked or first in WH_WORDS or (first in AUX_OPENERS and _inverted(doc))):
         if all(w in GREETINGS or (w,) in {phrase_key(f) for f in lexicon.triggers.filler} for w in words):
             return Question("chat")
@@ -96,12 +148,15 @@ def question(doc: Any, lexicon: Lexicon) -> Question | None:
     if first in AUX_OPENERS and not asked and not _inverted(doc) and first not in WH_WORDS:
         return None
     objects = _objects(doc, lexicon)
-    if lemmas & SEE_VERBS or any(w in ("there", "visible", "table") for w in words) and "what" in words:
+    if lemmas & SEE_VERBS or (any(w in ("there", "visible", "table") for w in words) and "what" in words):
         if not objects or (objects and objects[0][0] == "Table") or "what" in words:
             return Question("seen")
         return Question("where", objects[0][0], objects[0][1])
-    if "holding" in words or "carrying" in words or ("hand" in words and "what" in words) or (
-        lemmas & HOLD_VERBS and "you" in words
+    if (
+        "holding" in words
+        or "carrying" in words
+        or ("hand" in words and "what" in words)
+        or (lemmas & HOLD_VERBS and "you" in words)
     ):
         obj = objects[0] if objects else None
         return Question("held", obj[0] if obj else None, obj[1] if obj else None)
@@ -116,7 +171,7 @@ def question(doc: Any, lexicon: Lexicon) -> Question | None:
         relation = _relation_between(doc, lexicon, ai, bi)
         if relation is not None:
             return Question("relation", a, a_text, relation, b)
-    if "do" in lemmas and "can" in words and "what" in words or "help" in words or "commands" in words:
+    if ("do" in lemmas and "can" in words and "what" in words) or "help" in words or "commands" in words:
         return Question("abilities")
     if first in AUX_OPENERS and objects and ("there" in words or lemmas & {"exist", "see"}):
         return Question("where", objects[0][0], objects[0][1])

@@ -7,13 +7,14 @@ import re
 from dataclasses import dataclass, replace
 from typing import Any
 
-from nlrp_repl.domain import ParseResult, Taught
+from nlrp_repl.domain import Inference, ParseResult, Taught
 from nlrp_repl.errors import LexiconError
 from nlrp_repl.lexicon.model import Lexicon, phrase_key
 from nlrp_repl.lexicon.teach import SINGULAR, clean_word, resolve_meaning
 from nlrp_repl.nlu import pipeline
 from nlrp_repl.nlu.extract import extract, tree_tokens
 from nlrp_repl.nlu.mood import question
+from nlrp_repl.nlu.spelling import correct
 
 
 @dataclass(frozen=True)
@@ -75,15 +76,39 @@ class Parser:
             found = self.lexicon.lookup(word)
             category = found[0][0] if found else "events"
             return Understanding(ParseResult(raw, "teach", taught=Taught(word, None, category)), forget=word)
+        text, fixes = correct(text, self.lexicon)
         doc = pipeline.nlp()(text)
         asked = question(doc, self.lexicon)
         if asked is not None:
-            return Understanding(ParseResult(raw, "question", question=asked, tree=tree_tokens(doc, ())), doc)
+            result = ParseResult(raw, "question", question=asked, tree=tree_tokens(doc, ()), inferred=fixes)
+            return Understanding(result, doc)
         out = extract(doc, self.lexicon, raw, previous_object)
-        result = out.result
+        if out.result.kind == "not_understood" and out.unknown_word:
+            inferred = self._same_sense(text, out.unknown_word, raw, previous_object, fixes)
+            if inferred is not None:
+                return inferred
+        result = replace(out.result, inferred=fixes) if fixes else out.result
         if result.kind == "not_understood" and out.unknown_word:
             result = self._suggest(result, out.unknown_word)
         return Understanding(result, doc, out.last_object)
+
+    def _same_sense(
+        self, text: str, word: str, raw: str, previous_object: str | None, fixes: tuple[Inference, ...]
+    ) -> Understanding | None:
+        """An unknown verb read as the known one WordNet gives the same sense ("hoist" is "lift"), if any."""
+        from nlrp_repl.nlu.wordnet import same_sense
+
+        found = same_sense(word, self.lexicon)
+        if found is None:
+            return None
+        synonym, key = found
+        doc = pipeline.nlp()(re.sub(rf"\b{re.escape(word)}\b", synonym, text, count=1, flags=re.IGNORECASE))
+        out = extract(doc, self.lexicon, raw, previous_object)
+        if out.result.kind != "command":
+            return None
+        meaning = out.result.clauses[0].event if out.result.clauses else key
+        inferred = (*fixes, Inference(word, meaning, "wordnet"))
+        return Understanding(replace(out.result, inferred=inferred), doc, out.last_object)
 
     def _teaching(self, raw: str, word: str, meaning: str) -> ParseResult:
         try:

@@ -52,6 +52,23 @@ def first_sense_synonyms(word: str, pos: str | None = None) -> list[str]:
     return [w for w in _names(synsets[0]) if w != word.lower()]
 
 
+def same_sense(word: str, lexicon: Lexicon, category: str = "events", senses: int = 1) -> tuple[str, str] | None:
+    """A lexicon word that shares the first WordNet sense(s) of `word`: (that word, its key), if any.
+
+    Only the commonest sense: "clean" shares a rarer sense with "pick" (as in picking a bird), and
+    cleaning the room is no grab.
+    """
+    pos = "v" if category == "events" else "n"
+    for synset in wordnet().synsets(word.replace(" ", "_"), pos=pos)[:senses]:
+        for name in _names(synset):
+            if name == word.lower():
+                continue
+            hit = [k for c, k in lexicon.lookup(name) if c == category]
+            if hit:
+                return name, hit[0]
+    return None
+
+
 def related_category(word: str, lexicon: Lexicon, pos: str = "v", senses: int = 3) -> tuple[str, str] | None:
     """The lexicon entry WordNet relates an unknown word to (same sense, or its direct hypernym), if any."""
     synsets = wordnet().synsets(word.replace(" ", "_"), pos=pos)[:senses]

@@ -1,0 +1,188 @@
+"""Typing slips: a word the lexicon does not know, one edit away from one it does, is read as that word.
+
+Only unambiguous corrections are made (every close lexicon word means the same thing), never of a
+real English word (WordNet knows it: "cap" stays "cap", not "cup"), and each is reported as an
+`Inference` so the reply can say what was read.  Joined phrases ("pickup") are split when the
+split is a lexicon phrase.
+"""
+
+from __future__ import annotations
+
+import re
+
+from nlrp_repl.domain import Inference
+from nlrp_repl.lexicon.model import Lexicon
+
+_WORD = re.compile(r"[A-Za-z]+(?:-[A-Za-z]+)*")
+FUNCTION_WORDS = frozenset(
+    [
+        "a",
+        "an",
+        "the",
+        "and",
+        "or",
+        "but",
+        "to",
+        "of",
+        "in",
+        "on",
+        "at",
+        "by",
+        "for",
+        "with",
+        "from",
+        "into",
+        "onto",
+        "it",
+        "its",
+        "this",
+        "that",
+        "these",
+        "those",
+        "them",
+        "they",
+        "you",
+        "your",
+        "me",
+        "my",
+        "i",
+        "we",
+        "us",
+        "our",
+        "he",
+        "she",
+        "his",
+        "her",
+        "is",
+        "are",
+        "am",
+        "be",
+        "was",
+        "were",
+        "do",
+        "does",
+        "did",
+        "have",
+        "has",
+        "had",
+        "can",
+        "could",
+        "will",
+        "would",
+        "shall",
+        "should",
+        "may",
+        "might",
+        "must",
+        "not",
+        "no",
+        "yes",
+        "please",
+        "then",
+        "now",
+        "so",
+        "if",
+        "as",
+        "up",
+        "down",
+        "off",
+        "out",
+        "over",
+        "under",
+        "than",
+        "too",
+        "very",
+    ]
+)
+
+
+def _distance(a: str, b: str) -> int:
+    """Damerau-Levenshtein distance (adjacent transpositions count one), capped at 3."""
+    if abs(len(a) - len(b)) > 2:
+        return 3
+    prev2: list[int] = []
+    prev = list(range(len(b) + 1))
+    for i, ca in enumerate(a, 1):
+        cur = [i] + [0] * len(b)
+        for j, cb in enumerate(b, 1):
+            cur[j] = min(prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (ca != cb))
+            if i > 1 and j > 1 and ca == b[j - 2] and a[i - 2] == cb:
+                cur[j] = min(cur[j], prev2[j - 2] + 1)
+        prev2, prev = prev, cur
+    return prev[-1]
+
+
+_VOCABULARIES: dict[int, tuple[object, dict[str, frozenset[str]]]] = {}
+
+
+def _vocabulary(lexicon: Lexicon) -> dict[str, frozenset[str]]:
+    """Every word of the lexicon's phrases, with what it means alone (or just itself, inside a phrase)."""
+    cached = _VOCABULARIES.get(id(lexicon.index))
+    if cached is not None and cached[0] is lexicon.index:
+        return cached[1]
+    vocab: dict[str, frozenset[str]] = {}
+    for phrase in lexicon.index:
+        for word in phrase:
+            if word.isalpha() and len(word) >= 3 and (len(phrase) == 1 or word not in vocab):
+                alone = lexicon.index.get((word,))
+                vocab[word] = frozenset(f"{c}:{k}" for c, k in alone) if alone else frozenset({f"word:{word}"})
+    if len(_VOCABULARIES) > 8:
+        _VOCABULARIES.clear()
+    _VOCABULARIES[id(lexicon.index)] = (lexicon.index, vocab)
+    return vocab
+
+
+def _is_english(word: str) -> bool:
+    from nlrp_repl.nlu.wordnet import wordnet
+
+    return bool(wordnet().synsets(word))
+
+
+def _closest(word: str, vocab: dict[str, frozenset[str]], verb_first: bool = False) -> str | None:
+    """The one lexicon word the slip is for; `verb_first`: it opens the command, so an action word wins ties."""
+    limit = 1 if len(word) <= 7 else 2
+    best: list[tuple[int, str]] = []
+    for known in vocab:
+        if abs(len(known) - len(word)) > limit or (known[0] != word[0] and len(word) < 5):
+            continue
+        d = _distance(word, known)
+        if d <= limit:
+            best.append((d, known))
+    if not best:
+        return None
+    top = min(d for d, _ in best)
+    words = [w for d, w in best if d == top]
+    same_length = [w for w in words if len(w) == len(word)]
+    words = same_length or words  # a swap or a slip of one key before a missing or extra letter
+    if verb_first and len({vocab[w] for w in words}) > 1:
+        words = [w for w in words if any(m.startswith("events:") for m in vocab[w])] or words
+    meanings = {vocab[w] for w in words}
+    return words[0] if len(meanings) == 1 else None
+
+
+def correct(text: str, lexicon: Lexicon) -> tuple[str, tuple[Inference, ...]]:
+    """The text with unambiguous slips corrected, and what was read as what."""
+    vocab = _vocabulary(lexicon)
+    fixes: list[Inference] = []
+    fillers = {w for f in lexicon.triggers.filler for w in f.split()}
+    first = next((m.start() for m in _WORD.finditer(text) if m.group(0).lower() not in fillers), -1)
+
+    def fix(match: re.Match[str]) -> str:
+        word = match.group(0)
+        lower = word.lower()
+        if "-" in lower:
+            joined = tuple(lower.split("-"))
+            return " ".join(joined) if joined in lexicon.index else word  # "pick-up"
+        if lower in vocab or lower in FUNCTION_WORDS or len(lower) < 4 or (lower,) in lexicon.index:
+            return word
+        for cut in range(2, len(lower) - 1):  # "pickup" -> "pick up"
+            if (lower[:cut], lower[cut:]) in lexicon.index:
+                fixes.append(Inference(word, f"{lower[:cut]} {lower[cut:]}", "spelling"))
+                return f"{lower[:cut]} {lower[cut:]}"
+        found = _closest(lower, vocab, verb_first=match.start() == first)
+        if found is None or found == lower or _is_english(lower):
+            return word
+        fixes.append(Inference(word, found, "spelling"))
+        return found
+
+    return _WORD.sub(fix, text), tuple(fixes)
