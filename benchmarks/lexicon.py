@@ -39,8 +39,8 @@ def write_overlay(directory: Path, n: int) -> None:
     (directory / FILENAME).write_text(json.dumps({"format": FORMAT, "words": words}), encoding="utf-8")
 
 
-def measure(n: int) -> tuple[float, float]:
-    """Seconds to load a lexicon with n taught words, and the slowest of three teachings on top."""
+def measure(n: int) -> tuple[float, float, float]:
+    """Seconds to load a lexicon with n taught words, to teach one more, and the slower of two teachings after."""
     with tempfile.TemporaryDirectory() as tmp:
         d = Path(tmp)
         write_overlay(d, n)
@@ -54,14 +54,15 @@ def measure(n: int) -> tuple[float, float]:
             start = time.perf_counter()
             _, lexicon = teach(overlay, lexicon, word, "grab", f"{word} means grab")
             times.append(time.perf_counter() - start)
-        teach_s = max(times)
-    return load_s, teach_s
+    return load_s, times[0], max(times[1:])
 
 
 def run() -> list[tuple[str, str]]:
-    """The figures: load and teach times at 5 k, 20 k and 50 k taught words."""
+    """The figures: load and teach times at 5 k, 20 k and 50 k taught words (aim at 50 k: < 1 s, < 0.2 s)."""
     rows = []
     for n in (5_000, 20_000, 50_000):
-        load_s, teach_s = measure(n)
-        rows.append((f"{n // 1000} k taught words: load / teach", f"{load_s:.3f} s / {teach_s:.3f} s"))
+        load_s, first_s, next_s = measure(n)
+        rows.append(
+            (f"{n // 1000} k taught words: load / teach / again", f"{load_s:.3f} s / {first_s:.3f} s / {next_s:.3f} s")
+        )
     return rows

@@ -299,3 +299,48 @@ def test_an_empty_transcript_or_one_without_a_scene_is_an_error_naming_the_file(
     code, out, err = _cli(monkeypatch, capsys, "replay", str(path))
     assert code == 1 and "ok" not in out
     assert str(path) in err and ("no 'scene:' line" in err or "no inputs to replay" in err)
+
+
+def test_a_full_disk_under_the_lexicon_is_a_clear_message_and_the_old_words_stay(
+    monkeypatch: pytest.MonkeyPatch, tmp_path: Path
+) -> None:
+    import errno
+    import os
+
+    from nlrp_repl.engine import Session
+
+    session = Session(tmp_path)
+    assert session.understand("yank means grab").status == "taught"
+    before = (tmp_path / "learned.json").read_text()
+
+    def full(fd: int) -> None:
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    monkeypatch.setattr(os, "fsync", full)
+    reply = session.understand("snag means grab")
+    assert reply.status == "not_understood" and "No space left on device" in (reply.reason or "")
+    assert (tmp_path / "learned.json").read_text() == before
+    assert not list(tmp_path.glob(".learned-*.tmp"))
+
+
+@pytest.mark.slow
+def test_a_snapshot_failing_after_a_motion_still_prints_the_json_of_what_was_done(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
+    import nlrp_repl.robot as robot_module
+    from nlrp_repl.errors import NlrpError
+
+    def full(path: Path, rgb: object) -> None:
+        raise NlrpError(f"cannot write the snapshot {path}: No space left on device")
+
+    monkeypatch.setattr(robot_module, "write_png", full)
+    shots = tmp_path / "shots"
+    code, out, err = _cli(
+        monkeypatch, capsys, "run", "--json", "--perception", "oracle", "--lexicon-dir", str(tmp_path),
+        "--snapshots", str(shots), "move up 2 cm", "move up 2 cm",
+    )  # fmt: skip
+    assert code == 1 and "No space left on device" in err
+    result = json.loads(out)
+    assert [s["status"] for s in result["steps"]] == ["failed"]
+    assert "No space left on device" in result["steps"][0]["reason"]
+    assert not list(shots.glob("*.tmp"))

@@ -121,3 +121,11 @@ def test_while_the_arm_moves_a_line_with_a_stop_word_stops_it(tmp_path: Path, li
         assert "stopping" in out.getvalue() and shell.motion == "stopped"
         assert "say 'stop' first" not in out.getvalue()
         shell.close()
+
+
+@pytest.mark.slow
+def test_loading_and_teaching_stay_fast_with_many_taught_words() -> None:
+    from benchmarks.lexicon import measure
+
+    load_s, first_s, next_s = measure(20_000)  # quadratic, this was 3.8 s to load and 14.8 s to teach
+    assert load_s < 2.0 and first_s < 1.0 and next_s < 1.0, (load_s, first_s, next_s)

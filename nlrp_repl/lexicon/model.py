@@ -6,6 +6,7 @@ import re
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field, replace
 from functools import cached_property
+from json.encoder import encode_basestring
 from types import MappingProxyType
 from typing import Any
 
@@ -48,6 +49,12 @@ class LearnedWord:
     key: str
     taught_at: str
     sentence: str
+
+    @cached_property
+    def json_line(self) -> str:
+        """`to_json` as one line of JSON, encoded once (rewriting 50 000 words then costs only a join)."""
+        quoted = [encode_basestring(v) for v in (self.word, self.category, self.key, self.taught_at, self.sentence)]
+        return '{{"word": {}, "category": {}, "key": {}, "taught_at": {}, "sentence": {}}}'.format(*quoted)
 
     def to_json(self) -> dict[str, str]:
         """The form stored in the learned overlay file."""

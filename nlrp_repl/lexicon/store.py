@@ -10,12 +10,10 @@ from __future__ import annotations
 
 import contextlib
 import fcntl
-import functools
 import json
 import os
 import tempfile
 from collections.abc import Callable, Iterator
-from json.encoder import encode_basestring
 from pathlib import Path
 
 from nlrp_repl.errors import LexiconError
@@ -103,7 +101,7 @@ class LearnedOverlay:
 
     def _write(self, words: tuple[LearnedWord, ...]) -> None:
         # one word per line, readable and diffable; each line encoded once per process
-        rows = ",\n".join(_line(w) for w in words)
+        rows = ",\n".join("    " + w.json_line for w in words)
         body = (
             f'{{\n  "format": {FORMAT},\n  "words": [\n{rows}\n  ]\n}}'
             if words
@@ -150,13 +148,6 @@ def _parse(data: object, path: Path) -> tuple[LearnedWord, ...]:
             raise LexiconError(f"{path}: words[{i}] must have the string fields {', '.join(fields)}")
         out.append(LearnedWord(*values))
     return tuple(out)
-
-
-@functools.lru_cache(maxsize=200_000)
-def _line(word: LearnedWord) -> str:
-    """One taught word as a line of the overlay file (JSON strings escaped by json's C encoder)."""
-    quoted = [encode_basestring(v) for v in (word.word, word.category, word.key, word.taught_at, word.sentence)]
-    return '    {{"word": {}, "category": {}, "key": {}, "taught_at": {}, "sentence": {}}}'.format(*quoted)
 
 
 def _stamp(path: Path) -> tuple[int, int, int]:
