@@ -124,6 +124,10 @@ def step_json(reply: Any, heard: Any = None) -> dict[str, Any]:
         "reason": reply.reason,
         "sim_time_s": reply.sim_time_s,
     }
+    if reply.answer is not None:
+        step["answer"] = reply.answer
+    if reply.parse.inferred:
+        step["inferred"] = [i.to_json() for i in reply.parse.inferred]
     if heard is not None:
         step["heard"] = heard.to_json()
     return step

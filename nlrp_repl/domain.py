@@ -68,7 +68,12 @@ class SDC:
     """The taught procedure this clause was expanded from, if any ("wiggle")."""
 
     def to_json(self) -> dict[str, Any]:
-        """The interface form used by `nlrp parse --json` ("attributes" only when there are any)."""
+        """The interface form used by `nlrp parse --json`.
+
+        "absolute": the path is a target (joint 3 *to* 45°), not a step (*by* 45°); "object_known": the
+        object's noun is a lexicon kind.  Only when they apply: "attributes", "speed", "place_known" (a
+        place related to an object), "from" (the taught procedure a clause comes from).
+        """
         out: dict[str, Any] = {
             "event": self.event,
             "level": self.level,
@@ -81,12 +86,12 @@ class SDC:
             "path_text": self.path_text,
             "joint": self.joint,
         }
+        out["absolute"] = self.absolute
+        out["object_known"] = self.object_known
         if self.attributes:
             out["attributes"] = list(self.attributes)
-        out["absolute"] = self.absolute
         if self.speed is not None:
             out["speed"] = self.speed
-        out["object_known"] = self.object_known
         if self.place is not None and self.relation is not None:
             out["place_known"] = self.place_known
         if self.origin is not None:

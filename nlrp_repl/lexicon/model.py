@@ -13,7 +13,7 @@ from typing import Any
 _TOKEN = re.compile(r"[a-z0-9]+|[^\sa-z0-9]")
 
 # Categories a word can belong to, in the order matching prefers when one phrase is in several.
-CATEGORIES = ("events", "objects", "directions", "relations", "units", "attributes")
+CATEGORIES = ("events", "objects", "directions", "relations", "regions", "units", "attributes")
 
 
 def phrase_key(text: str) -> tuple[str, ...]:
@@ -69,7 +69,7 @@ class LearnedWord:
 
 @dataclass(frozen=True)
 class Triggers:
-    """Trigger phrases: learn, split, reverse, stop, filler, anaphora, not_objects (lexicon/triggers.toml)."""
+    """Trigger phrases: learn, split, reverse, stop, filler, anaphora, not_objects, manner, negation (triggers.toml)."""
 
     learn: tuple[str, ...]
     split: tuple[str, ...]
@@ -78,6 +78,10 @@ class Triggers:
     filler: tuple[str, ...]
     anaphora: tuple[str, ...]
     not_objects: tuple[str, ...]
+    slow: tuple[str, ...] = ()
+    fast: tuple[str, ...] = ()
+    negation: tuple[str, ...] = ()
+    all: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True)

@@ -110,6 +110,11 @@ def _joint(v: Any) -> str | None:
     return None if isinstance(v, int) and 1 <= v <= 7 else "must be a joint number 1-7"
 
 
+def _region_at(v: Any) -> str | None:
+    ok = isinstance(v, list) and len(v) == 2 and all(isinstance(x, int | float) and -1 <= x <= 1 for x in v)
+    return None if ok else "must be [x, y], fractions -1..1 of the table's half-extents"
+
+
 def _bool(v: Any) -> str | None:
     return None if isinstance(v, bool) else "must be true or false"
 
@@ -124,10 +129,12 @@ FIELDS: dict[str, dict[str, Any]] = {
         "needs": _needs,
         "implies": _str_map,
         "bare": _bool,
+        "takes_place": _bool,
     },
     "objects": {"words": _words, "kind": _kind, "joint": _joint, "numbered": _bool},
     "directions": {"words": _words, "axis": _axis, "sense": _number},
     "relations": {"words": _words, "source": _bool},
+    "regions": {"words": _words, "at": _region_at},
     "units": {"words": _words, "quantity": _quantity, "scale": _number},
     "attributes": {"words": _words, "kind": _attribute_kind, "rgb": _rgb, "order": _order},
 }
@@ -136,10 +143,11 @@ REQUIRED = {
     "objects": ("words", "kind"),
     "directions": ("words", "axis"),
     "relations": ("words",),
+    "regions": ("words", "at"),
     "units": ("words", "quantity", "scale"),
     "attributes": ("words", "kind"),
 }
-TRIGGERS = ("learn", "split", "reverse", "stop", "filler", "anaphora", "not_objects")
+TRIGGERS = ("learn", "split", "reverse", "stop", "filler", "anaphora", "not_objects", "slow", "fast", "negation", "all")
 _LINE = re.compile(r"line (\d+)")
 
 
@@ -202,11 +210,12 @@ def load_base(directory: Path) -> tuple[dict[str, dict[str, Entry]], Triggers, d
         "relations": _entries(
             "relations", places.get("relations", {}), f"{directory / 'places.toml'}:relations", problems
         ),
+        "regions": _entries("regions", places.get("regions", {}), f"{directory / 'places.toml'}:regions", problems),
         "units": _entries("units", units.get("units", {}), f"{directory / 'units.toml'}:units", problems),
         "attributes": _entries("attributes", attributes, f"{directory / 'attributes.toml'}", problems),
     }
-    for name in set(places) - {"directions", "relations"}:
-        problems.append(f"{directory / 'places.toml'}: unknown table '{name}'; valid: directions, relations")
+    for name in set(places) - {"directions", "relations", "regions"}:
+        problems.append(f"{directory / 'places.toml'}: unknown table '{name}'; valid: directions, relations, regions")
     for name in set(units) - {"units", "vague"}:
         problems.append(f"{directory / 'units.toml'}: unknown table '{name}'; valid: units, vague")
     vague = units.get("vague", {"words": []})

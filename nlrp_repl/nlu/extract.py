@@ -25,7 +25,7 @@ from typing import Any
 from nlrp_repl.domain import SDC, Level, ParseResult, Quantity, Step, TreeToken
 from nlrp_repl.errors import listing
 from nlrp_repl.lexicon.model import Lexicon, Triggers, phrase_key
-from nlrp_repl.nlu.numbers import parse_number, parse_ordinal
+from nlrp_repl.nlu.numbers import parse_number, parse_ordinal, unreadable
 
 Reading = tuple[str, str]  # (category, key)
 _LINKING_POS = {"DET", "ADJ", "NUM", "PRON", "NOUN", "PROPN", "PART", "X"}
@@ -1008,6 +1008,11 @@ def extract(doc: Any, lexicon: Lexicon, text: str | None = None, previous_object
     text = doc.text if text is None else text
     state = _State()
     mentions = tag(doc, lexicon)
+    for tok in doc:
+        why = unreadable(tok.lower_)
+        if why is not None:  # a number was given: read it exactly or refuse it, never fall back to a default
+            state.fail(why, ["move forward 10 cm"])
+            break
     clauses = split(doc, mentions)
     if len(clauses) > 1:
         state.note(

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import re
 from collections.abc import Sequence
 
@@ -9,7 +10,10 @@ from nlrp_repl.numberwords import FRACTIONS, ORDINALS, SCALES, TENS, UNITS
 
 NEGATIVE = {"minus", "negative", "-", "−", "–"}
 POSITIVE = {"plus", "positive", "+"}
-_DIGITS = re.compile(r"^([+\-−]?)(\d+(?:,\d{3})*(?:\.\d+)?|\d*\.\d+|\d+,\d+)$")
+_DIGITS = re.compile(r"^([+\-−]?)(\d+(?:,\d{3})*(?:\.\d+)?|\d*\.\d+|\d+,\d+)(e[+\-]?\d+)?$")
+_NUMBERISH = re.compile(r"^[+\-−]?(?:\d|\.\d)|^(?:nan|inf|infinity|infinite|∞)$")
+LARGEST = 1e6
+"""No amount a person gives the arm is this large in any unit; larger ones are refused, not read."""
 _FRACTION = re.compile(r"^(\d+)/(\d+)$")
 _ORDINAL = re.compile(r"^(\d+)(?:st|nd|rd|th)$")
 _UNICODE_FRACTIONS = {"½": 0.5, "¼": 0.25, "¾": 0.75, "⅓": 1 / 3}
@@ -21,7 +25,7 @@ def _digits(token: str) -> float | None:
         body = m.group(2)
         if re.fullmatch(r"\d+,\d{1,2}", body):  # European decimal comma: "1,5"
             body = body.replace(",", ".")
-        value = float(body.replace(",", ""))
+        value = float(body.replace(",", "") + (m.group(3) or ""))
         return -value if m.group(1) in ("-", "−") else value
     m = _FRACTION.match(token)
     if m and int(m.group(2)):
@@ -107,6 +111,18 @@ def parse_number(tokens: Sequence[str], i: int) -> tuple[float, int] | None:
     if j + 1 < n and tokens[j] == "of" and tokens[j + 1] in ("a", "an") and value < 1:
         j += 2
     return sign * value, j - i
+
+
+def unreadable(token: str) -> str | None:
+    """Why a token that looks like a number cannot be taken as one ("0x10", "1/0", "nan", 400 digits), else None."""
+    if not _NUMBERISH.match(token) or _ORDINAL.match(token):
+        return None
+    value = _digits(token)
+    if value is None:
+        return f"'{token}' is not a number I can read: give digits (30, 2.5, 1e-2) or words (thirty)"
+    if not math.isfinite(value) or abs(value) > LARGEST:
+        return f"'{token[:20]}{'…' if len(token) > 20 else ''}' is too large to be an amount for the arm"
+    return None
 
 
 def parse_ordinal(token: str) -> int | None:
