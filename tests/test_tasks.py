@@ -335,3 +335,67 @@ def test_the_session_carries_out_the_new_shapes(tmp_path_factory: pytest.TempPat
         assert reply.world is not None and reply.world["holding"] is None
     finally:
         session.close()
+
+
+# -- under perturbation ----------------------------------------------------------------------------
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", [3, 11])
+def test_the_physical_outcomes_hold_under_jitter(base_lexicon: Lexicon, seed: int) -> None:
+    """Poses, friction and masses perturbed: the pushed, moved, placed and handed objects still end right."""
+    robot = Robot("tabletop", base_lexicon, jitter=seed)
+    try:
+        start = position(robot, "Bottle")
+        run(robot, SDC("Push", "task", object="Bottle", place="Left", path=Quantity(0.08, "m")))
+        moved = position(robot, "Bottle") - start
+        assert moved[1] == pytest.approx(0.08, abs=PUSHED_TOLERANCE_M) and abs(moved[0]) < PUSHED_TOLERANCE_M
+        assert tilt_deg(robot, "Bottle") < 5
+        start = position(robot, "Book")
+        run(robot, SDC("Move", "task", object="Book", place="Backward", path=Quantity(0.05, "m")))
+        moved = position(robot, "Book") - start
+        assert moved[0] == pytest.approx(-0.05, abs=PLACED_TOLERANCE_M) and abs(moved[1]) < PLACED_TOLERANCE_M
+        run(robot, SDC("Place", "task", object="Cup", place="TableCentre", relation="At"))
+        assert np.linalg.norm(position(robot, "Cup")[:2] - np.array(robot.scene.table_center_xy)) < 0.03
+        assert robot.world()["objects"]["Cup"]["on"] == "Table" and tilt_deg(robot, "Cup") < 5
+        run(robot, SDC("Give", "task", object="Bottle"))
+        assert robot.holding == "Bottle" and position(robot, "Bottle")[2] > 0.25
+        assert within_limits(robot)
+    finally:
+        robot.close()
+
+
+def test_the_back_of_the_table_is_in_front_of_the_base(world: Robot) -> None:
+    run(world, SDC("Place", "task", object="Cup", place="TableBack", relation="At"))
+    cup = position(world, "Cup")
+    assert regions.NEAR_M - 0.02 < cup[0] < world.scene.table_center_xy[0] and abs(cup[1]) < 0.05
+    assert world.holding is None and world.world()["objects"]["Cup"]["on"] == "Table"
+
+
+def test_go_to_the_centre_of_the_table_moves_the_hand_over_it(world: Robot) -> None:
+    run(world, SDC("Move", "operational", place="TableCentre", relation="To"))
+    hand = tcp(world)
+    assert np.linalg.norm(hand[:2] - np.array(world.scene.table_center_xy)) < 0.01
+    assert hand[2] > 0.1 and world.holding is None
+
+
+def test_regions_are_read_from_the_lexicon_where_it_has_them() -> None:
+    class Entry:
+        def __init__(self, at: list[float]) -> None:
+            self.at = at
+
+        def get(self, name: str, default: object = None) -> object:
+            return self.at if name == "at" else default
+
+    class WithRegions:
+        def category(self, name: str) -> dict[str, Entry]:
+            if name != "regions":
+                raise KeyError(name)
+            return {"TableFarEnd": Entry([1.0, 0.0])}
+
+    class WithoutRegions:
+        def category(self, name: str) -> dict[str, Entry]:
+            raise KeyError(name)
+
+    assert regions.from_lexicon(WithRegions()) == {"TableFarEnd": (1.0, 0.0)}  # type: ignore[arg-type]
+    assert regions.from_lexicon(WithoutRegions()) == dict(regions.DEFAULT_REGIONS)  # type: ignore[arg-type]

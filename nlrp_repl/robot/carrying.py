@@ -171,12 +171,28 @@ def put_down(ctrl: Controller, held: InHand, spot: np.ndarray, words: str) -> li
     return segments
 
 
-def carry_to(ctrl: Controller, key: str, verb: str, spot_for: Callable[[InHand], tuple[np.ndarray, str]]) -> Plan:
-    """Take the object (unless held), find its spot from where it was (`spot_for`), and put it down there."""
+SPOTS_TRIED = 6
+"""Of the free spots offered, how many are planned before the first refusal stands."""
+
+
+def carry_to(
+    ctrl: Controller, key: str, verb: str, spots_for: Callable[[InHand], tuple[list[np.ndarray], str]]
+) -> Plan:
+    """Take the object (unless held), and put it down at the first of its spots the arm can reach.
+
+    `spots_for` gives the spots (best first) and how to say where, from where the object was.
+    """
     ctrl._seen()  # first, with the hand free: looking may move the arm, and the grab starts from there
     held = take(ctrl, key, verb)
-    spot, words = spot_for(held)
-    return Plan([*held.segments, *put_down(ctrl, held, spot, words)], f"{key} put down {words}")
+    spots, words = spots_for(held)
+    first: Unreachable | None = None
+    for spot in spots[:SPOTS_TRIED]:
+        try:
+            return Plan([*held.segments, *put_down(ctrl, held, spot, words)], f"{key} put down {words}")
+        except Unreachable as exc:
+            first = first or exc
+    assert first is not None, "spots_for offers at least one spot or refuses"
+    raise first
 
 
 def move_by(ctrl: Controller, sdc: SDC) -> Plan:
@@ -196,7 +212,7 @@ def move_by(ctrl: Controller, sdc: SDC) -> Plan:
         raise Unreachable(f"moving the {key} needs a length (e.g. '5 cm'), not {sdc.path}")
     way = f"{fmt_m(length)} {sdc.place.lower()}"
 
-    def spot_for(held: InHand) -> tuple[np.ndarray, str]:
+    def spot_for(held: InHand) -> tuple[list[np.ndarray], str]:
         spot = held.footprint.center[:2] + axis[:2] * length
         radius = half_width_m(held.footprint)
         if not on_table(ctrl, spot, radius):
@@ -206,7 +222,7 @@ def move_by(ctrl: Controller, sdc: SDC) -> Plan:
             raise Unreachable(
                 f"moving the {key} {way} would put it on the {listing(blocked)}; try a shorter move or another way"
             )
-        return spot, way
+        return [spot], way
 
     plan = carry_to(ctrl, key, "Move", spot_for)
     return Plan(plan.segments, f"{key} moved {way}")

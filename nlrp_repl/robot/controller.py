@@ -98,13 +98,15 @@ class Controller:
         handlers: dict[tuple[str, str], Callable[[SDC], Plan]] = {
             ("joint", "Move"): lambda s: targets.joint_to(self, s) if s.absolute else self._joint(s),
             ("joint", "Rotate"): lambda s: targets.joint_to(self, s) if s.absolute else self._joint(s),
-            ("operational", "Move"): self._translate,
+            ("operational", "Move"): lambda s: (
+                reaching.reach(self, s) if s.place in self.regions else self._translate(s)
+            ),
             ("operational", "Rotate"): lambda s: targets.yaw_to(self, s) if s.absolute else self._rotate(s),
             ("task", "Grab"): self._grab,
             ("task", "Place"): lambda s: regions.place(self, s) if s.place in self.regions else self._place(s),
             ("task", "Move"): lambda s: (
                 carrying.move_by(self, s)
-                if s.place in self.directions and s.relation is None
+                if s.place in self.directions
                 else regions.place(self, s)
                 if s.place in self.regions
                 else self._place(s)

@@ -99,6 +99,11 @@ def _allowed(ctrl: Controller, xy: np.ndarray, half_width_m: float) -> bool:
 
 def spot(ctrl: Controller, region: str, half_width_m: float, others: Mapping[str, Footprint]) -> np.ndarray:
     """Where a thing of that half-width goes in the region: its point, or the nearest free one round it."""
+    return spots(ctrl, region, half_width_m, others)[0]
+
+
+def spots(ctrl: Controller, region: str, half_width_m: float, others: Mapping[str, Footprint]) -> list[np.ndarray]:
+    """The free spots for a thing of that half-width in the region, best first: its point, then rings round it."""
     center = workable(ctrl, nominal_xy(ctrl, region), half_width_m)
     candidates = [center]
     for ring in SEARCH_RINGS_M:
@@ -106,13 +111,16 @@ def spot(ctrl: Controller, region: str, half_width_m: float, others: Mapping[str
         angles = np.arange(turns) * 2 * math.pi / turns
         candidates += [center + ring * np.array([math.cos(a), math.sin(a)]) for a in angles]
     blocked: set[str] = set()
+    free = []
     for xy in candidates:
         if not _allowed(ctrl, xy, half_width_m):
             continue
         hits = carrying.in_the_way(xy, half_width_m, dict(others))
         if not hits:
-            return xy
+            free.append(xy)
         blocked.update(hits)
+    if free:
+        return free
     raise Unreachable(f"there is no free spot at {words(region)}: the {listing(blocked)} is in the way; nothing moved")
 
 
@@ -128,8 +136,8 @@ def place(ctrl: Controller, sdc: SDC) -> Plan:
     key = ctrl._scene_object(key, sdc.event)
     region = sdc.place
 
-    def spot_for(held: carrying.InHand) -> tuple[np.ndarray, str]:
-        xy = spot(ctrl, region, carrying.half_width_m(held.footprint), carrying.others_seen(ctrl, key))
-        return xy, f"at {words(region)}"
+    def spots_for(held: carrying.InHand) -> tuple[list[np.ndarray], str]:
+        free = spots(ctrl, region, carrying.half_width_m(held.footprint), carrying.others_seen(ctrl, key))
+        return free, f"at {words(region)}"
 
-    return carrying.carry_to(ctrl, key, sdc.event, spot_for)
+    return carrying.carry_to(ctrl, key, sdc.event, spots_for)
