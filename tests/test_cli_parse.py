@@ -67,12 +67,14 @@ def test_parse_reads_stdin_one_command_per_line_and_teaches(tmp_path: Path) -> N
     out = nlrp("parse", "--json", "--lexicon-dir", str(tmp_path), "-", stdin=lines)
     assert out.returncode == 0, out.stderr
     objs = [json.loads(line) for line in out.stdout.splitlines()]
-    assert [o["kind"] for o in objs] == ["teach", "command", "command", "not_understood"]
+    # one answer per input line, the blank one too
+    assert [o["kind"] for o in objs] == ["teach", "command", "not_understood", "command", "not_understood"]
     assert objs[0]["taught"] == {"word": "yank", "meaning": "Grab", "category": "events"}
     assert objs[1]["clauses"][0]["object"] == "TeddyBear"
-    assert objs[2]["clauses"][0]["joint"] == 3 and objs[2]["clauses"][0]["level"] == "joint"
-    assert objs[2]["clauses"][0]["path"] == {"value": 15.0, "unit": "deg"}
-    assert "flurble" in objs[3]["reason"]
+    assert objs[2]["text"] == "" and objs[2]["reason"]
+    assert objs[3]["clauses"][0]["joint"] == 3 and objs[3]["clauses"][0]["level"] == "joint"
+    assert objs[3]["clauses"][0]["path"] == {"value": 15.0, "unit": "deg"}
+    assert "flurble" in objs[4]["reason"]
     again = nlrp("parse", "--json", "--lexicon-dir", str(tmp_path), "yank the cup")  # a new process
     assert json.loads(again.stdout)["clauses"][0]["event"] == "Grab"
 
