@@ -45,6 +45,14 @@ def _expected_clause(spec: str, lex: Lexicon) -> dict[str, object]:
             want["joint"] = int(w[1:])
         elif (m := _PATH.match(w)) is not None:
             want["path"] = (float(m.group(1)), m.group(2))
+        elif w == "abs":
+            want["absolute"] = True
+        elif w.startswith("speed"):
+            want["speed"] = float(w[5:])
+        elif w == "unknown":
+            want["object_known"] = False
+        elif w.startswith("+"):
+            want["attributes"] = tuple(w[1:].split(","))
         else:
             want["object"] = w
     return want
@@ -54,6 +62,9 @@ def _actual(c: SDC, want: dict[str, object]) -> dict[str, object]:
     got: dict[str, object] = {k: getattr(c, k) for k in ("event", "object", "place", "relation", "joint")}
     if "path" in want:
         got["path"] = (round(c.path.value, 4), c.path.unit) if c.path else None
+    for name in ("absolute", "speed", "object_known", "attributes"):
+        if name in want:
+            got[name] = getattr(c, name)
     return got
 
 
@@ -79,6 +90,14 @@ def test_command(case: Case, parser: Parser, lex: Lexicon) -> None:
         assert result.reason and word.lower() in result.reason.lower(), (
             f"{where}: reason {result.reason!r} lacks {word!r}"
         )
+        return
+    if case.expect.startswith("?"):
+        topic = case.expect[1:].strip()
+        assert result.kind == "question" and result.question is not None, f"{where}: got {result.to_json()}"
+        assert result.question.topic == topic and not result.clauses, f"{where}: got {result.to_json()}"
+        return
+    if case.expect.startswith("~"):
+        assert result.kind == "negated" and not result.clauses, f"{where}: never acted on, got {result.to_json()}"
         return
     assert result.kind == "command", f"{where}: {result.reason}"
     specs = [s.strip() for s in case.expect.split(";")]

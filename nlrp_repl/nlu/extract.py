@@ -613,8 +613,7 @@ class _Filler:
             if before and m.has("objects") and (aside or self._kind(m.key("objects")) in ("robot", "surface")):
                 m.role = "ignored"  # "robot, grab the cup": who is spoken to; "the wrist is off, turn it"
                 st.note(m.text, "ignored", "before the action word, not what it acts on")
-                if previous_object is None:
-                    previous_object = m.key("objects")
+                previous_object = m.key("objects")  # the latest thing named: what "it" means now
                 continue
             if aside and (m.has("vague") or m.has("number") or m.has("directions")):
                 m.role = "ignored"
