@@ -138,6 +138,8 @@ def test_speed_scales_the_duration_within_the_velocity_limits(world: Robot) -> N
     assert slow_share < share < fast_share <= 0.9
     _, frantic = planned(50.0)
     assert frantic <= 0.9  # asked for far too fast: as fast as the joints allow, no faster
+    said = world.plan(SDC("Move", "operational", place="Forward", path=Quantity(0.1, "m"), speed=0.5)).summary
+    assert said.endswith("(slowly, at 0.5× speed)")
     start = tcp(world)
     ticks = run(world, SDC("Move", "operational", place="Forward", path=Quantity(0.1, "m"), speed=0.5)).ticks
     assert tcp(world)[0] - start[0] == pytest.approx(0.1, abs=0.003)  # the same motion, only slower

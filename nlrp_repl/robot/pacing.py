@@ -47,6 +47,7 @@ def paced(plan: Plan, speed: float | None, velocity_limit: np.ndarray, hz: int) 
         return plan
     speed = max(MIN_SPEED, float(speed))
     segments: list[Segment] = []
+    capped = False
     for seg in plan.segments:
         if seg.q is None or len(seg.q) < 2:
             segments.append(seg)
@@ -58,5 +59,10 @@ def paced(plan: Plan, speed: float | None, velocity_limit: np.ndarray, hz: int) 
         while pace > 1.0 and peak_velocity_share(q, velocity_limit, hz) > MAX_VELOCITY_SHARE:
             pace = max(1.0, pace * 0.98)  # a whole number of ticks: a little slower than the ratio says
             q = retimed(seg.q, pace)
+        capped = capped or pace < speed
         segments.append(replace(seg, q=q))
-    return replace(plan, segments=segments)
+    if speed < 1.0:
+        how = f"slowly, at {speed:g}× speed"
+    else:
+        how = "quickly, as fast as the joints allow" if capped else f"quickly, at {speed:g}× speed"
+    return replace(plan, segments=segments, summary=f"{plan.summary} ({how})")
