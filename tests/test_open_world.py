@@ -1,0 +1,106 @@
+"""What people actually type, carried out (or not) in the simulated world: questions are answered and
+never move the arm, prohibitions are never acted on, a kind the scene lacks is refused with what is
+seen, and the new readings (targets, hand-over, moving an object) do what their words say."""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from benchmarks.devset import load, score
+from nlrp_repl.engine import Session
+
+
+@pytest.fixture(scope="module")
+def session(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Session]:
+    s = Session(tmp_path_factory.mktemp("lexicon"), perception="oracle")
+    s.world()
+    yield s
+    s.close()
+
+
+def _still(before: dict, after: dict) -> bool:
+    """The arm and every object where they were (to the millimetre)."""
+    if not np.allclose(before["joints_deg"], after["joints_deg"], atol=0.2):
+        return False
+    return all(
+        np.allclose(before["objects"][k]["position"], after["objects"][k]["position"], atol=0.001)
+        for k in before["objects"]
+    )
+
+
+@pytest.mark.parametrize(
+    ("text", "words"),
+    [
+        ("what do you see?", ["teddy bear", "bottle", "box"]),
+        ("what are you holding?", ["nothing"]),
+        ("are you holding the cup?", ["No"]),
+        ("where is the cup?", ["cup", "table"]),
+        ("is the bottle in the box?", ["No"]),
+        ("can you reach the book?", ["Yes"]),
+        ("hello", ["pick up"]),
+    ],
+)
+def test_questions_are_answered_and_nothing_moves(session: Session, text: str, words: list[str]) -> None:
+    before = session.world()
+    reply = session.handle(text)
+    assert reply.status == "answered" and reply.answer, reply
+    assert all(w in reply.answer for w in words), reply.answer
+    assert _still(before, session.world())
+
+
+@pytest.mark.parametrize(
+    "text",
+    ["don't grab the cup", "never put the scissors in the box", "do not move", "stop grabbing the bottle"],
+)
+def test_prohibitions_never_move_the_arm(session: Session, text: str) -> None:
+    before = session.world()
+    reply = session.handle(text)
+    assert reply.status == "refused" and "not" in (reply.reason or "").lower() or "stop" in (reply.reason or "")
+    assert _still(before, session.world()) and session.world()["holding"] is None
+
+
+def test_a_kind_that_is_not_here_is_refused_with_what_is_seen(session: Session) -> None:
+    before = session.world()
+    reply = session.handle("pick up the red block")
+    assert reply.status == "refused"
+    assert reply.reason is not None and "there is no block here" in reply.reason and "teddy bear" in reply.reason
+    unknown = session.handle("put the trowel in the box")
+    assert unknown.status == "refused" and "there is no trowel here" in (unknown.reason or "")
+    assert unknown.parse.clauses[0].object_known is False
+    assert _still(before, session.world())
+
+
+@pytest.mark.slow
+def test_targets_hand_over_and_moving_an_object_do_what_they_say(tmp_path: Path) -> None:
+    s = Session(tmp_path, perception="oracle")
+    try:
+        assert s.handle("move joint 3 to 20 degrees").status == "done"
+        assert abs(s.world()["joints_deg"][2] - 20.0) < 0.5
+        assert s.handle("move joint 3 by 5 degrees").status == "done"
+        assert abs(s.world()["joints_deg"][2] - 25.0) < 0.5
+        s.handle("go home")
+        cup = np.array(s.world()["objects"]["Cup"]["position"])
+        moved = s.handle("move the cup 5 cm to the right")
+        assert moved.status == "done", moved.reason
+        after = np.array(s.world()["objects"]["Cup"]["position"])
+        assert s.world()["holding"] is None and s.world()["objects"]["Cup"]["on"] == "Table"
+        assert 0.035 < cup[1] - after[1] < 0.065 and abs(after[0] - cup[0]) < 0.015
+        given = s.handle("give me the bottle")
+        assert given.status == "done", given.reason
+        assert s.world()["holding"] == "Bottle"
+        assert s.handle("let go").status == "done" and s.world()["holding"] is None
+    finally:
+        s.close()
+
+
+def test_the_development_set_is_understood(parser, base_lexicon) -> None:
+    """The figures the project is measured on, as floors (the benchmark prints them exactly)."""
+    result = score(base_lexicon, lambda t: parser.parse(t).result, load())
+    assert len(load()) >= 300
+    assert result.rate("event") >= 0.9, result.misses
+    assert result.path_hits / result.paths >= 0.95, result.misses
+    assert result.others_not_acted / result.others >= 0.8, result.misses
