@@ -59,7 +59,7 @@ def test_questions_are_answered_and_nothing_moves(session: Session, text: str, w
 def test_prohibitions_never_move_the_arm(session: Session, text: str) -> None:
     before = session.world()
     reply = session.handle(text)
-    assert reply.status == "refused" and "not" in (reply.reason or "").lower() or "stop" in (reply.reason or "")
+    assert (reply.status == "refused" and "not" in (reply.reason or "").lower()) or "stop" in (reply.reason or "")
     assert _still(before, session.world()) and session.world()["holding"] is None
 
 
