@@ -375,7 +375,7 @@ def test_the_back_of_the_table_is_in_front_of_the_base(world: Robot) -> None:
 
 
 def test_go_to_the_centre_of_the_table_moves_the_hand_over_it(world: Robot) -> None:
-    run(world, SDC("Move", "operational", place="TableCentre", relation="To"))
+    run(world, SDC("Move", "operational", object="Table", place="TableCentre", relation="At"))
     hand = tcp(world)
     assert np.linalg.norm(hand[:2] - np.array(world.scene.table_center_xy)) < 0.01
     assert hand[2] > 0.1 and world.holding is None

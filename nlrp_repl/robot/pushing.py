@@ -108,7 +108,7 @@ def _direction(ctrl: Controller, sdc: SDC, key: str, f: Footprint) -> tuple[np.n
     flat = (k.lower() for k, a in ctrl.directions.items() if abs(a[2]) < 0.5)
     raise Unreachable(
         f"push the {key} which way? Give a direction ({listing(flat)})"
-        f" or a part of the table ({listing(regions.words(r) for r in ctrl.regions)})"
+        " or a part of the table (its centre, a side or a corner, e.g. 'to the left side of the table')"
     )
 
 

@@ -24,9 +24,9 @@ ABOVE_REGION_M = 0.15
 
 def reach(ctrl: Controller, sdc: SDC) -> Plan:
     """The hand over the object (or a region, or the place's object), its fingers as they are."""
+    if sdc.place in ctrl.regions:  # "go to the middle of the table": the region, not the table
+        return _over_region(ctrl, sdc.place)
     target = sdc.object or sdc.place
-    if target in ctrl.regions:
-        return _over_region(ctrl, target)
     key = ctrl._scene_object(target, "Reach")
     if ctrl.holding == key:
         raise Unreachable(f"the {key} is in the hand already")
