@@ -158,3 +158,14 @@ def test_a_violation_found_after_a_command_stops_the_arm_and_recover_makes_it_no
         assert fresh.check_world() == []
     else:
         assert recover.reason is not None and "joint 4 is at" in recover.reason
+
+
+def test_a_plan_may_not_take_the_hand_below_the_table_nor_lower_than_it_starts() -> None:
+    from nlrp_repl.robot.safety import check_tcp_heights
+
+    check_tcp_heights([0.3, 0.1, 0.012], 0.3, "reaching down")
+    with pytest.raises(Unreachable, match=r"reaching down would take the hand 4\.0 cm below the table top"):
+        check_tcp_heights([0.3, -0.04, 0.1], 0.3, "reaching down")
+    check_tcp_heights([-0.1, -0.05, 0.2], -0.1, "recover")  # from under the table, only upwards
+    with pytest.raises(Unreachable, match="not a number"):
+        check_tcp_heights([0.3, math.nan], 0.3, "x")

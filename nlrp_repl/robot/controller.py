@@ -22,7 +22,7 @@ from nlrp_repl.robot import carrying, handover, pacing, pushing, reaching, regio
 from nlrp_repl.robot import trajectory as traj
 from nlrp_repl.robot.kinematics import PandaKinematics, rotation_top_down
 from nlrp_repl.robot.plan import Plan, Segment
-from nlrp_repl.robot.safety import check_clause, check_trajectory
+from nlrp_repl.robot.safety import check_clause, check_tcp_heights, check_trajectory
 from nlrp_repl.robot.sim import Sim
 
 REACH_M = 0.855
@@ -128,9 +128,12 @@ class Controller:
             self._surveyed = None  # each command looks afresh
         plan = pacing.paced(handler(sdc), sdc.speed, self.kin.velocity_limit, self.sim.hz)
         start = self.sim.arm_q()
+        start_z = float(self.kin.fk(start).translation[2])
         for segment in plan.segments:
             if segment.q is not None:
                 check_trajectory(segment.q, start, self.sim.lower, self.sim.upper, segment.label)
+                rows = [*segment.q[:: max(1, len(segment.q) // 16)], segment.q[-1]]
+                check_tcp_heights([float(self.kin.fk(r).translation[2]) for r in rows], start_z, segment.label)
         return plan
 
     def _seen(self, place: str | None = None) -> dict[str, Footprint]:

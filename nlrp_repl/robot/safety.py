@@ -171,3 +171,13 @@ def check_clause(sdc: SDC, lower: np.ndarray, upper: np.ndarray) -> None:
         check_turn_deg(value, what, *limits)
     else:
         raise Unreachable(f"a path in '{unit}' is not one the arm can follow; lengths are in m, turns in degrees")
+
+
+def check_tcp_heights(heights_m: Sequence[float], start_m: float, what: str) -> None:
+    """The TCP along a plan stays above the table top [m] — or, if it starts below, goes no lower."""
+    floor = min(0.0, start_m) - TABLE_TOLERANCE_M
+    lowest = min(heights_m, default=start_m)
+    if not all(math.isfinite(h) for h in heights_m):
+        raise Unreachable(f"{what}: the plan puts the hand nowhere (not a number); nothing moved")
+    if lowest < floor:
+        raise Unreachable(f"{what} would take the hand {-lowest * 100:.1f} cm below the table top; nothing moved")
