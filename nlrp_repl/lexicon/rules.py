@@ -21,6 +21,8 @@ NEGATIONS = ("not", "don't", "dont", "do not", "never", "no", "n't", "nor", "can
 """Negations refused in any taught phrase, beside the lexicon's own negation triggers."""
 FORGET_WORDS = ("forget", "unlearn", "untrain")
 """The words that begin a "forget X" sentence (the language core's forget rule)."""
+POLITE = ("please", "pls", "plz", "kindly", "thanks")
+"""Politeness words refused anywhere in a taught phrase (other one-word fillers only as the whole word)."""
 MAX_WORD_CHARS = 60
 
 
@@ -54,8 +56,13 @@ class WordRules:
         self.stop = self._phrases(stops, inflect=True)
         """Stop words and phrases (and the inflections of one-word ones), as token tuples."""
         self.negation = self._phrases((*NEGATIONS, *getattr(triggers, "negation", ())), inflect=False)
-        self.function = self._phrases((*triggers.filler, *triggers.learn, *FORGET_WORDS), inflect=False)
-        self.whole = {phrase_key(t) for name in ("split", "reverse", "anaphora") for t in getattr(triggers, name)}
+        # a padding word of one token ("right", "so", "now") may be part of a phrase ("hard right"), not the word
+        fillers = self._phrases(triggers.filler, inflect=False)
+        lone = {f for f in fillers if len(f) == 1 and f[0] not in POLITE}
+        self.function = self._phrases((*triggers.learn, *FORGET_WORDS, *POLITE), inflect=False) | (fillers - lone)
+        self.whole = lone | {
+            phrase_key(t) for name in ("split", "reverse", "anaphora") for t in getattr(triggers, name)
+        }
         self.order = ("stop", "negation", "function")
         self.forbidden: dict[tuple[str, ...], str] = {}
         for kind, phrases in (("function", self.function), ("negation", self.negation), ("stop", self.stop)):
@@ -108,7 +115,7 @@ class WordRules:
             shown = " ".join(span).replace(" ' ", "'")
             return f"'{word}' cannot be taught: it {'is' if whole else 'contains'} {label} '{shown}' ({why})"
         if key in self.whole:
-            return f"'{word}' is a trigger word (it splits or links commands) and cannot be given another meaning"
+            return f"'{word}' is a trigger word (it pads, splits or links commands) and cannot be given another meaning"
         return None
 
     def contains_stop(self, text: str) -> bool:
