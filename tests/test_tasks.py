@@ -401,3 +401,23 @@ def test_regions_are_read_from_the_lexicon_where_it_has_them() -> None:
 
     assert regions.from_lexicon(WithRegions()) == {"TableFarEnd": (1.0, 0.0)}  # type: ignore[arg-type]
     assert regions.from_lexicon(WithoutRegions()) == dict(regions.DEFAULT_REGIONS)  # type: ignore[arg-type]
+
+
+def test_with_the_hand_full(world: Robot) -> None:
+    """Holding the cup: what needs a free hand, or another object, is refused; the cup itself can be moved on."""
+    start = position(world, "Cup")
+    run(world, SDC("Grab", "task", object="Cup"))
+    assert "holding the Cup, not the Bottle" in refused(world, SDC("Give", "task", object="Bottle"))
+    assert "hand holds the Cup" in refused(world, SDC("Push", "task", object="Bottle", place="Left"))
+    assert "in the hand already" in refused(world, SDC("Reach", "task", object="Cup"))
+    assert "holding the Cup" in refused(world, SDC("Move", "task", object="Bottle", place="Left"))
+    run(world, SDC("Move", "task", object="Cup", place="Right", path=Quantity(0.05, "m")))
+    moved = position(world, "Cup") - start
+    assert moved[1] == pytest.approx(-0.05, abs=PLACED_TOLERANCE_M) and abs(moved[0]) < PLACED_TOLERANCE_M
+    assert world.holding is None and world.world()["objects"]["Cup"]["on"] == "Table"
+
+
+def test_giving_what_is_held_out_already_changes_nothing(world: Robot) -> None:
+    run(world, SDC("Give", "task", object="Bottle"))
+    again = world.plan(SDC("Give", "task", object="Bottle"))
+    assert again.segments == [] and again.summary == "already holding the Bottle out at the hand-over pose"
