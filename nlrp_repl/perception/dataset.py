@@ -103,10 +103,14 @@ class Randomiser:
     def _arm(self, camera: str) -> None:
         if camera == "hand":
             view = self.sim.named_pose("view")
-            self.sim.reset_arm(view + self.rng.normal(0, VIEW_JITTER_RAD, view.size))
+            self._reset_arm(view + self.rng.normal(0, VIEW_JITTER_RAD, view.size))
             return
         home = self.sim.named_pose("home" if self.rng.random() < 0.5 else "view")
-        self.sim.reset_arm(home + self.rng.normal(0, 0.25, home.size))
+        self._reset_arm(home + self.rng.normal(0, 0.25, home.size))
+
+    def _reset_arm(self, q: np.ndarray) -> None:
+        """A random pose kept within the joint limits (the simulator refuses any other)."""
+        self.sim.reset_arm(np.clip(q, self.sim.lower, self.sim.upper))
 
     def _light(self) -> dict[str, object]:
         direction = [*self.rng.uniform(-1, 1, 2), float(self.rng.uniform(0.5, 1.5))]
