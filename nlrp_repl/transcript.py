@@ -46,6 +46,7 @@ from nlrp_repl.commands import CommandResult
 from nlrp_repl.domain import SDC
 from nlrp_repl.engine import Reply, Session
 from nlrp_repl.errors import NlrpError
+from nlrp_repl.scene import load_scene
 
 _STOP = re.compile(r"\s*\[stop after (\d+(?:\.\d+)?) s\]\s*$")
 _STOP_MARK = "[stop after"
@@ -137,6 +138,8 @@ def parse(path: Path) -> Transcript:
             continue
         if line.startswith("perception:") and not t.turns:
             t.perception = line.split(":", 1)[1].strip()
+            if t.perception not in ("net", "oracle"):
+                raise NlrpError(f"{path}:{n}: perception is 'net' or 'oracle'; got {t.perception!r}")
             continue
         if line.startswith("jitter:") and not t.turns:
             seed = line.split(":", 1)[1].strip()
@@ -374,7 +377,11 @@ def replay(path: Path, update: bool = False, jitter: int | None = None, outputs:
     t = parse(path)
     mismatches: list[Mismatch] = []
     with tempfile.TemporaryDirectory(prefix="nlrp-replay-") as home:
-        player = Player(t.scene, Path(home), t.perception, t.jitter if jitter is None else jitter, outputs)
+        try:
+            load_scene(t.scene)  # read before anything runs
+            player = Player(t.scene, Path(home), t.perception, t.jitter if jitter is None else jitter, outputs)
+        except NlrpError as exc:  # e.g. a scene that does not exist: say which transcript asked for it
+            raise NlrpError(f"{t.path}: {exc}") from None
         try:
             for turn in t.turns:
                 actual = player.play(turn)

@@ -344,3 +344,19 @@ def test_a_snapshot_failing_after_a_motion_still_prints_the_json_of_what_was_don
     assert [s["status"] for s in result["steps"]] == ["failed"]
     assert "No space left on device" in result["steps"][0]["reason"]
     assert not list(shots.glob("*.tmp"))
+
+
+@pytest.mark.parametrize(
+    ("head", "needle"),
+    [("scene: kitchen", "no scene 'kitchen'"), ("scene: tabletop\nperception: magic", ":2: perception is 'net'")],
+)
+def test_a_transcript_naming_a_bad_scene_or_perception_is_an_error_naming_the_file(
+    tmp_path: Path, head: str, needle: str
+) -> None:
+    from nlrp_repl.errors import NlrpError
+    from nlrp_repl.transcript import replay
+
+    path = tmp_path / "t.nlrp"
+    path.write_text(f"{head}\n\n> move up 1 cm\n  status: done\n")
+    with pytest.raises(NlrpError, match=re.escape(str(path)) + ".*" + re.escape(needle)):
+        replay(path)
