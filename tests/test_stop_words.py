@@ -129,3 +129,36 @@ def test_loading_and_teaching_stay_fast_with_many_taught_words() -> None:
 
     load_s, first_s, next_s = measure(20_000)  # quadratic, this was 3.8 s to load and 14.8 s to teach
     assert load_s < 2.0 and first_s < 1.0 and next_s < 1.0, (load_s, first_s, next_s)
+
+
+@pytest.mark.slow
+def test_ctrl_c_while_the_arm_moves_still_stops_it(tmp_path: Path) -> None:
+    import io
+    import threading
+
+    from prompt_toolkit.output import DummyOutput
+    from rich.console import Console
+
+    from nlrp_repl.shell import Shell
+
+    with create_pipe_input() as pipe:
+        out = io.StringIO()
+        session = Session(tmp_path / "lex")
+        shell = Shell(session, Console(file=out, width=110, color_system=None), pipe, DummyOutput(), background=True)
+        session.world()
+        ticks: list[int] = []
+        session.robot.executor.observers.append(lambda sim: ticks.append(1))
+        loop = threading.Thread(target=shell.run, daemon=True)
+        loop.start()
+        pipe.send_text("move left 25 cm\r")
+        deadline = time.monotonic() + 15
+        while len(ticks) < 200 and time.monotonic() < deadline:
+            time.sleep(0.002)
+        assert shell.moving
+        pipe.send_text("\x03")  # Ctrl-C
+        while shell.moving and time.monotonic() < deadline:
+            time.sleep(0.01)
+        assert "stopping" in out.getvalue() and shell.motion == "stopped"
+        pipe.send_text("\x04")  # Ctrl-D leaves
+        loop.join(10)
+        assert not loop.is_alive()
