@@ -378,11 +378,15 @@ class Session:
                 return self._remember(self._answer(reply))
         return self.carry_out(reply) if reply.status == "parsed" else self._remember(reply)
 
-    def carry_out(self, reply: Reply, start: int = 0) -> Reply:
-        """Execute an understood command (from `understand`) in the world, from clause `start`; one at a time."""
+    def carry_out(self, reply: Reply, start: int = 0, stop_cleared: bool = False) -> Reply:
+        """Execute an understood command (from `understand`) in the world, from clause `start`; one at a time.
+
+        `stop_cleared`: the caller forgot earlier stops when it accepted the command (a console that runs
+        it on another thread), so a stop typed since then — even before this thread starts — halts it.
+        """
         self.pending = None
         with self._lock:
-            return self._remember(self._execute(reply, start))
+            return self._remember(self._execute(reply, start, stop_cleared))
 
     def _remember(self, reply: Reply) -> Reply:
         self.history.append(reply)
@@ -403,9 +407,9 @@ class Session:
         words = [w for w in words if (w,) not in fillers]
         return bool(words) and phrase_key(" ".join(words)) in {phrase_key(s) for s in self.lexicon.triggers.stop}
 
-    def _execute(self, reply: Reply, start: int = 0) -> Reply:
+    def _execute(self, reply: Reply, start: int = 0, stop_cleared: bool = False) -> Reply:
         robot = self.robot
-        if not any(c.event == "Stop" for c in reply.parse.clauses):
+        if not stop_cleared and not any(c.event == "Stop" for c in reply.parse.clauses):
             robot.executor.clear_stop()  # a stop typed from now on, even while planning, halts this command
         checkpoint = robot.checkpoint()
         started = robot.sim.ticks  # motions to look (eyes) count too, not only the clauses' own

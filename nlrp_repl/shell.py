@@ -273,6 +273,9 @@ class Shell:
             self._finished(text, reply, shown=True, spoken=spoken)
             return
         self.motion = "moving"
+        if not any(c.event == "Stop" for c in reply.parse.clauses):
+            # forget earlier stops here, not on the worker: a stop typed before it starts must still halt it
+            self.session.robot.executor.clear_stop()
         if self.background:
             self.worker = threading.Thread(target=self._carry_out, args=(text, reply, spoken, start), daemon=True)
             self.worker.start()
@@ -282,7 +285,7 @@ class Shell:
     def _carry_out(self, text: str, reply: Reply, spoken: bool, start: int = 0) -> None:
         out = self.bg_console if self.background else self.console
         try:
-            done = self.session.carry_out(reply, start)
+            done = self.session.carry_out(reply, start, stop_cleared=True)
         except Exception as exc:
             self.motion = "error"
             out.print(f"[bold red]internal error while moving:[/] {exc!r}")

@@ -162,3 +162,34 @@ def test_ctrl_c_while_the_arm_moves_still_stops_it(tmp_path: Path) -> None:
         pipe.send_text("\x04")  # Ctrl-D leaves
         loop.join(10)
         assert not loop.is_alive()
+
+
+@pytest.mark.slow
+def test_a_stop_typed_before_the_worker_starts_still_halts_the_command(tmp_path: Path) -> None:
+    import io
+
+    from prompt_toolkit.output import DummyOutput
+    from rich.console import Console
+
+    from nlrp_repl.shell import Shell
+
+    with create_pipe_input() as pipe:
+        out = io.StringIO()
+        session = Session(tmp_path / "lex")
+        shell = Shell(session, Console(file=out, width=110, color_system=None), pipe, DummyOutput(), background=True)
+        start = session.world()["tcp"]["position"]
+        execute = session._execute
+
+        def slow_to_start(*args: object, **kwargs: object) -> object:
+            time.sleep(0.3)  # the worker thread is slow to get going (a busy machine)
+            return execute(*args, **kwargs)  # type: ignore[arg-type]
+
+        session._execute = slow_to_start  # type: ignore[method-assign]
+        shell.dispatch("move left 25 cm")
+        shell.dispatch("stop")  # at once: the worker has not even planned yet
+        assert shell.worker is not None
+        shell.worker.join(20)
+        end = session.world()["tcp"]["position"]
+        assert shell.motion == "stopped", out.getvalue()
+        assert abs(end[1] - start[1]) < 0.05
+        shell.close()
