@@ -29,7 +29,7 @@ from nlrp_repl.paths import BASE_LEXICON_DIR
         ("\x00\x01\x02\x7f", "empty"),
         ("grab the 🧸", "object"),
         ("???", "action"),
-        ("1234567", "action"),
+        ("1234567", "1234567"),  # the number named: too large to be an amount
         ("move forward 30 parsecs", "unit"),
     ],
 )
