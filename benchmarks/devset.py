@@ -79,6 +79,18 @@ def got(result: ParseResult, lexicon: Lexicon) -> list[dict[str, Any]]:
     return out
 
 
+def keyword_matcher(lexicon: Lexicon, text: str) -> ParseResult:
+    """The baseline: the first word that names an event, and nothing else (what five minutes of code gets)."""
+    from nlrp_repl.domain import SDC
+
+    for word in phrase_key(text):
+        event = next((k for c, k in lexicon.index.get((word,), ()) if c == "events"), None)
+        if event is not None:
+            level = lexicon.entry("events", event).get("level")
+            return ParseResult(text, "command", (SDC(event, level),))
+    return ParseResult(text, "not_understood")
+
+
 def _same(name: str, want: Any, have: Any) -> bool:
     if name == "object" and isinstance(want, str) and isinstance(have, str):
         return want == have or (want == "Joint" and have.startswith("Joint"))

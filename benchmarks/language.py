@@ -9,6 +9,7 @@ import tempfile
 import time
 from pathlib import Path
 
+from benchmarks import devset
 from nlrp_repl.lexicon import load_lexicon
 from nlrp_repl.nlu import Parser, pipeline
 
@@ -65,7 +66,28 @@ def run() -> list[tuple[str, str]]:
         float(subprocess.run([sys.executable, "-c", code], check=True, capture_output=True, text=True).stdout)
         for _ in range(3)
     ]
+    lexicon = load_lexicon(None)[0]
+    lines = devset.load()
+    ours = devset.score(lexicon, lambda t: parser.parse(t).result, lines)
+    keywords = devset.score(lexicon, lambda t: devset.keyword_matcher(lexicon, t), lines)
+    dev = [
+        (
+            f"dev set ({len(lines)} lines), {field}",
+            f"{ours.rate(field):.1%} (keyword matcher: {keywords.rate(field):.1%})",
+        )
+        for field in devset.FIELDS
+    ]
+    dev += [
+        ("dev set, amounts with units", f"{ours.path_hits}/{ours.paths} = {ours.path_hits / ours.paths:.1%}"),
+        (
+            "dev set, non-commands not acted on",
+            f"{ours.others_not_acted}/{ours.others} = {ours.others_not_acted / ours.others:.1%}"
+            f" (keyword matcher: {keywords.others_not_acted / keywords.others:.1%})",
+        ),
+        ("dev set, commands acted on", f"{ours.commands_acted}/{ours.commands}"),
+    ]
     return [
+        *dev,
         ("commands timed", f"{len(commands)} × 3"),
         (
             "text → SDC, median",

@@ -373,6 +373,8 @@ class Session:
                 reply, start = answered
                 return self.carry_out(reply, start) if reply.status == "parsed" else reply
         reply = self.understand(text)
+        if reply.parse.kind == "negated":
+            return self._remember(replace(reply, world=self.world()))  # nothing moved: the world says so
         if reply.status == "parsed" and reply.parse.kind == "question":
             with self._lock:
                 return self._remember(self._answer(reply))

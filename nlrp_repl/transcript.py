@@ -20,7 +20,7 @@ A transcript is plain text, readable and diffable: the scene, then each input (a
 A `perception: oracle` line after the scene replays with the oracle backend (default: net); a
 `jitter: SEED` line replays on the scene perturbed from SEED (`nlrp replay --jitter SEED` overrides it).
 Facts: `status`, `clause` (event and its fields; path as 0.3m / 15deg), `taught`, `reason`
-(`~text` means "contains"), `holding`, `in: OBJECT CONTAINER`, `on: OBJECT SUPPORT` (`on: X Table`
+(`~text` means "contains"), `answer` (to a question; `~text` too), `holding`, `in: OBJECT CONTAINER`, `on: OBJECT SUPPORT` (`on: X Table`
 for the objects the input names), `next_to: A B` (either order: side by side, at most 6 cm apart,
 for the objects the input names), `tcp: x y z ±tol` [m], `moved: dx dy dz ±tol` [m] (how far the
 TCP went during this input), `joint: N angle ±tol` [deg] (a joint the input names), `yaw: angle ±tol`
@@ -51,7 +51,7 @@ from nlrp_repl.scene import load_scene
 _STOP = re.compile(r"\s*\[stop after (\d+(?:\.\d+)?) s\]\s*$")
 _STOP_MARK = "[stop after"
 FACT_KEYS = (
-    "status", "clause", "taught", "reason", "holding", "in", "on", "next_to",
+    "status", "clause", "taught", "reason", "answer", "holding", "in", "on", "next_to",
     "tcp", "moved", "joint", "yaw", "gripper", "output", "error",
 )  # fmt: skip
 """The facts a transcript may expect (what `facts` produces)."""
@@ -201,6 +201,10 @@ def clause_fact(c: SDC) -> str:
         parts.append(f"attributes={','.join(c.attributes)}")
     if c.path is not None and "path" not in c.defaults:
         parts.append(f"path={c.path.value:.4g}{c.path.unit}")
+    if c.absolute:
+        parts.append("absolute")  # a target ("to 20 degrees"), not a step
+    if not c.object_known:
+        parts.append("object_known=false")
     return " ".join(parts)
 
 
@@ -225,6 +229,8 @@ def facts(
             out.append(("taught", value))
         if reply.reason:
             out.append(("reason", "~" + reply.reason[:60]))
+        if reply.answer:
+            out.append(("answer", "~" + reply.answer[:60]))
     if world is not None:
         named = {c.object for c in reply.parse.clauses if c.object} if reply is not None else set()
         out.append(("holding", world["holding"] or "none"))
@@ -265,7 +271,7 @@ def recorded(reply: Reply | None, turn_facts: list[tuple[str, str]]) -> list[tup
 
 
 def _matches(key: str, expected: str, actual: list[str]) -> bool:
-    if key == "reason" and expected.startswith("~"):
+    if key in ("reason", "answer") and expected.startswith("~"):
         return any(expected[1:].strip() in a.lstrip("~") for a in actual)
     if key == "output" and expected.startswith("~"):
         return any(expected[1:].strip() in a for a in actual)

@@ -166,9 +166,14 @@ def _filler_at(lexicon: Lexicon, lowers: Sequence[str], i: int) -> int:
     return 0
 
 
-@lru_cache(maxsize=8)
 def _fillers(triggers: Triggers) -> frozenset[tuple[str, ...]]:
-    return frozenset(phrase_key(f) for f in triggers.filler)
+    return trigger_keys(triggers, "filler")
+
+
+@lru_cache(maxsize=64)
+def trigger_keys(triggers: Triggers, name: str) -> frozenset[tuple[str, ...]]:
+    """The phrase keys of one list of trigger words (computed once per lexicon snapshot)."""
+    return frozenset(phrase_key(w) for w in getattr(triggers, name))
 
 
 def _unknown_object_noun(tok: Any, lexicon: Lexicon) -> bool:
@@ -729,7 +734,7 @@ class _Filler:
         """The word that makes this clause a prohibition ("don't grab", "never put", "stop grabbing"), if any."""
         doc = self.doc
         verb = doc[ev_m.start]
-        negation = {phrase_key(w) for w in self.lex.triggers.negation}
+        negation = trigger_keys(self.lex.triggers, "negation")
         heads = {verb.i, verb.head.i} if verb.dep_ in ("xcomp", "conj") else {verb.i}
         for k in range(c.start, c.end):
             tok = doc[k]
@@ -739,7 +744,7 @@ class _Filler:
                 if tok.lower_ in ("no", "nothing") and k + 1 < len(doc) and doc[k + 1].is_punct:
                     continue  # "no, grab the cup": a correction, not a prohibition
                 return tok.text
-        stops = {phrase_key(w) for w in self.lex.triggers.stop}
+        stops = trigger_keys(self.lex.triggers, "stop")
         if ev_m.key("events") == "Stop":
             gerund = next((t for t in verb.children if t.tag_ == "VBG" and t.dep_ in ("xcomp", "dobj", "ccomp")), None)
             acts = gerund is not None and any(m.has("objects") and m.start > gerund.i for m in c.mentions)
@@ -778,10 +783,9 @@ class _Filler:
         """The speed the clause's manner words state (slowly 0.5, quickly 1.5), else None."""
         lowers = tuple(self.doc[k].lower_ for k in range(c.start, c.end))
         for name, speed in (("slow", 0.5), ("fast", 1.5)):
-            for phrase in getattr(self.lex.triggers, name):
-                key = phrase_key(phrase)
-                if any(lowers[k : k + len(key)] == key for k in range(len(lowers))):
-                    self.state.note(phrase, "speed", f"{speed:g}× speed: '{phrase}' says how")
+            for key in trigger_keys(self.lex.triggers, name):
+                if key[0] in lowers and any(lowers[k : k + len(key)] == key for k in range(len(lowers))):
+                    self.state.note(" ".join(key), "speed", f"{speed:g}× speed: '{' '.join(key)}' says how")
                     return speed
         return None
 
@@ -942,7 +946,7 @@ class _Filler:
     def _candidate_verb(self, c: Clause) -> Any:
         """The first content word of a clause that the lexicon does not know (the likely verb)."""
         doc, lex = self.doc, self.lex
-        fillers = {phrase_key(f) for f in lex.triggers.filler}
+        fillers = trigger_keys(lex.triggers, "filler")
         taken = {i for m in c.mentions for i in range(m.start, m.end)}
         for k in range(c.start, c.end):
             tok = doc[k]

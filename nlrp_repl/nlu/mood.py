@@ -139,7 +139,8 @@ def question(doc: Any, lexicon: Lexicon) -> Question | None:
     elif first in ("when", "once", "if") and not asked:
         return None  # "when you get a moment, pick up the cup": a command with a condition
     elif not (asked or first in WH_WORDS or (first in AUX_OPENERS and _inverted(doc))):
-        if all(w in GREETINGS or (w,) in {phrase_key(f) for f in lexicon.triggers.filler} for w in words):
+        fillers = {phrase_key(f) for f in lexicon.triggers.filler}
+        if all(w in GREETINGS or (w,) in fillers for w in words):
             return Question("chat")
         if first in ("tell", "show") and any(w in WH_WORDS for w in words[1:3]):
             pass  # "tell me what you see": a question in a command's clothes

@@ -9,6 +9,7 @@ split is a lexicon phrase.
 from __future__ import annotations
 
 import re
+from functools import lru_cache
 
 from nlrp_repl.domain import Inference
 from nlrp_repl.lexicon.model import Lexicon
@@ -187,6 +188,27 @@ def _vocabulary(lexicon: Lexicon) -> dict[str, frozenset[str]]:
     return vocab
 
 
+_INITIALS: dict[int, tuple[object, dict[str, list[str]]]] = {}
+
+
+def _by_initial(vocab: dict[str, frozenset[str]]) -> dict[str, list[str]]:
+    cached = _INITIALS.get(id(vocab))
+    if cached is not None and cached[0] is vocab:
+        return cached[1]
+    out: dict[str, list[str]] = {}
+    for w in vocab:
+        out.setdefault(w[0], []).append(w)
+    if len(_INITIALS) > 8:
+        _INITIALS.clear()
+    _INITIALS[id(vocab)] = (vocab, out)
+    return out
+
+
+@lru_cache(maxsize=8)
+def _filler_words(fillers: tuple[str, ...]) -> frozenset[str]:
+    return frozenset(w for f in fillers for w in f.split())
+
+
 def _is_english(word: str) -> bool:
     from nlrp_repl.nlu.wordnet import wordnet
 
@@ -194,11 +216,15 @@ def _is_english(word: str) -> bool:
 
 
 def _closest(word: str, vocab: dict[str, frozenset[str]], verb_first: bool = False) -> str | None:
-    """The one lexicon word the slip is for; `verb_first`: it opens the command, so an action word wins ties."""
+    """The one lexicon word the slip is for; `verb_first`: it opens the command, so an action word wins ties.
+
+    Slips of the first letter are rare and checking for them costs a pass over the whole vocabulary:
+    only words with the same first letter are candidates.
+    """
     limit = 1 if len(word) <= 7 else 2
     best: list[tuple[int, str]] = []
-    for known in vocab:
-        if abs(len(known) - len(word)) > limit or (known[0] != word[0] and len(word) < 5):
+    for known in _by_initial(vocab).get(word[0], ()):
+        if abs(len(known) - len(word)) > limit:
             continue
         d = _distance(word, known)
         if d <= limit:
@@ -219,7 +245,7 @@ def correct(text: str, lexicon: Lexicon) -> tuple[str, tuple[Inference, ...]]:
     """The text with unambiguous slips corrected, and what was read as what."""
     vocab = _vocabulary(lexicon)
     fixes: list[Inference] = []
-    fillers = {w for f in lexicon.triggers.filler for w in f.split()}
+    fillers = _filler_words(lexicon.triggers.filler)
     first = next((m.start() for m in _WORD.finditer(text) if m.group(0).lower() not in fillers), -1)
 
     def fix(match: re.Match[str]) -> str:
