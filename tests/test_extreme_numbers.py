@@ -7,6 +7,7 @@ states, the joints within their limits, the TCP above the table and no NaN anywh
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Iterator
 
 import numpy as np
@@ -26,6 +27,13 @@ NUMBERS = st.one_of(
     st.integers(min_value=-(10**400), max_value=10**400).map(str),
     st.floats(min_value=-40, max_value=40, allow_nan=False).map(lambda v: f"{v:.1f}"),  # some that can be done
 )
+PLAIN = re.compile(r"-?\d+(\.\d+)?")
+SCALE = {
+    "move forward {x} cm": 0.01,
+    "move joint {n} by {x} degrees": 1.0,
+    "rotate the gripper {x} degrees": 1.0,
+    "move up {x} mm": 0.001,
+}
 TEMPLATES = [
     "move forward {x} cm",
     "move joint {n} by {x} degrees",
@@ -87,5 +95,16 @@ def test_extreme_numbers_are_refused_or_done_exactly_as_said(session: Session, t
         turned = math.degrees(q1[6] - q0[6])  # the wrist carries most of a turn of the gripper
         assert abs(turned) > 0.5 * abs(value) - 1.0, (text, turned)
     else:
-        axis = {"Forward": 0, "Up": 2}[clause.place or ""]
-        assert tcp1[axis] - tcp0[axis] == pytest.approx(value, abs=0.005), (text, reply.changes)
+        axis = {"Forward": 0, "Backward": 0, "Up": 2, "Down": 2}[clause.place or ""]
+        sign = -1 if clause.place in ("Backward", "Down") else 1
+        assert tcp1[axis] - tcp0[axis] == pytest.approx(sign * value, abs=0.005), (text, reply.changes)
+    if PLAIN.fullmatch(x):  # a number as people write it: what was done is that number, never a default
+        stated = float(x) * SCALE[template]
+        if template.startswith("move joint"):
+            moved = math.degrees(q1[int(n) - 1] - q0[int(n) - 1])
+            assert moved == pytest.approx(stated, abs=1.0), (text, reply.changes)
+        elif template.startswith("rotate"):
+            assert reply.changes and f"{stated:+.1f}°" in reply.changes[0], (text, reply.changes)
+        else:
+            axis = 0 if "forward" in template else 2
+            assert tcp1[axis] - tcp0[axis] == pytest.approx(stated, abs=0.005), (text, reply.changes)
