@@ -167,7 +167,7 @@ def cmd_run(args: argparse.Namespace) -> int:
                 if heard is not None:
                     console.print(views.heard(heard))
                 console.print(views.parse_result(reply.parse, tree=False))
-                console.print(views.status_line(reply.status, reply.reason, reply.changes))
+                console.print(views.status_line(reply.status, reply.reason, reply.changes, reply.answer))
                 for path in reply.snapshots:
                     console.print(f"  snapshot: {path}", style="dim")
         world = session.world()

@@ -315,7 +315,9 @@ class Shell:
         self.last = reply.status.replace("_", " ")
         if not (shown and reply.status == "not_understood"):
             console.print(
-                views.reply_outcome(reply.status, reply.reason, reply.changes, reply.snapshots, reply.sim_time_s)
+                views.reply_outcome(
+                    reply.status, reply.reason, reply.changes, reply.snapshots, reply.sim_time_s, reply.answer
+                )
             )
         if reply.parse.suggestions and reply.status == "not_understood":
             console.print(f"  try: {' | '.join(reply.parse.suggestions[:3])}", style="dim")

@@ -33,6 +33,7 @@ STATUS_STYLE = {
     "not_understood": "bold yellow",
     "stopped": "bold yellow",
     "asked": "bold cyan",
+    "answered": "bold cyan",
     "moving": "cyan",
 }
 
@@ -124,11 +125,20 @@ def parse_result(result: ParseResult, tree: bool = True) -> RenderableType:
     parts: list[RenderableType] = [Text(result.text, style="bold")]
     if tree and result.tree:
         parts.append(parse_tree(result.tree))
+    for i in result.inferred:
+        how = "a typing slip" if i.via == "spelling" else "same sense in WordNet"
+        parts.append(Text(f"read '{i.word}' as '{i.meaning}' ({how})", style="dim"))
     if result.kind == "command":
         parts.append(sdc_table(result.clauses))
+        if result.reason:
+            parts.append(Text(result.reason, style="yellow"))  # a dropped prohibition
     elif result.kind == "teach" and result.taught:
         t = result.taught
         parts.append(Text(f"teach: '{t.word}' → {t.meaning or '(forget)'} ({t.category})", style="bold green"))
+    elif result.kind == "question" and result.question is not None:
+        parts.append(Text(f"question about {result.question.topic}: answered, nothing moves", style="bold cyan"))
+    elif result.kind == "negated":
+        parts.append(Text(f"not done: {result.reason}", style="bold yellow"))
     else:
         parts.append(Text(f"not understood: {result.reason}", style="bold yellow"))
     return Group(*parts)
@@ -164,10 +174,10 @@ class LevelMeter:
         self.file.flush()
 
 
-def status_line(status: str, reason: str | None, changes: Sequence[str]) -> Text:
-    """One line for a Reply's outcome: done (what changed), refused (why), taught ..."""
+def status_line(status: str, reason: str | None, changes: Sequence[str], answer: str | None = None) -> Text:
+    """One line for a Reply's outcome: done (what changed), refused (why), answered (the answer), taught ..."""
     text = Text(status.replace("_", " "), style=STATUS_STYLE.get(status, "bold"))
-    detail = "; ".join(changes) if changes else (reason or "")
+    detail = answer or ("; ".join(changes) if changes else (reason or ""))
     if detail:
         text.append(f": {detail}")
     return text
@@ -191,10 +201,15 @@ def half_block(rgb: np.ndarray, width: int = 60) -> Text:
 
 
 def reply_outcome(
-    status: str, reason: str | None, changes: Sequence[str], snapshots: Sequence[str], sim_time_s: float
+    status: str,
+    reason: str | None,
+    changes: Sequence[str],
+    snapshots: Sequence[str],
+    sim_time_s: float,
+    answer: str | None = None,
 ) -> RenderableType:
     """The outcome of a command: the status line, and the snapshot files written."""
-    parts: list[RenderableType] = [status_line(status, reason, changes)]
+    parts: list[RenderableType] = [status_line(status, reason, changes, answer)]
     if sim_time_s:
         parts[0].append(f"  ({sim_time_s:.1f} s simulated)", style="dim")  # type: ignore[union-attr]
     for path in snapshots:
