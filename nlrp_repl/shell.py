@@ -286,6 +286,10 @@ class Shell:
         out = self.bg_console if self.background else self.console
         try:
             done = self.session.carry_out(reply, start, stop_cleared=True)
+        except NlrpError as exc:  # e.g. the snapshot after it could not be written: a message, not a traceback
+            self.motion = "idle"
+            out.print(f"[bold red]error:[/] {exc}")
+            return
         except Exception as exc:
             self.motion = "error"
             out.print(f"[bold red]internal error while moving:[/] {exc!r}")
