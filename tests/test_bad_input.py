@@ -360,3 +360,30 @@ def test_a_transcript_naming_a_bad_scene_or_perception_is_an_error_naming_the_fi
     path.write_text(f"{head}\n\n> move up 1 cm\n  status: done\n")
     with pytest.raises(NlrpError, match=re.escape(str(path)) + ".*" + re.escape(needle)):
         replay(path)
+
+
+def test_a_snapshot_that_fails_after_a_console_command_is_a_message(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import io
+
+    from prompt_toolkit.input import create_pipe_input
+    from prompt_toolkit.output import DummyOutput
+    from rich.console import Console
+
+    import nlrp_repl.robot as robot_module
+    from nlrp_repl.engine import Session
+    from nlrp_repl.errors import NlrpError
+    from nlrp_repl.shell import Shell
+
+    def full(path: Path, rgb: object) -> None:
+        raise NlrpError(f"cannot write the snapshot {path}: No space left on device")
+
+    monkeypatch.setattr(robot_module, "write_png", full)
+    with create_pipe_input() as pipe:
+        out = io.StringIO()
+        session = Session(tmp_path / "lex", snapshots=tmp_path / "shots", perception="oracle")
+        shell = Shell(session, Console(file=out, width=110, color_system=None), pipe, DummyOutput(), background=False)
+        assert shell.dispatch("move up 1 cm")
+        shell.close()
+    assert "error: cannot write the snapshot" in out.getvalue() and "internal error" not in out.getvalue()

@@ -193,26 +193,3 @@ def test_a_stop_typed_before_the_worker_starts_still_halts_the_command(tmp_path:
         assert shell.motion == "stopped", out.getvalue()
         assert abs(end[1] - start[1]) < 0.05
         shell.close()
-
-
-def test_a_snapshot_that_fails_after_a_console_command_is_a_message(tmp_path: Path, monkeypatch) -> None:
-    import io
-
-    from prompt_toolkit.output import DummyOutput
-    from rich.console import Console
-
-    import nlrp_repl.robot as robot_module
-    from nlrp_repl.errors import NlrpError
-    from nlrp_repl.shell import Shell
-
-    def full(path: Path, rgb: object) -> None:
-        raise NlrpError(f"cannot write the snapshot {path}: No space left on device")
-
-    monkeypatch.setattr(robot_module, "write_png", full)
-    with create_pipe_input() as pipe:
-        out = io.StringIO()
-        session = Session(tmp_path / "lex", snapshots=tmp_path / "shots", perception="oracle")
-        shell = Shell(session, Console(file=out, width=110, color_system=None), pipe, DummyOutput(), background=False)
-        assert shell.dispatch("move up 1 cm")
-        shell.close()
-    assert "error: cannot write the snapshot" in out.getvalue() and "internal error" not in out.getvalue()
