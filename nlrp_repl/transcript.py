@@ -19,17 +19,17 @@ A transcript is plain text, readable and diffable: the scene, then each input (a
 
 A `perception: oracle` line after the scene replays with the oracle backend (default: net); a
 `jitter: SEED` line replays on the scene perturbed from SEED (`nlrp replay --jitter SEED` overrides it).
-Facts: `status`, `clause` (event and its fields; path as 0.3m / 15deg), `taught`, `reason`
-(`~text` means "contains"), `answer` (to a question; `~text` too), `holding`, `in: OBJECT CONTAINER`,
-`on: OBJECT SUPPORT` (`on: X Table` for the objects the input names), `next_to: A B` (either order:
-side by side, at most 6 cm apart, for the objects the input names), `tcp: x y z ±tol` [m],
-`moved: dx dy dz ±tol` [m] (how far the TCP went during this input), `joint: N angle ±tol` [deg]
-(a joint the input names), `yaw: angle ±tol` [deg] (the hand's heading, after a turn of the gripper), `gripper: open|closed|partly open` (after
-opening or closing it).  What a user cares about after a task-level input is what is held and
-what is in or on what, so recording leaves out `tcp` there; the position is the point of an
-operational or joint one.  An input may end with `[stop after 0.5 s]` (stop the motion after that
-much simulated time, as a user typing `stop` would), or start with `(spoken)` (the text came from
-speech: replay needs no audio).  `:restart` starts a new session on the same learned words.
+Facts: `status`, `clause` (event and its fields; path as 0.3m / 15deg), `taught`, `reason` (`~text` means
+"contains"), `answer` (to a question; `~text` too), `holding`, `in: OBJECT CONTAINER`, `on: OBJECT SUPPORT`
+(`on: X Table` for the objects the input names), `next_to: A B` (either order: side by side, at most 6 cm
+apart, for the objects the input names), `tcp: x y z ±tol` [m], `moved: dx dy dz ±tol` [m] (how far the TCP
+went during this input), `joint: N angle ±tol` [deg] (a joint the input names), `yaw: angle ±tol` [deg] (the
+hand's heading, after a turn of the gripper), `gripper: open|closed|partly open` (after opening or closing
+it). What a user cares about after a task-level input is what is held and what is in or on what, so recording
+leaves out `tcp` there; the position is the point of an operational or joint one. An input may end with `[stop
+after 0.5 s]` (stop the motion after that much simulated time, as a user typing `stop` would), or start with
+`(spoken)` (the text came from speech: replay needs no audio). `:restart` starts a new session on the same
+learned words.
 """
 
 from __future__ import annotations
