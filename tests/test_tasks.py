@@ -421,3 +421,14 @@ def test_giving_what_is_held_out_already_changes_nothing(world: Robot) -> None:
     run(world, SDC("Give", "task", object="Bottle"))
     again = world.plan(SDC("Give", "task", object="Bottle"))
     assert again.segments == [] and again.summary == "already holding the Bottle out at the hand-over pose"
+
+
+def test_a_push_near_the_base_and_a_tall_thing_pushed_low(world: Robot) -> None:
+    """Close to the robot the fingers must lean into the push from a folded arm; the tall cup still slides."""
+    world.sim.move_object("Cup", (0.33, 0.0), 0.0)
+    world.sim.step(60)
+    start = position(world, "Cup")
+    run(world, SDC("Push", "task", object="Cup", place="Forward", path=Quantity(0.05, "m")))
+    moved = position(world, "Cup") - start
+    assert moved[0] == pytest.approx(0.05, abs=PUSHED_TOLERANCE_M) and abs(moved[1]) < PUSHED_TOLERANCE_M
+    assert tilt_deg(world, "Cup") < 5 and world.holding is None

@@ -2,7 +2,7 @@
 
 Nothing is grasped: the fingers close, come down beside the object on the side away from the push,
 push it along the table by the distance, back off a centimetre and lift away.  The fingers lean
-into the push (`TILT_RAD`) so that their tips, low on the object, touch it first, not the hand:
+into the push (`TILTS_RAD`) so that their tips, low on the object, touch it first, not the hand:
 pushed low, a tall thing slides instead of tipping.  The sweep must stay on the table and clear of
 the other objects seen; every motion goes through the controller's checks.
 """
@@ -24,12 +24,17 @@ from nlrp_repl.robot.plan import Plan, Segment
 if TYPE_CHECKING:
     from nlrp_repl.robot.controller import Controller
 
-TILT_RAD = math.radians(30)
-"""How far the closed fingers lean into the push from straight down."""
-TIP_CORNERS = tuple(
-    np.array(p) for p in ((0.0105, 0, 0.007), (-0.0105, 0, 0.007), (0, 0.017, 0.007), (0, -0.017, 0.007))
+TILTS_RAD = (math.radians(30), math.radians(15), 0.0)
+"""How far the closed fingers lean into the push from straight down, tried in order (near the base
+the arm cannot lean them far; upright, the hand leads, which only a low object passes under)."""
+FINGERS = np.array(
+    [(sx * 0.0105, 0, 0.008) for sx in (1, -1)]
+    + [(sx * 0.011, 0, -0.04) for sx in (1, -1)]
+    + [(0, sy * 0.018, 0.008) for sy in (1, -1)]
+    + [(0, sy * 0.028, -0.04) for sy in (1, -1)]
 )
-"""The lower edges of the closed fingertips, each side, in the TCP frame [m] (measured on the Panda's hull)."""
+"""The closed fingers' outline in the TCP frame (z along the fingers) [m]: their tips, and where they meet the
+hand (they widen upwards) — measured on the Panda's collision hull."""
 TURNS_RAD = (0.0, math.pi, math.pi / 2, -math.pi / 2)
 """Headings of the hand tried, in order, about the push direction: its broad side across the push first
 (the fingertips side by side), then along it (which suits low things: the hand passes over them)."""
@@ -43,6 +48,12 @@ BACK_OFF_M = 0.01
 """After the push, the hand backs off this much before it lifts (not to drag the object up) [m]."""
 FINGERS_HALF_SPAN_M = 0.025
 """Half the width of the fingertips side by side, across the push [m]."""
+TALL_M = 0.05
+"""An object taller than this would meet the hand above the fingers, were it turned along the push [m]."""
+NEARBY_M = 0.12
+"""The hand comes down behind the object from above what stands this near its start [m]..."""
+ABOVE_M = 0.08
+"""... by this much [m]."""
 SWEEP_STEP_M = 0.02
 """The sweep is checked for other objects every this much [m]."""
 
@@ -71,16 +82,20 @@ def reach_along(f: Footprint, direction: np.ndarray, strip_m: float = FINGERS_HA
     return reach
 
 
-def pushing_rotation(direction: np.ndarray, turn_rad: float) -> tuple[np.ndarray, np.ndarray]:
-    """The TCP orientation for a push (fingers down, leaning into it) and the fingertips' leading edge in it."""
+def pushing_rotation(direction: np.ndarray, turn_rad: float, tilt_rad: float) -> tuple[np.ndarray, float, float]:
+    """The TCP orientation for a push (fingers down, leaning into it), and two distances from the TCP [m].
+
+    How far the fingers lead it along the push, and how far their lowest point (a fingertip) is below it.
+    Whether the hand above them would touch the object first is checked on the plan (`_hand_against`).
+    """
     yaw = math.atan2(direction[1], direction[0]) + turn_rad
     yaw = (yaw + math.pi) % (2 * math.pi) - math.pi
     axis = np.cross(np.array([0.0, 0.0, 1.0]), direction)
-    rotation = pin.exp3(axis * TILT_RAD) @ rotation_top_down(yaw)
+    rotation = pin.exp3(axis * tilt_rad) @ rotation_top_down(yaw)
     if rotation[:, 2] @ direction < 0:
-        rotation = pin.exp3(-axis * TILT_RAD) @ rotation_top_down(yaw)
-    lead = max(TIP_CORNERS, key=lambda p: float((rotation @ p) @ direction))
-    return rotation, rotation @ lead
+        rotation = pin.exp3(-axis * tilt_rad) @ rotation_top_down(yaw)
+    outline = FINGERS @ rotation.T
+    return rotation, float(np.max(outline @ direction)), float(-np.min(outline[:, 2]))
 
 
 def _direction(ctrl: Controller, sdc: SDC, key: str, f: Footprint) -> tuple[np.ndarray, float, str]:
@@ -161,15 +176,56 @@ def push(ctrl: Controller, sdc: SDC) -> Plan:
     ctrl.located[key] = ctrl._located_now[key] = f
     direction, length, way = _direction(ctrl, sdc, key, f)
     _check_sweep(ctrl, key, f, direction, length, way)
-    tallest = max((o.top_m for o in ctrl._seen().values()), default=0.0)
     first: Unreachable | None = None
-    for turn in TURNS_RAD:
+    tall = f.top_m - max(f.bottom_m, 0.0) > TALL_M
+    turns = TURNS_RAD[:2] if tall else TURNS_RAD  # the hand along the push would run into a tall thing
+    for tilt, turn in ((tilt, turn) for tilt in TILTS_RAD for turn in turns):
         try:
-            segments = _pushing(ctrl, key, f, direction, length, way, tallest, turn)
+            segments = _pushing(ctrl, key, f, direction, length, way, turn, tilt)
         except Unreachable as exc:
             first = first or exc
             continue
         return Plan(segments, f"{key} pushed {way}")
+    assert first is not None
+    raise first
+
+
+def _approach(
+    ctrl: Controller,
+    q0: np.ndarray,
+    q_start: np.ndarray,
+    start: np.ndarray,
+    rotation: np.ndarray,
+    rise: float,
+    key: str,
+) -> list[Segment]:
+    """From where the arm is to the push's start: over it, then down in a straight line.
+
+    Straight down, or back along the leaning fingers (away from the object as they rise); each planned
+    upwards from the push's start and run backwards (so the arm arrives in the configuration found for
+    the push), or downwards from above.  Near the base one of them may drift into a joint limit where
+    another does not: the first that passes every check is taken.
+    """
+    label = f"coming down behind the {key}"
+    back_up = -rotation[:, 2]
+    first: Unreachable | None = None
+    for way_up in (np.array([0.0, 0.0, 1.0]), back_up):
+        above = start + way_up * rise / way_up[2]
+        for upwards in (True, False):
+            try:
+                if upwards:
+                    rows = ctrl._line(q_start, above, rotation, label).q
+                    assert rows is not None
+                    rows = rows[::-1].copy()
+                else:
+                    q_above = ctrl._ik(above, rotation, q_start, f"moving behind the {key}")
+                    rows = ctrl._line(q_above, start, rotation, label).q
+                    assert rows is not None
+                over = ctrl._joints_to(q0, rows[0], f"moving behind the {key}")
+            except Unreachable as exc:
+                first = first or exc
+                continue
+            return [over, Segment("line", label, q=rows, goal_position=start, goal_rotation=rotation)]
     assert first is not None
     raise first
 
@@ -181,27 +237,29 @@ def _pushing(
     direction: np.ndarray,
     length: float,
     way: str,
-    tallest: float,
     turn_rad: float,
+    tilt_rad: float,
 ) -> list[Segment]:
-    rotation, lead = pushing_rotation(direction, turn_rad)
-    tip = f.center.copy()
-    tip[:2] -= direction[:2] * (reach_along(f, direction) + GAP_M)
-    tip[2] = max(f.bottom_m, 0.0) + TIP_HEIGHT_M
-    start = tip - lead
-    above = start.copy()
-    above[2] = max(tallest, f.top_m) + 0.1
+    table_z = max(f.bottom_m, 0.0)
+    rotation, lead, below = pushing_rotation(direction, turn_rad, tilt_rad)
+    start = f.center.copy()
+    start[:2] -= direction[:2] * (reach_along(f, direction) + GAP_M + lead)
+    start[2] = table_z + TIP_HEIGHT_M + below
+    nearby = [o.top_m for o in ctrl._seen().values() if carrying.distance_to_m(o, start) < NEARBY_M]
+    rise = max([*nearby, f.top_m]) + ABOVE_M - start[2]
     q0 = ctrl.sim.arm_q()
     what = f"pushing the {key} {way}"
-    q_start = ctrl._ik(start, rotation, q0, what)
-    q_above = ctrl._ik(above, rotation, q_start, f"moving behind the {key}")
     segments = [Segment("gripper", "closing the fingers to push", opening_m=0.0)]
-    segments.append(ctrl._joints_to(q0, q_above, f"moving behind the {key}"))
-    down = ctrl._line(q_above, start, rotation, f"coming down behind the {key}")
-    segments.append(down)
+    # the arm's configuration there found by leaning the fingers step by step from straight down: solved
+    # at once, the lean can land in a contorted one that has no room left to come down or push
+    q_start = q0
+    for share in (0.0, 0.5, 1.0):
+        q_start = ctrl._ik(start, pushing_rotation(direction, turn_rad, tilt_rad * share)[0], q_start, what)
+    segments += _approach(ctrl, q0, q_start, start, rotation, rise, key)
+    came_down = segments[-1].q
+    assert came_down is not None
     end = start + direction * (GAP_M + length + SQUEEZE_M)
-    assert down.q is not None
-    along = ctrl._line(down.q[-1], end, rotation, what, ignore=(key,))  # the fingertips touch it: checked below
+    along = ctrl._line(came_down[-1], end, rotation, what, ignore=(key,))  # the fingertips touch it: checked below
     segments.append(along)
     assert along.q is not None
     clash = _hand_against(ctrl, key, along.q[-1], direction * length)
@@ -210,7 +268,7 @@ def _pushing(
     back = ctrl._line(along.q[-1], end - direction * BACK_OFF_M, rotation, "backing off", ignore=(key,))
     segments.append(back)
     assert back.q is not None
-    lift = end - direction * BACK_OFF_M
-    lift[2] = max(f.top_m, end[2]) + 0.08
-    segments.append(ctrl._line(back.q[-1], lift, rotation, f"lifting away from the {key}", ignore=(key,)))
+    away = end - direction * BACK_OFF_M
+    away[2] = max(f.top_m, end[2]) + 0.08
+    segments.append(ctrl._line(back.q[-1], away, rotation, f"lifting away from the {key}", ignore=(key,)))
     return segments
