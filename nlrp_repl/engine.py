@@ -375,19 +375,20 @@ class Session:
         reply = self.understand(text)
         if reply.parse.kind == "negated":
             return self._remember(replace(reply, world=self.world()))  # nothing moved: the world says so
-        if reply.status == "parsed" and reply.parse.kind == "question":
-            with self._lock:
-                return self._remember(self._answer(reply))
         return self.carry_out(reply) if reply.status == "parsed" else self._remember(reply)
 
     def carry_out(self, reply: Reply, start: int = 0, stop_cleared: bool = False) -> Reply:
         """Execute an understood command (from `understand`) in the world, from clause `start`; one at a time.
+
+        A question is answered instead (status "answered"); nothing moves for it.
 
         `stop_cleared`: the caller forgot earlier stops when it accepted the command (a console that runs
         it on another thread), so a stop typed since then — even before this thread starts — halts it.
         """
         self.pending = None
         with self._lock:
+            if reply.parse.kind == "question":
+                return self._remember(self._answer(reply))  # answered from what is seen; nothing moves
             return self._remember(self._execute(reply, start, stop_cleared))
 
     def _remember(self, reply: Reply) -> Reply:

@@ -242,13 +242,14 @@ class Shell:
                 return self._command(text)
             if text.endswith("?") and len(text) > 1:
                 result = self.session.explain(text.rstrip("?"))
-                self.console.print(views.parse_result(result, tree=self.session.settings.tree))
-                self.console.print(views.explanation(result.explanation))
-                return True
+                if result.kind != "question":  # "grab the bottle?": how it would be understood
+                    self.console.print(views.parse_result(result, tree=self.session.settings.tree))
+                    self.console.print(views.explanation(result.explanation))
+                    return True
             if self.moving:
                 self.console.print("[yellow]the arm is moving:[/] say 'stop' first, or wait until it is done")
                 return True
-            self._english(text, spoken)
+            self._english(text, spoken)  # a question ("what do you see?") is answered, never acted on
         except NlrpError as exc:
             self.console.print(f"[bold red]error:[/] {exc}")
         except Exception as exc:  # the loop goes on; nothing learned or done is lost

@@ -175,6 +175,21 @@ def test_explain_and_trailing_question_mark_do_not_execute(tmp_path: Path) -> No
         shell.close()
 
 
+def test_a_question_is_answered_and_a_prohibition_refused_in_the_console(tmp_path: Path) -> None:
+    with create_pipe_input() as pipe:
+        shell, out = make_shell(tmp_path, pipe)
+        shell.session.set_perception("oracle")
+        shell.dispatch("what do you see?")
+        joints = shell.session.world()["joints_deg"]
+        shell.dispatch("don't grab the bottle")
+        after = shell.session.world()
+        shell.close()
+    text = out.getvalue()
+    assert "answered: I see" in text and "teddy bear" in text
+    assert "not done: 'don't grab the bottle' says not to" in text
+    assert after["holding"] is None and after["joints_deg"] == joints
+
+
 @pytest.mark.slow
 def test_end_to_end_in_a_pseudo_terminal(tmp_path: Path) -> None:
     env = dict(os.environ, NLRP_HOME=str(tmp_path), TERM="xterm", COLUMNS="120", LINES="40")
