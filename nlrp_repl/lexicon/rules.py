@@ -68,6 +68,7 @@ class WordRules:
         for kind, phrases in (("function", self.function), ("negation", self.negation), ("stop", self.stop)):
             self.forbidden.update(dict.fromkeys(phrases, kind))  # stop wins where a phrase is in several
         self.longest = max((len(k) for k in self.forbidden), default=1)
+        self._tokens = {token for phrase in self.forbidden for token in phrase}
         self._problems: dict[str, str | None] = {}
 
     @staticmethod
@@ -102,7 +103,9 @@ class WordRules:
                 " (hyphens and apostrophes allowed), e.g. 'yank' or 'pick up'"
             )
         key = phrase_key(word)
-        variants = {key, phrase_key(word.replace("'", ""))}
+        variants = [key, phrase_key(word.replace("'", ""))] if "'" in word else [key]
+        if not any(token in self._tokens for variant in variants for token in variant):
+            variants = []  # no token of it is in any forbidden phrase: the usual case, decided at once
         found: list[tuple[int, tuple[str, ...], bool]] = []
         for variant in variants:
             for span in _spans(variant, self.longest):
