@@ -7,14 +7,18 @@ import math
 import re
 import shutil
 from pathlib import Path
+from typing import get_args
 
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from nlrp_repl.domain import Kind
 from nlrp_repl.errors import LexiconError
 from nlrp_repl.lexicon import load_lexicon
 from nlrp_repl.paths import BASE_LEXICON_DIR
+
+KINDS = get_args(Kind)
 
 
 @pytest.mark.parametrize(
@@ -48,9 +52,11 @@ def test_binary_junk_decoded_is_handled(parser) -> None:
 @given(st.text(max_size=200))
 def test_random_text_never_raises(parser, text: str) -> None:
     result = parser.parse(text).result
-    assert result.kind in ("command", "teach", "not_understood")
-    if result.kind == "not_understood":
+    assert result.kind in KINDS
+    if result.kind in ("not_understood", "negated"):
         assert result.reason
+    elif result.kind == "question":
+        assert result.question is not None and not result.clauses  # answered, never acted on
     else:
         assert result.clauses or result.taught
 
@@ -98,7 +104,7 @@ WORDS = [
 @given(st.lists(st.sampled_from(WORDS), max_size=14))
 def test_random_lexicon_word_salad_never_raises(parser, words: list[str]) -> None:
     result = parser.parse(" ".join(words)).result
-    assert result.kind in ("command", "teach", "not_understood")
+    assert result.kind in KINDS
     for clause in result.clauses:
         assert clause.event and clause.level in ("task", "operational", "joint", "action")
         if clause.joint is not None:
