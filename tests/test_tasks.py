@@ -234,7 +234,7 @@ def test_reaching_what_is_not_there_is_refused(world: Robot) -> None:
     ("key", "place", "axis", "amount"),
     [
         ("Bottle", "Left", 1, 0.10),
-        ("Bottle", "Forward", 0, 0.08),
+        ("Cup", "Backward", 0, -0.08),
         ("Book", "Backward", 0, -0.05),
         ("Book", "Right", 1, -0.08),
     ],

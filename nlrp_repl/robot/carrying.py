@@ -34,6 +34,9 @@ SPOT_GAP_M = 0.015
 """The least gap between the object put down and any other object [m]."""
 TABLE_MARGIN_M = 0.02
 """The object put down stays this far inside the table's edge [m]."""
+CARRY_SPEED = 0.4
+"""The share of the joints' top speeds the object is carried at: faster, it tilts in the grip and stays so
+(a round thing pivots about the line between the fingers), and lands a centimetre off."""
 DEFAULT_LENGTH_M = 0.10
 """When neither the command nor the lexicon gives a length."""
 
@@ -161,7 +164,7 @@ def put_down(ctrl: Controller, held: InHand, spot: np.ndarray, words: str) -> li
             q = seg.q[-1]
         above = np.array([target[0], target[1], carry_z])
         q_above = ctrl._ik(above, rotation, q, f"carrying the {held.key} {words}")
-        segments.append(ctrl._joints_to(q, q_above, f"carrying the {held.key} {words}", ignore=load))
+        segments.append(ctrl._joints_to(q, q_above, f"carrying the {held.key} {words}", load, CARRY_SPEED))
         down = ctrl._line(q_above, target, rotation, f"lowering the {held.key} {words}", ignore=load)
         segments.append(down)
         segments.append(Segment("gripper", "letting go", opening_m=0.08, effect="release"))
