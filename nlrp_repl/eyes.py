@@ -24,8 +24,22 @@ from nlrp_repl.perception.locate import deproject
 HELD_M = 0.18
 """Points this near the fingers, while the hand holds something, are what it holds (a held bottle
 hangs up to 14 cm below them)."""
+FRAGMENT_SHARE = 0.25
+"""A detection with less than this share of another's pixels, of the same body, is a fragment of it."""
 SAME_OBJECT_M = 0.06
 """A detection this near a body's position is that body (when a scene holds several of a kind)."""
+
+
+def _better(d: Any, other: Any) -> bool:
+    """Of two detections of one body: the whole one, unless it is a fragment of the other.
+
+    A box the arm hides in part leaves a speck of its floor between the fingers that is seen whole;
+    the speck is not the box.
+    """
+    size, other_size = int(d.pixels.sum()), int(other.pixels.sum())
+    if min(size, other_size) < FRAGMENT_SHARE * max(size, other_size):
+        return size > other_size
+    return (d.graspable, size) > (other.graspable, other_size)
 
 
 class Eyes:
@@ -84,11 +98,11 @@ class Eyes:
         while the hand holds something: what it holds fills its view (and is no object on the table).
         move=False: only from where the arm is.
         """
-        hand = self.robot.controller.holding is None
+        hand = self.robot.controller.holding is None and "hand" in self.robot.scene.cameras
         yield "bird", self.look("bird")
         if hand:
             yield "hand", self.look("hand")
-        if not move:
+        if not move or "view" not in self.robot.scene.poses_deg:  # a scene without a viewing pose: no swing
             return
         outcome = self.robot.execute(self.robot.controller.view_plan())
         if outcome.status != "done":
@@ -151,7 +165,7 @@ class Eyes:
         return best
 
     def _names(self, look: Seen, objects: list[Any]) -> dict[str, Any]:
-        """A look's detections by scene name: each to the body of its kind nearest it (the larger of two)."""
+        """A look's detections by scene name: each to the body of its kind nearest it (of two, the better)."""
         sim = self.robot.sim
         named: dict[str, Any] = {}
         for d in look.detections:
@@ -159,7 +173,7 @@ class Eyes:
             if not names:
                 continue
             name = min(names, key=lambda n: float(np.linalg.norm(sim.footprint(n).center[:2] - d.center[:2])))
-            if name not in named or (d.graspable, d.pixels.sum()) > (named[name].graspable, named[name].pixels.sum()):
+            if name not in named or _better(d, named[name]):
                 named[name] = d
         return named
 

@@ -33,6 +33,12 @@ LIFT_M = 0.15
 OPENING_M = 0.08
 IK_TOLERANCE_M = 1e-3
 CHECK_EVERY = 6
+RELEASE_GAP_M = 0.012
+"""The held object's bottom is this far above where it goes when the fingers open [m]."""
+CONTAINER_FLOOR_M = 0.012
+"""A container's floor above its bottom [m]."""
+PLACE_TURNS_RAD = (0.0, math.pi / 2, -math.pi / 2)
+"""Turns of the held object about the vertical tried, in order, when it would not fit where it goes as held."""
 HOLDING_SPEED = 0.3
 """The share of the joints' top speeds used to move to look while holding something."""
 
@@ -45,6 +51,15 @@ class GraspPose:
     yaw_rad: float
     width_m: float
     height_above_bottom_m: float
+
+
+@dataclass(frozen=True)
+class Release:
+    """Where to let go of the held object: the TCP there [m], how to say it, what the object then rests on."""
+
+    tcp_m: np.ndarray
+    words: str
+    support: str
 
 
 def _fmt_m(value: float) -> str:
@@ -152,8 +167,14 @@ class Controller:
 
     # -- checks -----------------------------------------------------------------------------
 
-    def _check(self, q: np.ndarray, what: str, ignore: tuple[str, ...] = ()) -> None:
-        """Joint limits and collisions along a sampled trajectory; Unreachable names the first problem."""
+    def _check(
+        self, q: np.ndarray, what: str, ignore: tuple[str, ...] = (), load_ignore: tuple[str, ...] | None = None
+    ) -> None:
+        """Joint limits and collisions along a sampled trajectory; Unreachable names the first problem.
+
+        What the hand holds is carried along and checked too (unless `ignore` names it: it is let go of
+        first), against everything but `load_ignore` (default: `ignore`) and what it touches already.
+        """
         lower, upper = self.sim.lower, self.sim.upper
         bad = np.where((q < lower - 1e-6) | (q > upper + 1e-6))
         if bad[0].size:
@@ -174,17 +195,28 @@ class Controller:
                 for link in (*self.sim.finger_links, self.sim.hand_link)
             )
         }
+        load = self.holding if self.holding in self.sim.bodies and self.holding not in ignore else None
+        load_ignore_ids: set[int] = set()
+        if load is not None:
+            names = ignore if load_ignore is None else load_ignore
+            load_ignore_ids = {self.sim.bodies[k] for k in names if k in self.sim.bodies} | self.sim.touching(load)
+            grip = self.sim.grip_of(load)
         state = self.sim.save()
         try:
             samples = [*range(0, len(q), CHECK_EVERY), len(q) - 1]
             for i in samples:
-                for j, v in zip(self.sim.arm, q[i], strict=True):
-                    self.sim.p.resetJointState(self.sim.robot, j, float(v))
+                self.sim.pose_arm(q[i])
                 hits = self.sim.robot_hits(ignore_ids)
                 if hits:
                     link, body = hits[0]
                     where = "the table" if body == "Table" else f"the {body}"
                     raise Unreachable(f"{what} would hit {where} (with {link}); nothing moved")
+                if load is not None:
+                    self.sim.carry(load, grip)
+                    knocked = self.sim.body_hits(load, load_ignore_ids)
+                    if knocked:
+                        where = "the table" if knocked[0] == "Table" else f"the {knocked[0]}"
+                        raise Unreachable(f"{what} would knock the {load} in the hand against {where}; nothing moved")
         finally:
             self.sim.restore(state)
             self.sim.forget(state)
@@ -207,7 +239,13 @@ class Controller:
             )
 
     def _line(
-        self, q0: np.ndarray, position: np.ndarray, rotation: np.ndarray, what: str, ignore: tuple[str, ...] = ()
+        self,
+        q0: np.ndarray,
+        position: np.ndarray,
+        rotation: np.ndarray,
+        what: str,
+        ignore: tuple[str, ...] = (),
+        load_ignore: tuple[str, ...] | None = None,
     ) -> Segment:
         self._reachable(position, what)
         line = traj.cartesian_line(self.kin, q0, position, rotation, self.sim.hz)
@@ -216,7 +254,7 @@ class Controller:
                 f"{what} is out of reach along a straight line: the arm's joint limits stop it"
                 f" {_fmt_m(line.worst_error_m)} short of the path"
             )
-        self._check(line.q, what, ignore)
+        self._check(line.q, what, ignore, load_ignore)
         return Segment("line", what, q=line.q, goal_position=position, goal_rotation=rotation)
 
     def _joints_to(
@@ -432,16 +470,24 @@ class Controller:
                 return spot
         raise Unreachable(f"there is no free spot {self._rel_words(relation)} the {key}")
 
-    def _spot_inside(self, container: str) -> np.ndarray:
-        """The point of the container's floor farthest from what is already in it."""
+    def _spots_inside(self, container: str) -> list[np.ndarray]:
+        """Points of the container's floor to let go above, best first.
+
+        As one packs a box: the first thing towards a corner (the one nearest the robot first), so that
+        the rest of the floor stays free; later ones as far as can be from what is already in it.  Spots
+        at 0.4 and 0.2 of the way to each corner and side, and the middle; those where the hand or
+        what it holds would touch the box or its contents are ruled out by the plan's checks.
+        """
         box, seen = self._seen_place(container)
-        center, quarter = box.center[:2], box.half_extents() / 2
+        center, half = box.center[:2], box.half_extents()
         contents = [seen[k].center[:2] for k in self._contents(container)]
+        ways = ((1, 1), (1, -1), (-1, 1), (-1, -1), (1, 0), (-1, 0), (0, 1), (0, -1))
+        candidates = [center + half * share * np.array(d) for share in (0.4, 0.2) for d in ways] + [center]
         if not contents:
-            return center
-        offsets = ((0, 0), (1, 1), (1, -1), (-1, 1), (-1, -1), (1, 0), (-1, 0), (0, 1), (0, -1))
-        candidates = [center + quarter * np.array(d) for d in offsets]
-        return max(candidates, key=lambda p: min(float(np.linalg.norm(p - c)) for c in contents))
+            return sorted(
+                candidates, key=lambda p: (-round(float(np.linalg.norm(p - center)), 3), float(np.linalg.norm(p)))
+            )
+        return sorted(candidates, key=lambda p: -min(float(np.linalg.norm(p - c)) for c in contents))
 
     @staticmethod
     def _rel_words(relation: str) -> str:
@@ -458,15 +504,19 @@ class Controller:
             "Below": "below",
         }.get(relation, relation.lower())
 
-    def release_target(self, sdc: SDC, held: str) -> tuple[np.ndarray, str]:
+    def release_target(self, sdc: SDC, held: str) -> Release:
         """Where the TCP must be to let go of the held object for this SDC, and how to say it."""
+        return self.release_targets(sdc, held)[0]
+
+    def release_targets(self, sdc: SDC, held: str) -> list[Release]:
+        """Where the TCP may be to let go of the held object for this SDC, best first, and how to say it."""
         size = self.located.get(held) or self.sim.footprint(held)  # what the hand took without looking: its shape
         half_width = max(size.narrow_m, size.wide_m) / 2
         tcp = self.kin.fk(self.sim.arm_q()).translation
         relation, place = sdc.relation, sdc.place
-        lift = self.grasp_offset_m + 0.012
+        lift = self.grasp_offset_m + RELEASE_GAP_M
         if place in ("Down", "Table") or (relation is None and place is None):
-            return np.array([tcp[0], tcp[1], lift]), "onto the table"
+            return [Release(np.array([tcp[0], tcp[1], lift]), "onto the table", "Table")]
         if place in self.directions:
             raise Unreachable(f"put it where? '{place.lower()}' is a direction; say e.g. 'in the box' or 'on the book'")
         assert place is not None
@@ -486,11 +536,13 @@ class Controller:
                 relation = "On"
             f, _ = self._seen_place(place)
             if kind == "container":
-                spot = self._spot_inside(place)
-                return np.array([spot[0], spot[1], f.bottom_m + 0.012 + lift]), f"into the {place}"
-            return np.array([f.center[0], f.center[1], f.top_m + lift]), f"onto the {place}"
+                z = f.bottom_m + CONTAINER_FLOOR_M + lift
+                return [
+                    Release(np.array([p[0], p[1], z]), f"into the {place}", place) for p in self._spots_inside(place)
+                ]
+            return [Release(np.array([f.center[0], f.center[1], f.top_m + lift]), f"onto the {place}", place)]
         spot = self._beside(place, relation, half_width)
-        return np.array([spot[0], spot[1], lift]), f"{self._rel_words(relation)} the {place}"
+        return [Release(np.array([spot[0], spot[1], lift]), f"{self._rel_words(relation)} the {place}", "Table")]
 
     def _place(self, sdc: SDC) -> Plan:
         if sdc.object is not None and sdc.object == sdc.place:
@@ -508,12 +560,43 @@ class Controller:
         if self.holding is None:
             raise Unreachable("the hand holds nothing to put down; grab something first (e.g. 'grab the cup')")
         held = self.holding
-        target, words = self.release_target(sdc, held)
+        releases = self.release_targets(sdc, held)
+        place = sdc.place if sdc.place in self.sim.bodies else None  # not 'Down', 'Table'
+        inside = self._contents(place) if place is not None and self.kinds.get(place) == "container" else ()
+        # Where the hand touches nothing, if there is such a spot; else (a small box with a tall thing in it)
+        # where only the hand brushes what is in the box.  What the hand holds touches nothing either way.
+        problem: Unreachable | None = None
+        for brushed in ((), inside) if inside else ((),):
+            problem = None
+            for release in releases:
+                for turn in PLACE_TURNS_RAD:
+                    try:
+                        return self._place_at(held, place, release, turn, brushed)
+                    except Unreachable as exc:
+                        problem = problem or exc
+        assert problem is not None
+        raise problem
+
+    def _place_at(
+        self, held: str, place: str | None, release: Release, turn_rad: float, brushed: tuple[str, ...]
+    ) -> Plan:
+        """Carry the held object above the target, turned about the vertical by `turn_rad`, lower it, let go.
+
+        The hand may brush the `brushed` objects (what is in the box) on the way down and back up; what it
+        holds touches nothing on its way.
+        """
+        target, words = release.tcp_m, release.words
         q0 = self.sim.arm_q()
         current = self.kin.fk(q0)
-        place = sdc.place if sdc.place in self.sim.bodies else None  # not 'Down', 'Table'
         tallest = max((f.top_m for f in self._seen(place).values()), default=0.0)
         carry_z = max(current.translation[2], target[2] + APPROACH_M, tallest + 0.1 + self.grasp_offset_m)
+        c, s = math.cos(turn_rad), math.sin(turn_rad)
+        rotation = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]) @ current.rotation
+        lowering = f"lowering the {held} {words}"
+        # first, cheaply, whether the hand and what it holds fit there at all (most spots that fail, fail there)
+        q_there = self._ik(target, rotation, q0, lowering)
+        self._check(q_there[None, :], lowering, ignore=(place or "", *brushed), load_ignore=())
+        self._sits_flat(held, q_there, lowering)
         segments: list[Segment] = []
         q = q0
         if carry_z > current.translation[2] + 0.01:
@@ -524,24 +607,30 @@ class Controller:
             assert seg.q is not None
             q = seg.q[-1]
         above = np.array([target[0], target[1], carry_z])
-        q_above = self._ik(above, current.rotation, q, f"carrying the {held} {words}")
+        q_above = self._ik(above, rotation, q, f"carrying the {held} {words}")
         segments.append(self._joints_to(q, q_above, f"carrying the {held} {words}"))
-        inside = (
-            self._contents(sdc.place)
-            if sdc.place in self.sim.bodies and self.kinds.get(sdc.place) == "container"
-            else ()
-        )
-        down = self._line(
-            q_above, target, current.rotation, f"lowering the {held} {words}", ignore=(sdc.place or "", *inside)
-        )
+        down = self._line(q_above, target, rotation, lowering, ignore=(place or "", *brushed), load_ignore=())
+        down.lands = release.support
         segments.append(down)
         segments.append(Segment("gripper", "letting go", opening_m=OPENING_M, effect="release"))
         assert down.q is not None
         retreat = target + np.array([0.0, 0.0, APPROACH_M])
-        segments.append(
-            self._line(down.q[-1], retreat, current.rotation, "backing away", ignore=(held, sdc.place or "", *inside))
-        )
+        segments.append(self._line(down.q[-1], retreat, rotation, "backing away", ignore=(held, place or "", *brushed)))
         return Plan(segments, f"{held} put {words}")
+
+    def _sits_flat(self, held: str, q: np.ndarray, what: str) -> None:
+        """Whether the held object, let go with the arm at q, would land flat (not on a wall or a neighbour's edge)."""
+        grip = self.sim.grip_of(held)
+        state = self.sim.save()
+        try:
+            self.sim.pose_arm(q)
+            self.sim.carry(held, grip)
+            leans_on = self.sim.landing_hits(held, RELEASE_GAP_M + 0.002, set())
+        finally:
+            self.sim.restore(state)
+            self.sim.forget(state)
+        if leans_on:
+            raise Unreachable(f"{what}: let go there, the {held} would lean on the {leans_on[0]}; nothing moved")
 
     def _precheck_place(self, sdc: SDC, key: str) -> None:
         """Check, before grabbing in order to place, that the place exists and is in reach.
@@ -553,8 +642,8 @@ class Controller:
         saved_holding, saved_offset = self.holding, self.grasp_offset_m
         self.holding, self.grasp_offset_m = key, self.grasp_pose(key).height_above_bottom_m
         try:
-            target, words = self.release_target(sdc, key)
-            self._reachable(target + np.array([0.0, 0.0, APPROACH_M]), f"putting the {key} {words}")
+            release = self.release_target(sdc, key)
+            self._reachable(release.tcp_m + np.array([0.0, 0.0, APPROACH_M]), f"putting the {key} {release.words}")
         finally:
             self.holding, self.grasp_offset_m = saved_holding, saved_offset
 
@@ -584,7 +673,7 @@ class Controller:
         if self.holding is None:
             return Plan([self._joints_to(q0, q1, "moving to look")], "looked from above")
         # holding something: slowly, or the swing shakes it loose
-        return Plan([self._joints_to(q0, q1, "moving to look", (self.holding,), HOLDING_SPEED)], "looked from above")
+        return Plan([self._joints_to(q0, q1, "moving to look", (), HOLDING_SPEED)], "looked from above")
 
     def _recover(self, sdc: SDC) -> Plan:
         segments = []

@@ -17,6 +17,7 @@ from nlrp_repl.robot import trajectory as traj
 from nlrp_repl.robot.controller import Controller
 from nlrp_repl.robot.plan import Segment
 from nlrp_repl.robot.sim import Sim
+from nlrp_repl.robot.world import relations
 
 SETTLE_S = 0.25
 GRIPPER_MAX_S = 1.2
@@ -139,14 +140,36 @@ class Executor:
         self.sim.command_arm(self.target_q)
 
     def _still_held(self, seg: Segment) -> str | None:
-        """After a motion while holding: the object must still be between the fingers."""
+        """After a motion while holding: the object must still be between the fingers.
+
+        One that left them while being lowered to where it goes, and rests there, was put there a little
+        early (a finger opens on it, or it met what is already in the box): that is no slip.  A real slip
+        says where the object ended.
+        """
         key = self.controller.holding
         if key is None or seg.kind == "gripper":
             return None
         if any(self.sim.fingers_touching(key)):
             return None
         self.controller.holding = None
-        return f"the {key} slipped out of the hand while {seg.label}"
+        rests = self._resting_place(key)
+        if seg.lands is not None and rests == seg.lands:
+            return None
+        return f"the {key} slipped out of the hand while {seg.label}; it is now {self._where(key, rests)}"
+
+    def _resting_place(self, key: str) -> str | None:
+        """What a let-go object is in or on now (its container first), None if neither."""
+        containers = {k for k in self.sim.object_keys() if self.controller.kinds.get(k) == "container"}
+        rel = relations(self.sim, containers, None)[key]
+        return rel["in"] or rel["on"]
+
+    def _where(self, key: str, rests: str | None) -> str:
+        """Where a let-go object is, in words: "in the Box", "on the Table", "against the Bottle"."""
+        if rests is not None:
+            return f"{'in' if self.controller.kinds.get(rests) == 'container' else 'on'} the {rests}"
+        names = {body: name for name, body in self.sim.bodies.items()}
+        against = sorted(names[b] for b in self.sim.touching(key) if b in names)
+        return f"against the {' and the '.join(against)}" if against else "off the table"
 
     def _effect(self, seg: Segment) -> str | None:
         """Apply a segment's effect on what the hand holds; a reason if the grasp failed."""
@@ -164,7 +187,8 @@ class Executor:
             state = sim.object_state(key)
             if state.aabb_min[2] < 0.03 or not any(sim.fingers_touching(key)):
                 c.holding = None
-                return f"the {key} slipped out of the hand while lifting"
+                where = self._where(key, self._resting_place(key))
+                return f"the {key} slipped out of the hand while lifting; it is now {where}"
         elif kind == "close" and c.holding is None:
             for other in sim.object_keys():
                 if c.kinds.get(other) == "scene" and all(sim.fingers_touching(other)):

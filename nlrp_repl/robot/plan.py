@@ -16,6 +16,7 @@ class Segment:
     `q` is the sampled trajectory (one row per tick), computed and checked at plan time;
     it is recomputed from the current state when a stopped plan resumes.
     `effect` is applied when the segment completes: "grasp:KEY", "release", "lift:KEY".
+    A held object that leaves the fingers during a segment that `lands` it where it goes is placed, not lost.
     """
 
     kind: str
@@ -27,6 +28,8 @@ class Segment:
     opening_m: float = 0.08
     force_n: float = 40.0
     effect: str | None = None
+    lands: str | None = None
+    """For a lowering to a place: what the held object rests on at its end ("Box", "Book", "Table")."""
 
 
 @dataclass

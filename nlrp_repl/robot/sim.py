@@ -25,6 +25,8 @@ from nlrp_repl.scene import Scene, SceneObject
 HZ = 240
 GRIPPER_FORCE_N = 40.0
 FINGER_MAX_M = 0.04
+LANDING_STEP_M = 0.003
+"""A let-down object touching something this much above its lowest touch would not sit flat [m]."""
 
 
 @contextlib.contextmanager
@@ -318,6 +320,62 @@ class Sim:
                     continue  # the fixed base stands on the table
                 hits.append((links.get(pt[3], str(pt[3])), names.get(body, key)))
         return hits
+
+    def pose_arm(self, q: np.ndarray) -> None:
+        """Put the arm at q at once, with no physics and no motor targets (for checks between save and restore)."""
+        for j, v in zip(self.arm, q, strict=True):
+            self.p.resetJointState(self.robot, j, float(v))
+
+    def landing_hits(self, key: str, drop_m: float, ignore: set[int]) -> list[str]:
+        """The bodies an object, let down `drop_m` from where it is, would touch above what it lands on.
+
+        What it lands on is where the lowest touch is; a touch higher up (a box's wall, a neighbour's
+        side) means it would not sit flat.  The object is moved: call between save and restore.
+        """
+        body = self.bodies[key]
+        pos, orn = self.p.getBasePositionAndOrientation(body)
+        self.p.resetBasePositionAndOrientation(body, [pos[0], pos[1], pos[2] - drop_m], orn)
+        self.p.performCollisionDetection()
+        touches = [
+            (pt[6][2], name)
+            for name, other in self.bodies.items()
+            if other not in ignore and other not in (body, self.robot)
+            for pt in self.p.getClosestPoints(body, other, 0.0)
+        ]
+        if not touches:
+            return []
+        floor = min(z for z, _ in touches)
+        return sorted({name for z, name in touches if z > floor + LANDING_STEP_M})
+
+    def grip_of(self, key: str) -> tuple[Any, Any]:
+        """How the hand holds an object now: the object's pose in the TCP's frame (position, quaternion)."""
+        state = self.p.getLinkState(self.robot, self.tcp_link, computeForwardKinematics=True)
+        inv_pos, inv_orn = self.p.invertTransform(state[4], state[5])
+        pos, orn = self.p.getBasePositionAndOrientation(self.bodies[key])
+        return self.p.multiplyTransforms(inv_pos, inv_orn, pos, orn)
+
+    def carry(self, key: str, grip: tuple[Any, Any]) -> None:
+        """Put an object where the hand, as it is now, holds it by `grip` (for checks: physics is not stepped)."""
+        state = self.p.getLinkState(self.robot, self.tcp_link, computeForwardKinematics=True)
+        pos, orn = self.p.multiplyTransforms(state[4], state[5], grip[0], grip[1])
+        self.p.resetBasePositionAndOrientation(self.bodies[key], pos, orn)
+
+    def touching(self, key: str) -> set[int]:
+        """The bodies an object touches now (the robot aside)."""
+        body = self.bodies[key]
+        return {pt[2] for pt in self.p.getContactPoints(bodyA=body) if pt[2] != self.robot}
+
+    def body_hits(self, key: str, ignore: set[int], margin_m: float = 0.0) -> list[str]:
+        """The names of the bodies an object is closer than margin to (the robot and `ignore` bodies aside)."""
+        self.p.performCollisionDetection()
+        body = self.bodies[key]
+        return [
+            name
+            for name, other in self.bodies.items()
+            if other not in ignore
+            and other not in (body, self.robot)
+            and self.p.getClosestPoints(body, other, margin_m)
+        ]
 
     def save(self) -> int:
         """Save the whole physics state in memory; returns its id."""
