@@ -432,3 +432,13 @@ def test_a_push_near_the_base_and_a_tall_thing_pushed_low(world: Robot) -> None:
     moved = position(world, "Cup") - start
     assert moved[0] == pytest.approx(0.05, abs=PUSHED_TOLERANCE_M) and abs(moved[1]) < PUSHED_TOLERANCE_M
     assert tilt_deg(world, "Cup") < 5 and world.holding is None
+
+
+def test_reaching_what_is_not_seen_says_so(world: Robot) -> None:
+    seen = world.controller.survey
+    world.controller.survey = lambda place: {k: f for k, f in seen(place).items() if k != "Cup"}
+    try:
+        reason = refused(world, SDC("Reach", "task", object="Cup"))
+    finally:
+        world.controller.survey = seen
+    assert reason.startswith("I cannot see the Cup to reach it; I see: Book")

@@ -11,7 +11,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from nlrp_repl.domain import SDC
-from nlrp_repl.errors import Unreachable
+from nlrp_repl.errors import Unreachable, listing
 from nlrp_repl.robot import regions
 from nlrp_repl.robot.plan import Plan
 
@@ -30,6 +30,9 @@ def reach(ctrl: Controller, sdc: SDC) -> Plan:
     key = ctrl._scene_object(target, "Reach")
     if ctrl.holding == key:
         raise Unreachable(f"the {key} is in the hand already")
+    seen = ctrl._seen(key)  # first: looking may move the arm
+    if key not in seen:
+        raise Unreachable(f"I cannot see the {key} to reach it; I see: {listing(sorted(seen)) or 'nothing I know'}")
     plan = ctrl._translate(SDC("Move", "operational", place=key, relation="Above"))
     return Plan(plan.segments, f"hand above the {key}")
 
