@@ -83,7 +83,7 @@ def holding_for_planning(ctrl: Controller, key: str, grasp_offset_m: float) -> I
         ctrl.holding, ctrl.grasp_offset_m = saved
 
 
-def take(ctrl: Controller, key: str, verb: str) -> InHand:
+def take(ctrl: Controller, key: str) -> InHand:
     """The object in hand: planned as a grab from here, or the hand's own when it already holds it."""
     if ctrl.holding == key:
         q = ctrl.sim.arm_q()
@@ -178,15 +178,13 @@ SPOTS_TRIED = 6
 """Of the free spots offered, how many are planned before the first refusal stands."""
 
 
-def carry_to(
-    ctrl: Controller, key: str, verb: str, spots_for: Callable[[InHand], tuple[list[np.ndarray], str]]
-) -> Plan:
+def carry_to(ctrl: Controller, key: str, spots_for: Callable[[InHand], tuple[list[np.ndarray], str]]) -> Plan:
     """Take the object (unless held), and put it down at the first of its spots the arm can reach.
 
     `spots_for` gives the spots (best first) and how to say where, from where the object was.
     """
     ctrl._seen()  # first, with the hand free: looking may move the arm, and the grab starts from there
-    held = take(ctrl, key, verb)
+    held = take(ctrl, key)
     spots, words = spots_for(held)
     first: Unreachable | None = None
     for spot in spots[:SPOTS_TRIED]:
@@ -227,5 +225,5 @@ def move_by(ctrl: Controller, sdc: SDC) -> Plan:
             )
         return [spot], way
 
-    plan = carry_to(ctrl, key, "Move", spot_for)
+    plan = carry_to(ctrl, key, spot_for)
     return Plan(plan.segments, f"{key} moved {way}")

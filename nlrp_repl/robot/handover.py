@@ -38,7 +38,7 @@ def give(ctrl: Controller, sdc: SDC) -> Plan:
     if ctrl.holding == key and _at(ctrl, pose):
         return Plan([], f"already holding the {key} out at the hand-over pose")
     ctrl._seen()  # first, with the hand free: looking may move the arm
-    held = carrying.take(ctrl, key, "Give")
+    held = carrying.take(ctrl, key)
     what = f"holding the {key} out"
     with carrying.holding_for_planning(ctrl, key, held.grasp_offset_m):
         rotation = ctrl.kin.fk(held.q).rotation

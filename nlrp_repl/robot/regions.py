@@ -140,6 +140,6 @@ def place(ctrl: Controller, sdc: SDC) -> Plan:
         free = spots(ctrl, region, carrying.half_width_m(held.footprint), carrying.others_seen(ctrl, key))
         return free, f"at {words(region)}"
 
-    plan = carrying.carry_to(ctrl, key, sdc.event, spots_for)
+    plan = carrying.carry_to(ctrl, key, spots_for)
     said = f"{key} moved to {words(region)}" if sdc.event == "Move" else f"{key} put at {words(region)}"
     return Plan(plan.segments, said, plan.followups)
