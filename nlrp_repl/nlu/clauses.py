@@ -1,0 +1,116 @@
+"""Pass 2, clauses: split and reverse triggers cut the sentence into clauses, in execution order.
+
+A clause without an event inherits the previous one (ellipsis: "up 5 cm and left 3 cm", "the banana on
+the plate") or, holding only objects, joins it ("grab the bear and the bottle").
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+from nlrp_repl.lexicon.model import phrase_key
+from nlrp_repl.nlu.mentions import Clause, Mention, State
+
+
+def _is_connector(m: Mention) -> bool:
+    return ("trigger", "split") in m.readings or ("trigger", "reverse") in m.readings
+
+
+def _has_event(ms: Sequence[Mention]) -> bool:
+    return any(m.has("events") for m in ms)
+
+
+def split(doc: Any, mentions: list[Mention]) -> list[Clause]:
+    """Pass 2: clauses in the order written, each with the connector that introduced it."""
+    clauses: list[Clause] = []
+    start, connector = 0, None
+    current: list[Mention] = []
+    leading: Mention | None = None
+    for m in mentions:
+        if _is_connector(m) and not m.has("events") and not m.has("relations"):
+            if not current and not clauses:
+                leading = m  # "Before you grab it, ..." / "After that ..."
+                start = m.end
+                continue
+            clauses.append(Clause(start, m.start, current, connector))
+            start, current, connector = m.end, [], m
+            continue
+        current.append(m)
+    clauses.append(Clause(start, len(doc), current, connector))
+    clauses = [piece for c in clauses for piece in _split_at_second_verb(doc, c)]
+    if leading is not None:
+        clauses[0].leading = leading
+    merged: list[Clause] = []
+    for c in clauses:
+        if not c.mentions and merged:
+            continue  # a trailing "then" or a doubled comma
+        first_word = next((doc[k] for k in range(c.start, c.end) if not doc[k].is_punct), None)
+        if merged and not _has_event(c.mentions) and not (first_word is not None and first_word.pos_ == "VERB"):
+            previous = merged[-1]
+            own_place = (
+                any(m.has("relations") or m.has("regions") for m in c.mentions)
+                and any(m.has("objects") for m in c.mentions)
+                and any(m.has("relations") or m.has("regions") for m in previous.mentions)
+            )  # "put the apple in the bowl and the banana on the plate"; not "put the bear and the bottle in the box"
+            if own_place or any(m.has("directions") or m.has("number") or m.has("vague") for m in c.mentions):
+                c.inherit_event = previous.inherit_event or next(
+                    (m for m in previous.mentions if m.has("events")), None
+                )
+                if c.inherit_event is not None:
+                    merged.append(c)
+                    continue
+            previous.end = c.end
+            previous.mentions.extend([*([c.connector] if c.connector else []), *c.mentions])
+            continue
+        merged.append(c)
+    if merged and not _has_event(merged[0].mentions) and len(merged) > 1:
+        first = merged.pop(0)
+        merged[0].mentions[:0] = first.mentions
+        merged[0].start = first.start
+        merged[0].leading = first.leading
+    return merged or [Clause(0, len(doc), [])]
+
+
+CLAUSE_HEADS = ("ROOT", "conj", "ccomp", "dep", "parataxis")
+
+
+def _split_at_second_verb(doc: Any, c: Clause) -> list[Clause]:
+    """Split where a second event verb heads its own clause ("grab the bottle put it in the box")."""
+    events = [m for m in c.mentions if m.has("events") and not m.has("objects")]
+    if len(events) < 2:
+        return [c]
+    first = c.mentions.index(events[0])
+    for m in events[1:]:
+        k = c.mentions.index(m)
+        tok = doc[m.start]
+        between = c.mentions[first + 1 : k]
+        if (
+            tok.pos_ == "VERB"
+            and tok.dep_ in CLAUSE_HEADS
+            and m.start > 0
+            and doc[m.start - 1].lower_ != "to"
+            and any(x.has("objects") or x.has("directions") or x.has("number") for x in between)
+        ):
+            return [
+                Clause(c.start, m.start, c.mentions[:k], c.connector),
+                *_split_at_second_verb(doc, Clause(m.start, c.end, c.mentions[k:])),
+            ]
+    return [c]
+
+
+def order(clauses: list[Clause], state: State) -> list[Clause]:
+    """Execution order: "A after B" and "before B, A" run B first; everything else as written."""
+    out: list[Clause] = []
+    for c in clauses:
+        conn = c.connector
+        if conn is not None and ("trigger", "reverse") in conn.readings and out:
+            out.insert(len(out) - 1, c)
+            state.note(conn.text, "order", f"'{conn.text}' runs the clause after it first")
+        else:
+            out.append(c)
+    lead = clauses[0].leading if clauses else None
+    if lead is not None and len(out) > 1 and phrase_key(lead.text) == ("before",):
+        out = [*out[1:], out[0]]
+        state.note(lead.text, "order", "'before ...' at the start runs the main clause first")
+    return out

@@ -1,0 +1,87 @@
+"""Mentions (what the tagger finds in a sentence), clauses, and what one extraction accumulates.
+
+The state of an extraction is its explanation and its first problem.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from functools import lru_cache
+
+from nlrp_repl.domain import Step
+from nlrp_repl.lexicon.model import Lexicon, Triggers, phrase_key
+
+Reading = tuple[str, str]  # (category, key)
+
+
+@dataclass
+class Mention:
+    """A span of tokens that the lexicon (or the number reader) recognised."""
+
+    start: int
+    end: int
+    readings: tuple[Reading, ...]
+    text: str
+    value: float | None = None
+    role: str = ""
+    unknown: bool = False
+    """An object noun the lexicon has no kind for: its key is the head noun, capitalised ("Trowel")."""
+
+    def has(self, category: str) -> bool:
+        """Whether one reading of the mention is of `category`."""
+        return any(c == category for c, _ in self.readings)
+
+    def key(self, category: str) -> str:
+        """The key of the mention's reading in `category`."""
+        return next(k for c, k in self.readings if c == category)
+
+
+@dataclass
+class Clause:
+    """The tokens of one clause and how it joined the one before it."""
+
+    start: int
+    end: int
+    mentions: list[Mention]
+    connector: Mention | None = None
+    leading: Mention | None = None
+    inherit_event: Mention | None = None
+
+
+@dataclass
+class State:
+    """What one call of `extract` accumulates: the explanation and the first problem."""
+
+    steps: list[Step] = field(default_factory=list)
+    problem: str | None = None
+    suggestions: list[str] = field(default_factory=list)
+
+    def note(self, words: str, role: str, rule: str) -> None:
+        """Add a line to the explanation: these words did this, by this rule."""
+        self.steps.append(Step(words, role, rule))
+
+    def fail(self, reason: str, suggestions: Sequence[str] = ()) -> None:
+        """Record a problem (only the first counts: it is the one the reply names)."""
+        if self.problem is None:
+            self.problem = reason
+            self.suggestions.extend(suggestions)
+
+
+@lru_cache(maxsize=64)
+def trigger_keys(triggers: Triggers, name: str) -> frozenset[tuple[str, ...]]:
+    """The phrase keys of one list of trigger words (computed once per lexicon snapshot)."""
+    return frozenset(phrase_key(w) for w in getattr(triggers, name))
+
+
+def numbered(lexicon: Lexicon, m: Mention) -> bool:
+    """Whether the mention is an object word that takes a number ("joint 3")."""
+    entry = lexicon.category("objects").get(m.key("objects")) if m.has("objects") else None
+    return entry is not None and bool(entry.get("numbered"))
+
+
+def kind_of(lexicon: Lexicon, key: str) -> str:
+    """An object key's kind: the lexicon's, "joint" for a numbered joint, "scene" for a kind it lacks."""
+    if key in lexicon.category("objects"):
+        return str(lexicon.entry("objects", key).get("kind"))
+    return "joint" if key.startswith("Joint") and key[5:].isdigit() else "scene"

@@ -1,0 +1,137 @@
+"""Readings that depend on the whole clause, not on one word.
+
+Which of a word's events is meant, whether the clause is forbidden ("don't ..."), how fast, and what
+the clause amounts to (a hand-over, a reach, a take-to, a part of the table).  A mixin of the role
+filler: it shares the filler's doc, lexicon and state.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from typing import Any
+
+from nlrp_repl.domain import SDC
+from nlrp_repl.lexicon.model import Lexicon
+from nlrp_repl.nlu.mentions import Clause, Mention, State, kind_of, trigger_keys
+
+REGION_OF_SIDE = {"LeftOf": "TableLeft", "RightOf": "TableRight", "InFrontOf": "TableFront", "Behind": "TableBack"}
+"""A side of the table named as a relation to it ("to the left of the table") is that part of the table."""
+
+
+class Readings:
+    """Whole-clause readings (see the module docstring); `doc`, `lex` and `state` are the filler's."""
+
+    doc: Any
+    lex: Lexicon
+    state: State
+
+    def _kind(self, key: str) -> str:
+        return kind_of(self.lex, key)
+
+    def _negation(self, c: Clause, ev_m: Mention) -> str | None:
+        """The word that makes this clause a prohibition ("don't grab", "never put", "stop grabbing"), if any."""
+        doc = self.doc
+        verb = doc[ev_m.start]
+        negation = trigger_keys(self.lex.triggers, "negation")
+        heads = {verb.i, verb.head.i} if verb.dep_ in ("xcomp", "conj") else {verb.i}
+        for k in range(c.start, c.end):
+            tok = doc[k]
+            if tok.dep_ == "neg" and tok.head.i in heads:
+                return tok.text
+            if k < ev_m.start and ((tok.lower_,) in negation or (tok.lemma_.lower(),) in negation):
+                if tok.lower_ in ("no", "nothing") and k + 1 < len(doc) and doc[k + 1].is_punct:
+                    continue  # "no, grab the cup": a correction, not a prohibition
+                return tok.text
+        stops = trigger_keys(self.lex.triggers, "stop")
+        if ev_m.key("events") == "Stop":
+            gerund = next((t for t in verb.children if t.tag_ == "VBG" and t.dep_ in ("xcomp", "dobj", "ccomp")), None)
+            acts = gerund is not None and any(m.has("objects") and m.start > gerund.i for m in c.mentions)
+            return verb.text if acts else None  # "stop grabbing the cup" forbids; "stop moving" stops
+        head = verb.head
+        stopped = (head.lower_,) in stops or (head.lemma_.lower(),) in stops
+        if verb.tag_ == "VBG" and head.i < verb.i and stopped:
+            has_object = any(m.has("objects") and m.start > verb.i for m in c.mentions)
+            return head.text if has_object else None  # "stop grabbing the cup"; "stop moving" stops
+        return None
+
+    def _prefer_event(self, c: Clause, ev_m: Mention) -> None:
+        """Of a word's several events ("lift": Move or Grab), the one the clause's roles fit.
+
+        With a thing to act on (a graspable object, not a part of the arm), an event that needs an object
+        ("lift the cup": Grab, "slide the cup": Push); without one, an event that moves the hand.
+        """
+        events = [k for cat, k in ev_m.readings if cat == "events"]
+        if len(events) < 2:
+            return
+        thing = any(
+            (m.has("objects") and self._kind(m.key("objects")) in ("scene", "container", "any"))
+            or ("trigger", "anaphora") in m.readings
+            for m in c.mentions
+            if m is not ev_m and m.start >= ev_m.end
+        )
+
+        def fits(key: str) -> bool:
+            needs = self.lex.entry("events", key).get("needs") or ()
+            return ("object" in needs or "place" in needs) == thing
+
+        best = next((k for k in events if fits(k)), events[0])
+        ev_m.readings = (("events", best), *(r for r in ev_m.readings if r != ("events", best)))
+
+    def _speed(self, c: Clause) -> float | None:
+        """The speed the clause's manner words state (slowly 0.5, quickly 1.5), else None."""
+        lowers = tuple(self.doc[k].lower_ for k in range(c.start, c.end))
+        for name, speed in (("slow", 0.5), ("fast", 1.5)):
+            for key in trigger_keys(self.lex.triggers, name):
+                if key[0] in lowers and any(lowers[k : k + len(key)] == key for k in range(len(lowers))):
+                    self.state.note(" ".join(key), "speed", f"{speed:g}× speed: '{' '.join(key)}' says how")
+                    return speed
+        return None
+
+    def _reinterpret(self, sdc: SDC, entry: Any, c: Clause, ev_m: Mention) -> tuple[SDC, Any]:
+        """Readings that depend on the whole clause: a hand-over, a reach, a take-to, a region as a place."""
+        doc, lex, st = self.doc, self.lex, self.state
+        words = {doc[k].lower_ for k in range(c.start, c.end)}
+        kind = self._kind(sdc.object) if sdc.object else None
+        thing = kind in ("scene", "container", "any")
+        lemma = doc[ev_m.start].lemma_.lower()
+        here = "here" in words and lemma in ("bring", "fetch", "get", "pass", "hand", "give", "carry")
+        to_me = (bool(words & {"me", "us"}) or here) and sdc.event in ("Grab", "Place", "Give", "Move")
+        if to_me and thing and (sdc.place is None or sdc.relation in ("To", None)):
+            st.note(ev_m.text, "event", "Give: something is to be handed to the speaker ('me')")
+            sdc = replace(sdc, event="Give", level="task", place=None, relation=None, place_text=None)
+            return sdc, lex.entry("events", "Give")
+        reach = sdc.event == "Move" and sdc.relation in ("To", "Above", "NextTo") and not thing and sdc.place
+        if reach and (sdc.place in lex.category("objects") or not sdc.place_known):
+            st.note(ev_m.text, "event", f"Reach: the hand goes to the {sdc.place}, nothing is grasped")
+            sdc = replace(
+                sdc,
+                event="Reach",
+                level="task",
+                object=sdc.place,
+                object_text=sdc.place_text,
+                object_known=sdc.place_known,
+                place=None,
+                relation=None,
+                place_text=None,
+                place_known=True,
+            )
+            return sdc, lex.entry("events", "Reach")
+        if sdc.event == "Grab" and sdc.relation in ("In", "On", "To", "At") and doc[ev_m.start].lemma_ == "take":
+            st.note(ev_m.text, "event", "Place: 'take' with a destination carries the object there")
+            return replace(sdc, event="Place", level="task"), lex.entry("events", "Place")
+        home = next((m for m in c.mentions if m.has("events") and m.key("events") == "Home" and m is not ev_m), None)
+        if (
+            sdc.event == "Move"
+            and home is not None
+            and doc[home.start - 1].lower_ in ("to", "the", "your", "its", "my")
+        ):
+            st.note(home.text, "event", "Home: going to the home position")  # "go to your home pose"
+            return SDC("Home", "action"), lex.entry("events", "Home")
+        region = REGION_OF_SIDE.get(sdc.relation or "") if sdc.place == "Table" else None
+        if region is not None:  # "on the left side of the table"
+            sdc = replace(sdc, place=region, relation="At")
+        if sdc.place in lex.category("regions"):
+            sdc = replace(sdc, relation="At")
+        if sdc.event in ("Reach", "Give", "Push") and sdc.object is not None:
+            sdc = replace(sdc, level="task")
+        return sdc, entry

@@ -1,0 +1,122 @@
+"""Pass 1, tagging: every lexicon phrase, number, trigger and object noun of a sentence, left to right.
+
+The longest lexicon phrase at each token wins (surface words first, lemmas when those fail); a noun
+heading its noun phrase that the lexicon does not know is still an object (`Mention.unknown`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from functools import lru_cache
+from typing import Any
+
+from nlrp_repl.lexicon.model import Lexicon, Triggers, phrase_key
+from nlrp_repl.nlu.mentions import Mention, Reading, numbered, trigger_keys
+from nlrp_repl.nlu.numbers import parse_number
+
+
+def _lookup(lexicon: Lexicon, lowers: Sequence[str], lemmas: Sequence[str], i: int) -> tuple[int, tuple[Reading, ...]]:
+    """The longest lexicon phrase starting at token i: (length, readings), or (0, ())."""
+    n = len(lowers)
+    for length in range(min(lexicon.max_phrase, n - i), 0, -1):
+        hit = lexicon.index.get(tuple(lowers[i : i + length]))
+        if hit:
+            return length, hit
+    for length in range(min(lexicon.max_phrase, n - i), 0, -1):
+        for key in (
+            (*lowers[i : i + length - 1], lemmas[i + length - 1]),
+            tuple(lemmas[i : i + length]),
+        ):
+            hit = lexicon.index.get(key)
+            if hit:
+                return length, hit
+    return 0, ()
+
+
+def _unit_at(lexicon: Lexicon, lowers: Sequence[str], lemmas: Sequence[str], i: int) -> int:
+    length, readings = _lookup(lexicon, lowers, lemmas, i)
+    return length if any(c == "units" for c, _ in readings) else 0
+
+
+def tag(doc: Any, lexicon: Lexicon) -> list[Mention]:
+    """Pass 1: every lexicon phrase, number and trigger in the sentence, left to right."""
+    lowers = [t.lower_ for t in doc]
+    lemmas = [t.lemma_.lower() for t in doc]
+    mentions: list[Mention] = []
+    i, n = 0, len(lowers)
+    while i < n:
+        number = parse_number(lowers, i)
+        if number is not None:
+            value, length = number
+            unit_len = _unit_at(lexicon, lowers, lemmas, i + length)
+            after_joint = bool(mentions) and mentions[-1].end == i and numbered(lexicon, mentions[-1])
+            bare_article = length == 1 and lowers[i] in ("a", "an", "one")
+            if unit_len or after_joint or not bare_article:
+                mentions.append(Mention(i, i + length, (("number", "number"),), doc[i : i + length].text, value))
+                i += length
+                continue
+        length, readings = _lookup(lexicon, lowers, lemmas, i)
+        if (
+            readings == (("trigger", "anaphora"),)
+            and length == 1
+            and ((doc[i].dep_ == "det" and doc[i].head.i > i) or doc[i].dep_ in ("nsubj", "nsubjpass", "expl"))
+        ):
+            i += 1  # "that cup": a determiner of the noun after it; "this is odd": a subject, not an object
+            continue
+        filler = _filler_at(lexicon, lowers, i)
+        if filler > max(length, 1):
+            i += filler  # "stop right now": padding, however its words read alone
+            continue
+        if length == 1 and doc[i].pos_ in ("AUX", "VERB", "ADP") and len(readings) > 0:
+            readings = tuple(r for r in readings if r[0] != "objects")  # "can you", "hand it over"
+            if not readings:
+                i += 1
+                continue
+        if length:
+            after_number = bool(mentions) and mentions[-1].has("number") and mentions[-1].end == i
+            if any(c == "units" for c, _ in readings):
+                readings = tuple(r for r in readings if (r[0] == "units") == after_number) or readings
+            mentions.append(Mention(i, i + length, readings, doc[i : i + length].text))
+            i += length
+            continue
+        if _unknown_object_noun(doc[i], lexicon):
+            key = doc[i].lemma_.lower().capitalize()
+            mentions.append(Mention(i, i + 1, (("objects", key),), doc[i].text, unknown=True))
+        i += 1
+    return mentions
+
+
+def _filler_at(lexicon: Lexicon, lowers: Sequence[str], i: int) -> int:
+    """The length of the longest filler phrase of two words or more at token i, else 0."""
+    fillers = _fillers(lexicon.triggers)
+    for length in range(min(6, len(lowers) - i), 1, -1):
+        if tuple(lowers[i : i + length]) in fillers:
+            return length
+    return 0
+
+
+def _fillers(triggers: Triggers) -> frozenset[tuple[str, ...]]:
+    return trigger_keys(triggers, "filler")
+
+
+def _unknown_object_noun(tok: Any, lexicon: Lexicon) -> bool:
+    """Whether a token the lexicon does not know names a thing: a noun heading its noun phrase.
+
+    The sentence first, the world second: whether such a thing is on the table is grounding's question.
+    A noun that only modifies the next one ("the cabinet drawer", "the soup ladle") is not one.
+    """
+    if tok.pos_ not in ("NOUN", "PROPN") or not tok.is_alpha or len(tok.text) < 2:
+        return False
+    if tok.dep_ == "compound" and tok.head.i > tok.i and tok.head.pos_ in ("NOUN", "PROPN"):
+        return False
+    if tok.dep_ in ("nsubj", "nsubjpass", "npadvmod", "poss", "vocative"):
+        return False  # "robot, grab the cup": who is spoken to, not what is acted on
+    ignore = _ignored_nouns(lexicon.triggers)
+    return (tok.lower_,) not in ignore and (tok.lemma_.lower(),) not in ignore
+
+
+@lru_cache(maxsize=8)
+def _ignored_nouns(triggers: Triggers) -> frozenset[tuple[str, ...]]:
+    """Nouns never taken for an object: the lexicon's not-objects, fillers, manner and negation words."""
+    words = (*triggers.not_objects, *triggers.filler, *triggers.slow, *triggers.fast, *triggers.negation)
+    return frozenset(phrase_key(w) for w in words)
