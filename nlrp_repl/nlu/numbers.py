@@ -11,10 +11,11 @@ from nlrp_repl.numberwords import FRACTIONS, ORDINALS, SCALES, TENS, UNITS
 NEGATIVE = {"minus", "negative", "-", "−", "–"}
 POSITIVE = {"plus", "positive", "+"}
 _DIGITS = re.compile(r"^([+\-−]?)(\d+(?:,\d{3})*(?:\.\d+)?|\d*\.\d+|\d+,\d+)(e[+\-]?\d+)?$")
-_NUMBERISH = re.compile(r"^[+\-−]?(?:\d|\.\d)|^(?:nan|inf|infinity|infinite|∞)$")
+_NUMBERISH = re.compile(r"^[+\-−]?(?:\d|\.\d)|^(?:nan|inf|infinity|infinite|∞)$|^(?:pi|π)/")
 LARGEST = 1e6
 """No amount a person gives the arm is this large in any unit; larger ones are refused, not read."""
 _FRACTION = re.compile(r"^(\d+)/(\d+)$")
+_PI_FRACTION = re.compile(r"^(?:pi|π)/(\d+(?:\.\d+)?)$")
 _ORDINAL = re.compile(r"^(\d+)(?:st|nd|rd|th)$")
 _UNICODE_FRACTIONS = {"½": 0.5, "¼": 0.25, "¾": 0.75, "⅓": 1 / 3}
 
@@ -30,6 +31,9 @@ def _digits(token: str) -> float | None:
     m = _FRACTION.match(token)
     if m and int(m.group(2)):
         return int(m.group(1)) / int(m.group(2))
+    m = _PI_FRACTION.match(token)
+    if m and float(m.group(1)):
+        return math.pi / float(m.group(1))
     return _UNICODE_FRACTIONS.get(token)
 
 
@@ -82,6 +86,10 @@ def parse_number(tokens: Sequence[str], i: int) -> tuple[float, int] | None:
         value, j = FRACTIONS[tokens[j + 1]], j + 2
     elif (t in ("a", "an", "one") and j + 1 < n and tokens[j + 1] == "and") or t in ("a", "an"):
         value, j = 1.0, j + 1
+    elif t in ("pi", "π"):  # "pi over 2 radians", "pi/4"
+        value, j = math.pi, j + 1
+        if j + 1 < n and tokens[j] in ("over", "/") and _digits(tokens[j + 1]):
+            value, j = value / (_digits(tokens[j + 1]) or 1.0), j + 2
     elif t == "half":
         value, j = 0.5, j + 1
         if j < n and tokens[j] in ("a", "an", "of"):  # "half a metre"

@@ -44,7 +44,13 @@ def _event_mention(doc: Any, c: Clause) -> Mention | None:
 def _next_mention(c: Clause, m: Mention, doc: Any, gap: int = 3) -> Mention | None:
     """The mention right after m, if only determiners/adjectives (at most `gap` tokens) lie between."""
     later = [x for x in c.mentions if x.start >= m.end and x.role == ""]
-    describing = [x for x in later if x.has("attributes") and not x.has("objects") and not x.has("regions")]
+    starts = {x.start for x in later if x.has("objects")}
+    describing = [
+        x
+        for x in later
+        if (x.has("attributes") and not x.has("objects") and not x.has("regions"))
+        or (x.has("directions") and x.end in starts)  # "in the right bowl": a side telling which bowl
+    ]
     while later:
         nxt = min(later, key=lambda x: x.start)
         between = [doc[k] for k in range(m.end, nxt.start)]
