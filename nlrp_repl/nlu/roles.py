@@ -361,6 +361,9 @@ class RoleFiller(Readings):
                     relation_key = m.key("relations")
                     nxt.role = "place"
                     m.role = "relation"
+                    for x in c.mentions:
+                        if m.end <= x.start < nxt.start and x.role == "":
+                            x.role = "place-attribute"  # "from the left bowl": tells which bowl, not which block
                     place_key = (
                         self._place_antecedent(nxt, objects)
                         if ("trigger", "anaphora") in nxt.readings and objects
