@@ -123,7 +123,7 @@ class Parser:
 
         hints: list[str] = []
         reason = result.reason or ""
-        related = related_category(word, self.lexicon, "v") or related_category(word, self.lexicon, "n")
+        related = related_category(word, self.lexicon, "v")  # an action word: only actions can be its meaning
         if related is not None:
             category, key = related
             example = self.lexicon.entry(category, key).words[0]

@@ -502,8 +502,9 @@ class RoleFiller(Readings):
         return None
 
     def _quantity(self, entry: Any, joint_level: bool) -> str:
-        """Length or angle: joints turn; an event whose defaults have no length (Rotate) turns."""
-        return "angle" if joint_level or "length" not in (entry.get("default_path") or {}) else "length"
+        """Length or angle: joints turn, and so does an event whose defaults are angles only (Rotate)."""
+        defaults = entry.get("default_path") or {}
+        return "angle" if joint_level or ("angle" in defaults and "length" not in defaults) else "length"
 
     def _vague(self, entry: Any, objects: list[tuple[Mention, str]]) -> Quantity:
         key = objects[0][1] if objects else ""
