@@ -94,8 +94,9 @@ class Eyes:
         """Looks, each taken only if the one before was not enough.
 
         The bird's-eye and hand cameras from where the arm is; then, after moving to the viewing
-        pose high over the table, the hand camera and the bird's-eye again.  Not the hand camera
-        while the hand holds something: what it holds fills its view (and is no object on the table).
+        pose high over the table, the hand camera and the bird's-eye again.  While the hand holds
+        something, the hand camera only last, from the viewing pose: what it holds fills much of its view
+        (and is no object on the table).
         move=False: only from where the arm is.
         """
         hand = self.robot.controller.holding is None and "hand" in self.robot.scene.cameras
@@ -110,6 +111,10 @@ class Eyes:
         if hand:
             yield "hand", self.look("hand")
         yield "bird", self.look("bird")
+        if not hand and "hand" in self.robot.scene.cameras:
+            # holding something, the arm over the table may hide the place from the bird's-eye camera: as a
+            # last look, the hand camera from high up, with what the hand holds masked out (see `_in_hand`)
+            yield "hand", self.look("hand")
 
     def locate(self, key: str) -> Footprint:
         """Where an object to grasp is, from what the cameras see; Unreachable when they cannot tell."""

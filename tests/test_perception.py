@@ -109,12 +109,17 @@ def test_places_come_from_what_the_cameras_see(tmp_path: Path) -> None:
         assert np.linalg.norm(seen["Box"].center[:2] - truth.center[:2]) < 0.01
         assert abs(seen["Box"].wide_m - truth.wide_m) < 0.02
         # what the plan does follows what is seen: a box seen 4 cm further left is put into 4 cm further left
+        # (at one of the spots the controller offers in the box as seen, none of those in the box as it is)
         shifted = dataclasses.replace(seen["Box"], center=seen["Box"].center + np.array([0.0, 0.04, 0.0]))
+        spots_as_is = controller._spots_inside("Box")
         controller.survey = lambda place: {**seen, "Box": shifted}
         reply = session.handle("put the cup in the box")
         assert reply.status == "done", reply.reason
-        cup = session.robot.sim.footprint("Cup").center
-        assert abs(cup[1] - shifted.center[1]) < 0.02 and abs(cup[1] - seen["Box"].center[1]) > 0.02
+        cup = session.robot.sim.footprint("Cup").center[:2]
+        spots_as_seen = controller._spots_inside("Box")
+        off_seen = min(float(np.linalg.norm(cup - p)) for p in spots_as_seen)
+        off_as_is = min(float(np.linalg.norm(cup - p)) for p in spots_as_is)
+        assert off_seen < 0.01 and off_as_is > off_seen + 0.003, (off_seen, off_as_is)
     finally:
         session.close()
 

@@ -32,6 +32,8 @@ APPROACH_M = 0.12
 LIFT_M = 0.15
 OPENING_M = 0.08
 IK_TOLERANCE_M = 1e-3
+SEEN_ERROR_M = 0.005
+"""How far towards the bird's-eye camera the centre of an object seen may be pulled [m] (measured: 2-5 mm)."""
 CHECK_EVERY = 6
 RELEASE_GAP_M = 0.012
 """The held object's bottom is this far above where it goes when the fingers open [m]."""
@@ -364,26 +366,47 @@ class Controller:
     def grasp_poses(self, key: str) -> list[GraspPose]:
         """Ways to grasp an object, best first: its middle, across its narrow side, near its top.
 
-        A round object (as wide one way as the other) can be taken at any yaw: every 30° is offered;
-        a long one also a little off its middle along its length, so that a neighbour in the way of
-        the hand does not rule the grasp out.
+        An object that fits the opening whichever way it is taken (round, or round-ish like the teddy
+        bear) can be taken at any yaw: every 30° is offered, the one with most room for the fingers
+        first — where the centre seen is least uncertain across the fingers (see `_seen_error_m`) —
+        so that a neighbour in the way of the hand does not rule the grasp out.  A long one is also
+        offered a little off its middle along its length.
         """
         f = self._located_now.get(key) or self.locate(key)
         self.located[key] = self._located_now[key] = f
         z = max(f.top_m - 0.03, (f.top_m + f.bottom_m) / 2, f.bottom_m + 0.012)
         round_ = f.wide_m - f.narrow_m < 0.01
-        turns = range(6) if round_ else range(1)
+        turns = range(6) if round_ or f.wide_m <= OPENING_M - 0.008 else range(1)
         along = np.array([-math.sin(f.narrow_yaw_rad), math.cos(f.narrow_yaw_rad), 0.0])
         reach = max(0.0, f.wide_m / 2 - 0.035)
-        shifts = [0.0] if round_ or reach < 0.01 else [0.0, reach, -reach]
-        poses = []
+        shifts = [0.0] if len(turns) > 1 or reach < 0.01 else [0.0, reach, -reach]
+        scored: list[tuple[float, int, GraspPose]] = []
         for shift in shifts:
             for k in turns:
-                yaw = f.narrow_yaw_rad + math.pi / 2 + k * math.pi / 6  # the fingers close along the TCP's y axis
+                turn = k * math.pi / 6  # the fingers close across the narrow side turned by this
+                width = f.narrow_m if round_ else f.narrow_m * abs(math.cos(turn)) + f.wide_m * abs(math.sin(turn))
+                room = (OPENING_M - width) / 2 - self._seen_error_m(f.center, f.narrow_yaw_rad + turn)
+                yaw = f.narrow_yaw_rad + math.pi / 2 + turn  # the fingers close along the TCP's y axis
                 yaw = (yaw + math.pi / 2) % math.pi - math.pi / 2  # the hand is symmetric: keep |yaw| <= 90°
                 center = np.array([f.center[0], f.center[1], z]) + shift * along
-                poses.append(GraspPose(center, yaw, f.narrow_m, float(z - f.bottom_m)))
-        return poses
+                scored.append((-round(room, 4), len(scored), GraspPose(center, yaw, width, float(z - f.bottom_m))))
+        return [pose for _, _, pose in sorted(scored, key=lambda t: t[:2])]
+
+    def _seen_error_m(self, center: np.ndarray, closing_rad: float) -> float:
+        """How far off, across the fingers closing along `closing_rad`, the centre seen may be [m].
+
+        The bird's-eye camera sees an object's near side and loses its far rim to the table beyond
+        (the depth there is the table's), so the centre it finds is pulled a few millimetres towards
+        the point under the camera; across that line the error is small.
+        """
+        eye = next((c.eye for c in self.sim.scene.cameras.values() if c.eye is not None), None)
+        if eye is None:
+            return SEEN_ERROR_M
+        radial = np.asarray(center[:2]) - np.asarray(eye[:2])
+        if float(np.linalg.norm(radial)) < 1e-6:
+            return 0.0
+        along_line = abs(math.cos(closing_rad - math.atan2(radial[1], radial[0])))
+        return SEEN_ERROR_M * along_line
 
     def grasp_pose(self, key: str) -> GraspPose:
         """The preferred grasp of an object."""
@@ -399,8 +422,10 @@ class Controller:
         if kind not in ("scene",) or self.sim.scene.object(key).fixed:
             raise Unreachable(f"the {key} cannot be picked up (it is a {kind or 'fixed'} object)")
         poses = self.grasp_poses(key)
-        if poses[0].width_m > OPENING_M - 0.004:
-            raise Unreachable(f"the {key} is {poses[0].width_m * 100:.1f} cm wide, too wide for the 8 cm opening")
+        narrowest = min(p.width_m for p in poses)
+        if narrowest > OPENING_M - 0.004:
+            raise Unreachable(f"the {key} is {narrowest * 100:.1f} cm wide, too wide for the 8 cm opening")
+        poses = [p for p in poses if p.width_m <= OPENING_M - 0.004]
         first_problem: Unreachable | None = None
         for g in poses:
             try:
