@@ -68,6 +68,27 @@ class State:
             self.suggestions.extend(suggestions)
 
 
+class Tokens:
+    """A spaCy Doc whose tokens are made once: the passes index tokens thousands of times a sentence.
+
+    `tokens[k]` is the k-th Token, `tokens[a:b]` a Span, as with the Doc itself.
+    """
+
+    def __init__(self, doc: Any) -> None:
+        self.doc = doc
+        self.text = doc.text
+        self._tokens = list(doc)
+
+    def __getitem__(self, k: Any) -> Any:
+        return self._tokens[k] if isinstance(k, int) else self.doc[k]
+
+    def __len__(self) -> int:
+        return len(self._tokens)
+
+    def __iter__(self) -> Any:
+        return iter(self._tokens)
+
+
 @lru_cache(maxsize=64)
 def trigger_keys(triggers: Triggers, name: str) -> frozenset[tuple[str, ...]]:
     """The phrase keys of one list of trigger words (computed once per lexicon snapshot)."""

@@ -15,14 +15,37 @@ from nlrp_repl.nlu.mentions import Mention, Reading, numbered, trigger_keys
 from nlrp_repl.nlu.numbers import parse_number
 
 
+_LENGTHS: dict[int, tuple[object, dict[str, tuple[int, ...]]]] = {}
+
+
+def _lengths(lexicon: Lexicon) -> dict[str, tuple[int, ...]]:
+    """For each first word of a lexicon phrase, the lengths of the phrases it starts, longest first."""
+    cached = _LENGTHS.get(id(lexicon.index))
+    if cached is not None and cached[0] is lexicon.index:
+        return cached[1]
+    found: dict[str, set[int]] = {}
+    for phrase in lexicon.index:
+        found.setdefault(phrase[0], set()).add(len(phrase))
+    lengths = {w: tuple(sorted(ls, reverse=True)) for w, ls in found.items()}
+    if len(_LENGTHS) > 8:
+        _LENGTHS.clear()
+    _LENGTHS[id(lexicon.index)] = (lexicon.index, lengths)
+    return lengths
+
+
 def _lookup(lexicon: Lexicon, lowers: Sequence[str], lemmas: Sequence[str], i: int) -> tuple[int, tuple[Reading, ...]]:
     """The longest lexicon phrase starting at token i: (length, readings), or (0, ())."""
     n = len(lowers)
-    for length in range(min(lexicon.max_phrase, n - i), 0, -1):
-        hit = lexicon.index.get(tuple(lowers[i : i + length]))
-        if hit:
-            return length, hit
-    for length in range(min(lexicon.max_phrase, n - i), 0, -1):
+    if i >= n:
+        return 0, ()
+    starts = _lengths(lexicon)
+    for length in starts.get(lowers[i], ()):
+        if length <= n - i:
+            hit = lexicon.index.get(tuple(lowers[i : i + length]))
+            if hit:
+                return length, hit
+    candidates = sorted({*starts.get(lowers[i], ()), *starts.get(lemmas[i], ())}, reverse=True)
+    for length in (c for c in candidates if c <= n - i):
         for key in (
             (*lowers[i : i + length - 1], lemmas[i + length - 1]),
             tuple(lemmas[i : i + length]),
