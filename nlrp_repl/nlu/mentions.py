@@ -8,6 +8,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from functools import lru_cache
+from typing import Any
 
 from nlrp_repl.domain import Step
 from nlrp_repl.lexicon.model import Lexicon, Triggers, phrase_key

@@ -14,7 +14,6 @@ from nlrp_repl.lexicon.model import Lexicon, Triggers, phrase_key
 from nlrp_repl.nlu.mentions import Mention, Reading, numbered, trigger_keys
 from nlrp_repl.nlu.numbers import parse_number
 
-
 _LENGTHS: dict[int, tuple[object, dict[str, tuple[int, ...]]]] = {}
 
 
