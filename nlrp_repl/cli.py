@@ -210,7 +210,7 @@ def cmd_listen(args: argparse.Namespace) -> int:
 
 
 def cmd_train_segmenter(args: argparse.Namespace) -> int:
-    """`nlrp train-segmenter`: render randomised scenes, train the U-Net, print per-class IoU, save."""
+    """`nlrp train-segmenter`: render randomised scenes, train the U-Net, print per-class IoU, save and export."""
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
     from rich.table import Table
 
@@ -246,7 +246,8 @@ def cmd_train_segmenter(args: argparse.Namespace) -> int:
     console.print(table)
     card_path = write_card(card, Path(args.out) if args.out else None)
     console.print(
-        f"trained in {card['train_s']:.0f} s; checkpoint and card: {card_path.with_suffix('.pt')}, {card_path}"
+        f"trained in {card['train_s']:.0f} s; the model nlrp runs: {card_path.with_suffix('.onnx')} "
+        f"(card {card_path.with_suffix('.json')}, {card_path}); torch checkpoint: {card_path.with_suffix('.pt')}"
     )
     return 0
 
@@ -287,15 +288,17 @@ def cmd_lexicon(args: argparse.Namespace) -> int:
         return 0
     if args.action == "list":
         from nlrp_repl.lexicon import CATEGORIES
+        from nlrp_repl.lexicon.model import PROCEDURES
+        from nlrp_repl.lexicon.procedures import category_rows
 
-        cats = args.words or list(CATEGORIES)
+        listed = (*CATEGORIES, PROCEDURES)
+        cats = args.words or list(listed)
         for cat in cats:
-            if cat not in CATEGORIES:
-                print(f"unknown category '{cat}'; valid: {', '.join(CATEGORIES)}", file=sys.stderr)
+            if cat not in listed:
+                print(f"unknown category '{cat}'; valid: {', '.join(listed)}", file=sys.stderr)
                 return 2
-            for key, entry in lex.category(cat).items():
-                learned = f"  (taught: {', '.join(entry.learned)})" if entry.learned else ""
-                print(f"{cat}.{key}: {', '.join(entry.words)}{learned}")
+            for name, spelled, how in category_rows(lex, cat):
+                print(f"{cat}.{name}: {spelled}" + (f"  ({how})" if how else ""))
         return 0
     if args.action in ("teach", "forget"):
         if (args.action == "teach" and len(args.words) < 2) or not args.words:
@@ -308,8 +311,17 @@ def cmd_lexicon(args: argparse.Namespace) -> int:
         try:
             if args.action == "teach":
                 meaning = args.words[-1]
-                taught, _ = teach(session.overlay, lex, word, meaning, f"{word} means {meaning}")
-                print(taught.note or f"{taught.word} → {taught.meaning}, saved")
+                if len(meaning.split()) > 1 and not lex.lookup(meaning):  # a whole command: a procedure
+                    from nlrp_repl.lexicon.procedures import describe, teach_procedure
+                    from nlrp_repl.lexicon.teach import clean_word
+                    from nlrp_repl.nlu.procedures import read_steps
+
+                    steps = read_steps(lex, clean_word(word), meaning)
+                    taught, _ = teach_procedure(session.overlay, lex, word, steps, f"{word} means {meaning}")
+                    print(taught.note or f"{taught.word} → {describe(taught.steps)}, saved")
+                else:
+                    taught, _ = teach(session.overlay, lex, word, meaning, f"{word} means {meaning}")
+                    print(taught.note or f"{taught.word} → {taught.meaning}, saved")
             else:
                 taught, _ = forget(session.overlay, lex, word)
                 print(taught.note or f"forgot '{taught.word}', saved")

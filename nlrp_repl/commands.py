@@ -131,6 +131,8 @@ def parse_path(arg: str) -> Path:
 def core_commands(session: Any, settings: Settings) -> Registry:
     """The registry of a session's console, with every command that needs only the engine."""
     from nlrp_repl.lexicon import CATEGORIES
+    from nlrp_repl.lexicon.model import PROCEDURES
+    from nlrp_repl.lexicon.procedures import category_rows
 
     reg = Registry()
 
@@ -138,17 +140,18 @@ def core_commands(session: Any, settings: Settings) -> Registry:
     def _help(args: list[str]) -> CommandResult:
         return reg.help()
 
-    @reg.add("lexicon", ":lexicon [CATEGORY]", f"the words the console knows ({', '.join(CATEGORIES)})", 0, 1)
+    listed = (*CATEGORIES, PROCEDURES)
+
+    @reg.add("lexicon", ":lexicon [CATEGORY]", f"the words the console knows ({', '.join(listed)})", 0, 1)
     def _lexicon(args: list[str]) -> CommandResult:
-        cats = args or list(CATEGORIES)
+        cats = args or list(listed)
         for c in cats:
-            if c not in CATEGORIES:
-                raise UsageError(f"unknown category '{c}'; valid: {', '.join(CATEGORIES)}")
+            if c not in listed:
+                raise UsageError(f"unknown category '{c}'; valid: {', '.join(listed)}")
         rows = []
         for c in cats:
-            for key, entry in session.lexicon.category(c).items():
-                taught = f" (taught: {', '.join(entry.learned)})" if entry.learned else ""
-                rows.append((f"{c}.{key}", ", ".join(entry.words) + taught))
+            for key, words, taught in category_rows(session.lexicon, c):
+                rows.append((f"{c}.{key}", words + (f" ({taught})" if taught else "")))
         return CommandResult(header=("entry", "words"), table=tuple(rows))
 
     @reg.add(

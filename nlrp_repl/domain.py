@@ -107,9 +107,16 @@ class Taught:
     meaning: str | None
     category: str
     note: str | None = None
+    steps: tuple[str, ...] = ()
+    """A taught procedure's commands ("move left 5 cm", "move right 5 cm"); empty for a word."""
 
     def to_json(self) -> dict[str, Any]:
-        """The interface form: {"word": "yank", "meaning": "Grab", "category": "events"}."""
+        """The interface form: {"word": "yank", "meaning": "Grab", "category": "events"}.
+
+        A procedure: {"word": "wiggle", "category": "procedures", "steps": ["move left 5 cm", ...]}.
+        """
+        if self.steps:
+            return {"word": self.word, "category": self.category, "steps": list(self.steps)}
         return {"word": self.word, "meaning": self.meaning, "category": self.category}
 
 

@@ -15,6 +15,7 @@ from nlrp_repl.domain import SDC, ParseResult
 from nlrp_repl.errors import NlrpError, Unreachable
 from nlrp_repl.lexicon import LearnedOverlay, Lexicon, load_lexicon
 from nlrp_repl.lexicon.model import phrase_key
+from nlrp_repl.lexicon.procedures import describe, teach_procedure
 from nlrp_repl.lexicon.teach import forget, teach
 from nlrp_repl.nlu import Parser, Understanding
 from nlrp_repl.paths import BASE_LEXICON_DIR, user_dir
@@ -175,6 +176,10 @@ class Session:
         try:
             if understanding.forget is not None:
                 taught, lexicon = forget(self.overlay, self.lexicon, understanding.forget)
+            elif result.taught.steps:
+                taught, lexicon = teach_procedure(
+                    self.overlay, self.lexicon, result.taught.word, result.taught.steps, text.strip()
+                )
             else:
                 assert result.taught.meaning is not None
                 taught, lexicon = teach(
@@ -184,10 +189,9 @@ class Session:
             bad = replace(result, kind="not_understood", taught=None, reason=str(exc))
             return Reply(text, bad, "not_understood", str(exc))
         self._swap_lexicon(lexicon)
-        change = taught.note or (
-            f"{taught.word} → {taught.meaning}, saved" if taught.meaning else f"forgot '{taught.word}', saved"
-        )
-        changes = (change, *self._speakable_note(taught.word if taught.meaning else None))
+        meaning = describe(taught.steps) if taught.steps else taught.meaning
+        change = taught.note or (f"{taught.word} → {meaning}, saved" if meaning else f"forgot '{taught.word}', saved")
+        changes = (change, *self._speakable_note(taught.word if meaning else None))
         return Reply(text, replace(result, taught=taught), "taught", changes=changes)
 
     def _speakable_note(self, word: str | None) -> tuple[str, ...]:

@@ -205,6 +205,8 @@ def clause_fact(c: SDC) -> str:
         parts.append("absolute")  # a target ("to 20 degrees"), not a step
     if not c.object_known:
         parts.append("object_known=false")
+    if c.origin is not None:
+        parts.append(f"from={c.origin}")  # a step of a taught procedure
     return " ".join(parts)
 
 
@@ -223,9 +225,8 @@ def facts(
         out.extend(("clause", clause_fact(c)) for c in reply.parse.clauses)
         taught = reply.parse.taught
         if reply.status == "taught" and taught is not None:
-            value = (
-                f"{taught.word} = {taught.meaning} ({taught.category})" if taught.meaning else f"forgot {taught.word}"
-            )
+            meaning = " then ".join(taught.steps) if taught.steps else taught.meaning
+            value = f"{taught.word} = {meaning} ({taught.category})" if meaning else f"forgot {taught.word}"
             out.append(("taught", value))
         if reply.reason:
             out.append(("reason", "~" + reply.reason[:60]))

@@ -98,10 +98,13 @@ def sdc_table(clauses: Sequence[SDC]) -> Table:
             obj += f" [{', '.join(a.replace(':', ' ') for a in c.attributes)}]"
         place = f"{c.relation} {c.place}" if c.relation and c.place else c.place
         path = str(c.path) if c.path else None
+        event = _cell(c.event, None)
+        if c.origin is not None:
+            event.append(f"\n(from {c.origin})", style="dim")  # a step of a taught procedure
         table.add_row(
             str(n),
             c.level,
-            _cell(c.event, None),
+            event,
             _cell(obj, c.object_text),
             _cell(place, c.place_text),
             _cell(path, c.path_text, "path" in c.defaults),
@@ -134,7 +137,8 @@ def parse_result(result: ParseResult, tree: bool = True) -> RenderableType:
             parts.append(Text(result.reason, style="yellow"))  # a dropped prohibition
     elif result.kind == "teach" and result.taught:
         t = result.taught
-        parts.append(Text(f"teach: '{t.word}' → {t.meaning or '(forget)'} ({t.category})", style="bold green"))
+        meaning = " then ".join(t.steps) if t.steps else t.meaning or "(forget)"
+        parts.append(Text(f"teach: '{t.word}' → {meaning} ({t.category})", style="bold green"))
     elif result.kind == "question" and result.question is not None:
         parts.append(Text(f"question about {result.question.topic}: answered, nothing moves", style="bold cyan"))
     elif result.kind == "negated":

@@ -14,6 +14,8 @@ _TOKEN = re.compile(r"[a-z0-9]+|[^\sa-z0-9]")
 
 # Categories a word can belong to, in the order matching prefers when one phrase is in several.
 CATEGORIES = ("events", "objects", "directions", "relations", "regions", "units", "attributes")
+PROCEDURES = "procedures"
+"""The category of taught procedures: a word that stands for a sequence of commands (`LearnedWord.steps`)."""
 
 
 def phrase_key(text: str) -> tuple[str, ...]:
@@ -49,22 +51,30 @@ class LearnedWord:
     key: str
     taught_at: str
     sentence: str
+    steps: tuple[str, ...] = ()
+    """A procedure's commands, as typed ("move left 5 cm", "move right 5 cm"); empty for a word."""
 
     @cached_property
     def json_line(self) -> str:
         """`to_json` as one line of JSON, encoded once (rewriting 50 000 words then costs only a join)."""
         quoted = [encode_basestring(v) for v in (self.word, self.category, self.key, self.taught_at, self.sentence)]
-        return '{{"word": {}, "category": {}, "key": {}, "taught_at": {}, "sentence": {}}}'.format(*quoted)
+        line = '{{"word": {}, "category": {}, "key": {}, "taught_at": {}, "sentence": {}'.format(*quoted)
+        if self.steps:
+            line += ', "steps": [{}]'.format(", ".join(encode_basestring(s) for s in self.steps))
+        return line + "}"
 
-    def to_json(self) -> dict[str, str]:
-        """The form stored in the learned overlay file."""
-        return {
+    def to_json(self) -> dict[str, Any]:
+        """The form stored in the learned overlay file ("steps" only for a procedure)."""
+        out: dict[str, Any] = {
             "word": self.word,
             "category": self.category,
             "key": self.key,
             "taught_at": self.taught_at,
             "sentence": self.sentence,
         }
+        if self.steps:
+            out["steps"] = list(self.steps)
+        return out
 
 
 @dataclass(frozen=True)
@@ -117,17 +127,28 @@ class Lexicon:
         stop_entry = merged["events"].get("Stop")
         rules = rules_for(triggers, stop_entry.words if stop_entry else ())
         kept, rejected = rules.screen(learned)
-        learned = []
+        procedures = [(i, lw) for i, lw in kept if lw.category == PROCEDURES]
+        numbered: list[tuple[int, LearnedWord]] = []
         by_entry: dict[tuple[str, str], list[str]] = {}
         for i, lw in kept:
+            if lw.category == PROCEDURES:
+                continue
             if lw.key not in merged.get(lw.category, {}):
                 rejected.append(f"words[{i}] is ignored: '{lw.word}' means {lw.category}.{lw.key}, which is not known")
                 continue
-            learned.append(lw)
+            numbered.append((i, lw))
             by_entry.setdefault((lw.category, lw.key), []).append(lw.word)
         for (category, key), words in by_entry.items():
             entry = merged[category][key]
             merged[category][key] = replace(entry, words=(*entry.words, *words), learned=(*entry.learned, *words))
+        if procedures:  # a procedure is a verb of its own: an event entry that the language core expands
+            from nlrp_repl.lexicon.procedures import procedure_entries
+
+            added, problems = procedure_entries(procedures, merged)
+            numbered.extend(added)
+            rejected.extend(problems)
+            numbered.sort(key=lambda item: item[0])  # the file's order, so snapshots compare with what is on disk
+        learned = [lw for _, lw in numbered]
         index: dict[tuple[str, ...], list[tuple[str, str]]] = {}
         for category in CATEGORIES:
             for entry in merged[category].values():
@@ -156,7 +177,10 @@ class Lexicon:
 
     def with_learned(self, learned: Iterable[LearnedWord]) -> Lexicon:
         """A new snapshot of the same base with a different set of learned words."""
-        base = {c: {k: _without_learned(e) for k, e in es.items()} for c, es in self.entries.items()}
+        base = {  # a procedure's entry comes from the learned words alone
+            c: {k: _without_learned(e) for k, e in es.items() if e.get("steps") is None}
+            for c, es in self.entries.items()
+        }
         return Lexicon.build(base, self.triggers, self.vague, learned)
 
     def with_word(self, lw: LearnedWord) -> Lexicon:
@@ -169,7 +193,7 @@ class Lexicon:
         stop_entry = self.entries["events"].get("Stop")
         problem = rules_for(self.triggers, stop_entry.words if stop_entry else ()).problem(lw.word)
         entry = self.entries.get(lw.category, {}).get(lw.key)
-        if problem is not None or entry is None:
+        if problem is not None or entry is None or lw.category == PROCEDURES:
             return self.with_learned((*self.learned, lw))  # the general path names why it is ignored
         entries = dict(self.entries)
         category = dict(entries[lw.category])
@@ -201,6 +225,11 @@ class Lexicon:
     def lookup(self, phrase: str) -> tuple[tuple[str, str], ...]:
         """Every (category, key) a word or phrase means, e.g. 'grab' -> (('events', 'Grab'),)."""
         return tuple(m for m in self.index.get(phrase_key(phrase), ()) if m[0] in CATEGORIES)
+
+    @cached_property
+    def procedures(self) -> Mapping[str, LearnedWord]:
+        """The taught procedures by word (each `steps` the commands it stands for)."""
+        return MappingProxyType({lw.word: lw for lw in self.learned if lw.category == PROCEDURES})
 
     def words(self, category: str) -> list[str]:
         """Every word of a category, base and learned."""

@@ -13,7 +13,7 @@ import functools
 import re
 from collections.abc import Iterable
 
-from nlrp_repl.lexicon.model import CATEGORIES, LearnedWord, Triggers, phrase_key
+from nlrp_repl.lexicon.model import CATEGORIES, PROCEDURES, LearnedWord, Triggers, phrase_key
 
 WORD = re.compile(r"^[a-z][a-z'\-]*( [a-z][a-z'\-]*){0,3}$")
 """A taught word: one to four words of letters (hyphens and apostrophes allowed)."""
@@ -131,8 +131,8 @@ class WordRules:
         problems: list[str] = []
         for i, lw in enumerate(words):
             problem = self.problem(lw.word)
-            if problem is None and lw.category not in CATEGORIES:
-                problem = f"'{lw.word}' has the category '{lw.category}'; valid: {', '.join(CATEGORIES)}"
+            if problem is None and lw.category not in CATEGORIES and lw.category != PROCEDURES:
+                problem = f"'{lw.word}' has the category '{lw.category}'; valid: {', '.join((*CATEGORIES, PROCEDURES))}"
             if problem is None:
                 kept.append((i, lw))
             else:

@@ -146,7 +146,11 @@ def _parse(data: object, path: Path) -> tuple[LearnedWord, ...]:
             values = []
         if len(values) != len(fields) or not all(type(v) is str for v in values):
             raise LexiconError(f"{path}: words[{i}] must have the string fields {', '.join(fields)}")
-        out.append(LearnedWord(*values))
+        steps = item.get("steps", [])
+        if not isinstance(steps, list) or not all(type(s) is str for s in steps):
+            raise LexiconError(f"{path}: words[{i}] 'steps' must be a list of strings (a procedure's commands)")
+        word, category, key, taught_at, sentence = values
+        out.append(LearnedWord(word, category, key, taught_at, sentence, tuple(steps)))
     return tuple(out)
 
 

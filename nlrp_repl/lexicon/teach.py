@@ -7,6 +7,7 @@ from datetime import UTC, datetime
 from nlrp_repl.domain import Taught
 from nlrp_repl.errors import LexiconError, listing
 from nlrp_repl.lexicon.model import CATEGORIES, LearnedWord, Lexicon, phrase_key
+from nlrp_repl.lexicon.procedures import describe, users
 from nlrp_repl.lexicon.rules import WordRules, rules_for
 from nlrp_repl.lexicon.store import LearnedOverlay
 
@@ -17,6 +18,7 @@ SINGULAR = {
     "directions": "direction",
     "relations": "relation",
     "units": "unit",
+    "procedures": "procedure",
 }
 
 
@@ -105,6 +107,12 @@ def forget(overlay: LearnedOverlay, lexicon: Lexicon, word: str) -> tuple[Taught
     def change(fresh: tuple[LearnedWord, ...]) -> tuple[LearnedWord, ...]:
         keep = tuple(w for w in fresh if phrase_key(w.word) != key)
         removed.extend(w for w in fresh if phrase_key(w.word) == key)
+        needed_by = users(keep, word) if removed else []
+        if needed_by:
+            raise LexiconError(
+                f"'{word}' is used by the procedure{'s' if len(needed_by) > 1 else ''} {listing(needed_by)};"
+                f" forget {'them' if len(needed_by) > 1 else 'it'} first ('forget {needed_by[0]}')"
+            )
         if not removed:
             base = lexicon.with_learned(()).lookup(word)
             if base:
@@ -117,7 +125,8 @@ def forget(overlay: LearnedOverlay, lexicon: Lexicon, word: str) -> tuple[Taught
 
     words = overlay.update(change)
     gone = removed[0]
-    return Taught(gone.word, None, gone.category, f"forgot '{gone.word}' (was {gone.key})"), lexicon.with_learned(words)
+    was = describe(gone.steps) if gone.steps else gone.key
+    return Taught(gone.word, None, gone.category, f"forgot '{gone.word}' (was {was})"), lexicon.with_learned(words)
 
 
 __all__ = ["CATEGORIES", "forget", "resolve_meaning", "teach"]

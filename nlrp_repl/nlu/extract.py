@@ -24,8 +24,9 @@ from typing import Any
 from nlrp_repl.domain import SDC, ParseResult, TreeToken
 from nlrp_repl.lexicon.model import Lexicon
 from nlrp_repl.nlu.clauses import order, split
-from nlrp_repl.nlu.mentions import Mention, State
+from nlrp_repl.nlu.mentions import Clause, Mention, State, Tokens
 from nlrp_repl.nlu.numbers import unreadable
+from nlrp_repl.nlu.procedures import expand, repeats, without_repeat_counts
 from nlrp_repl.nlu.roles import RoleFiller
 from nlrp_repl.nlu.tagging import tag
 
@@ -42,8 +43,9 @@ class Extraction:
 def extract(doc: Any, lexicon: Lexicon, text: str | None = None, previous_object: str | None = None) -> Extraction:
     """Turn a parsed sentence into SDCs (see the module docstring for the rules)."""
     text = doc.text if text is None else text
+    doc = Tokens(doc)
     state = State()
-    mentions = tag(doc, lexicon)
+    mentions = without_repeat_counts(doc, tag(doc, lexicon))
     for tok in doc:
         why = unreadable(tok.lower_)
         if why is not None:  # a number was given: read it exactly or refuse it, never fall back to a default
@@ -68,7 +70,10 @@ def extract(doc: Any, lexicon: Lexicon, text: str | None = None, previous_object
             continue  # a prohibition: dropped, the rest goes on
         if sdc is None:
             break
-        for s in (sdc, *filler.extra):
+        produced = _called(doc, c, [sdc, *filler.extra], lexicon, state)
+        if produced is None:
+            break
+        for s in produced:
             sdcs.append(s)
             if s.place is not None and s.relation is not None and s.place not in lexicon.category("regions"):
                 recent.append(s.place)
@@ -109,6 +114,20 @@ def extract(doc: Any, lexicon: Lexicon, text: str | None = None, previous_object
     return Extraction(
         ParseResult(text, "command", tuple(sdcs), explanation=tuple(state.steps), tree=tree), last_object=obj
     )
+
+
+def _called(doc: Any, c: Clause, sdcs: list[SDC], lexicon: Lexicon, state: State) -> list[SDC] | None:
+    """The clause's SDCs with taught procedures expanded into their steps, repeated as the clause says."""
+    times = repeats(doc, c, state)
+    if times is None:
+        return None
+    out: list[SDC] = []
+    for sdc in sdcs:
+        steps = expand(sdc, lexicon, state)
+        if steps is None:
+            return None
+        out.extend(steps)
+    return out * times
 
 
 def tree_tokens(doc: Any, mentions: Sequence[Mention]) -> tuple[TreeToken, ...]:

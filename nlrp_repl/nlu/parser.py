@@ -9,11 +9,12 @@ from typing import Any
 
 from nlrp_repl.domain import Inference, ParseResult, Taught
 from nlrp_repl.errors import LexiconError
-from nlrp_repl.lexicon.model import Lexicon, phrase_key
+from nlrp_repl.lexicon.model import PROCEDURES, Lexicon, phrase_key
 from nlrp_repl.lexicon.teach import SINGULAR, clean_word, resolve_meaning
 from nlrp_repl.nlu import pipeline
 from nlrp_repl.nlu.extract import extract, tree_tokens
 from nlrp_repl.nlu.mood import question
+from nlrp_repl.nlu.procedures import read_steps
 from nlrp_repl.nlu.spelling import correct
 
 
@@ -114,7 +115,16 @@ class Parser:
         try:
             category, key = resolve_meaning(self.lexicon, meaning)
         except LexiconError as exc:
-            return ParseResult(raw, "not_understood", reason=str(exc))
+            if len(phrase_key(meaning)) < 2:
+                return ParseResult(raw, "not_understood", reason=str(exc))
+            try:  # a whole command (or several): a procedure
+                steps = read_steps(self.lexicon, clean_word(word), meaning)
+            except LexiconError as why:
+                return ParseResult(raw, "not_understood", reason=str(why))
+            return ParseResult(raw, "teach", taught=Taught(clean_word(word), None, PROCEDURES, steps=steps))
+        if self.lexicon.entry(category, key).get("steps") is not None:  # "shake means wiggle": a procedure too
+            steps = (clean_word(meaning),)
+            return ParseResult(raw, "teach", taught=Taught(clean_word(word), None, PROCEDURES, steps=steps))
         return ParseResult(raw, "teach", taught=Taught(clean_word(word), key, category))
 
     def _suggest(self, result: ParseResult, word: str) -> ParseResult:

@@ -49,7 +49,7 @@ def read_steps(lexicon: Lexicon, word: str, meaning: str) -> tuple[str, ...]:
             steps.append(text)
     if not steps or len(steps) > MAX_STEPS:
         raise LexiconError(f"a procedure has 1 to {MAX_STEPS} steps; '{meaning}' has {len(steps)}")
-    chain = cycle(word, steps, {w: lw.steps for w, lw in lexicon.procedures.items()})
+    chain = cycle(word, [meaning], {w: lw.steps for w, lw in lexicon.procedures.items()})
     if chain is not None:
         raise LexiconError(
             f"'{word}' cannot be taught: it would use itself ({' → '.join(chain)}); a procedure may only use"
@@ -60,7 +60,9 @@ def read_steps(lexicon: Lexicon, word: str, meaning: str) -> tuple[str, ...]:
         if result.kind != "command" or result.reason:
             why = result.reason or "it is not a command"
             where = f"step {n} ('{step}')" if len(steps) > 1 else f"'{step}'"
-            raise LexiconError(f"'{word}' cannot be taught as {describe(steps)}: {where} is not a command I can do: {why}")
+            raise LexiconError(
+                f"'{word}' cannot be taught as {describe(steps)}: {where} is not a command I can do: {why}"
+            )
     return tuple(steps)
 
 
@@ -107,8 +109,9 @@ def expand(sdc: SDC, lexicon: Lexicon, state: State) -> list[SDC] | None:
     if word in stack:
         state.fail(f"the procedure '{word}' uses itself ({' → '.join([*stack, word])}); forget it and teach it again")
         return None
+    assert entry is not None
     param = entry.get("needs") == ["object"]
-    if not param and sdc.object is not None:
+    if not param and sdc.object is not None and sdc.object_text is not None:
         state.fail(
             f"'{word}' takes no object: its steps ({describe(steps)}) do not say 'it' — say just '{word}'", [word]
         )

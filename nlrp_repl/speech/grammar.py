@@ -21,6 +21,7 @@ from collections.abc import Iterable
 from dataclasses import dataclass
 
 from nlrp_repl.lexicon.model import Entry, Lexicon
+from nlrp_repl.lexicon.procedures import takes_object
 from nlrp_repl.numberwords import TENS, UNITS
 from nlrp_repl.paths import BASE_LEXICON_DIR
 
@@ -199,6 +200,9 @@ def sentences(lexicon: Lexicon, related: Iterable[str] = (), n: int = SENTENCES,
     # every word of every category, and every teachable word, at least once, so each one is speakable
     out.extend(templates.known)
     out.extend(f"{w} means grab" for w in templates.new)
+    for word, lw in lexicon.procedures.items():  # a taught procedure is said like a verb: alone, repeated, on a thing
+        used = [f"{word} {templates.thing()}" for _ in range(5)] if takes_object(lw.steps) else [word, f"{word} twice"]
+        out.extend([*used, f"{used[0]} slowly", f"{templates.clause()} then {used[-1]}", f"forget {word}"])
     return out
 
 
