@@ -29,9 +29,14 @@ class Mention:
     unknown: bool = False
     """An object noun the lexicon has no kind for: its key is the head noun, capitalised ("Trowel")."""
 
+    _categories: tuple[Any, frozenset[str]] | None = field(default=None, repr=False, compare=False)
+
     def has(self, category: str) -> bool:
-        """Whether one reading of the mention is of `category`."""
-        return any(c == category for c, _ in self.readings)
+        """Whether one reading of the mention is of `category` (asked thousands of times a sentence)."""
+        cached = self._categories
+        if cached is None or cached[0] is not self.readings:
+            cached = self._categories = (self.readings, frozenset(c for c, _ in self.readings))
+        return category in cached[1]
 
     def key(self, category: str) -> str:
         """The key of the mention's reading in `category`."""
