@@ -105,6 +105,8 @@ class Session:
         self.last_seen: Any = None
         """What the last `look` (`:objects`) saw: the console completes those objects' names."""
         self._undo: list[Any] = []
+        self._procedure_rest: list[SDC] = []
+        """The steps of a taught procedure after the one that was stopped: "resume" carries them out."""
         self.commands = 0
         self.overlay = LearnedOverlay(self.lexicon_dir)
         self.lexicon, self.warnings = load_lexicon(self.lexicon_dir, base_lexicon)
@@ -323,6 +325,7 @@ class Session:
 
     def reset(self) -> None:
         """Put the world back as it was when the scene was loaded."""
+        self._procedure_rest = []
         self.robot.restore(self.robot.initial)
         while self._undo:
             self.robot.sim.forget(self._undo.pop().state_id)
@@ -331,6 +334,7 @@ class Session:
         """Restore the world before the last command that moved anything; False if there is none."""
         if not self._undo:
             return False
+        self._procedure_rest = []  # the stopped procedure is undone, not to be resumed
         self.robot.restore(self._undo.pop())
         return True
 
@@ -425,6 +429,8 @@ class Session:
         changes: list[str] = []
         reason: str | None = None
         clauses = self._every_one(list(reply.parse.clauses), start)
+        if start == 0:
+            clauses = self._with_rest_of_procedure(clauses)
         for n_clause, sdc in enumerate(clauses):
             if n_clause < start:
                 continue
@@ -446,6 +452,10 @@ class Session:
                 changes.append(detail)
                 continue
             reason = detail
+            if status == "stopped" and sdc.origin is not None:  # "resume" goes on with the rest of the procedure
+                ahead = clauses[n_clause + 1 :]
+                same = next((k for k, c in enumerate(ahead) if c.origin != sdc.origin), len(ahead))
+                self._procedure_rest = ahead[:same]
             if status == "refused" and (n_clause > 0 or robot.sim.ticks > started):
                 # a later clause is refused (or the arm moved to look first): the whole command is, and
                 # the world goes back as it was
@@ -479,6 +489,14 @@ class Session:
             sim_time_s=round(ticks / robot.sim.hz, 3),
             world=robot.world(),
         )
+
+    def _with_rest_of_procedure(self, clauses: list[SDC]) -> list[SDC]:
+        """A "resume" after a procedure was stopped goes on with its remaining steps; any other command drops them."""
+        events = [c.event for c in clauses]
+        if events == ["Stop"]:
+            return clauses  # the arm is already still: the steps still wait for "resume"
+        rest, self._procedure_rest = self._procedure_rest, []
+        return [*clauses, *rest] if events == ["Start"] else clauses
 
     def _every_one(self, clauses: list[SDC], start: int) -> list[SDC]:
         """Clauses about "all the blocks" / "both cups", one per such object seen, nearest the hand first."""

@@ -53,7 +53,7 @@ def uses(steps: Iterable[str], words: Iterable[str]) -> list[str]:
 
 def cycle(word: str, steps: Iterable[str], procedures: Mapping[str, tuple[str, ...]]) -> list[str] | None:
     """The chain by which `word` with these steps would use itself (wiggle → shake → wiggle), or None."""
-    graph = {w: uses(s, procedures) for w, s in procedures.items() if w != word}
+    graph = {w: uses(s, [*procedures, word]) for w, s in procedures.items() if w != word}
     graph[word] = uses(steps, [*procedures, word])
     path: list[str] = []
     seen: set[str] = set()
