@@ -1,24 +1,29 @@
 """Perception figures: per-class IoU of the net beside the oracle on 100 fresh randomised scenes, object
-localisation error from mask + depth, inference time, and grasp success with each backend.
+localisation error from mask + depth, inference time (the ONNX file in OpenCV beside the torch checkpoint),
+grasp success with each backend, and what the default install brings (no torch).
 
 The scenes come from a seed neither training nor validation used (see SEED).
+`python -m benchmarks.perception inference install` prints only those rows.
 """
 
 from __future__ import annotations
 
+import json
 import statistics
+import subprocess
+import sys
 import tempfile
 import time
+from pathlib import Path
 
 import numpy as np
 
 from benchmarks.robot import pick_and_place
 from nlrp_repl.engine import Session
 from nlrp_repl.perception import Perception
-from nlrp_repl.perception.dataset import Randomiser
-from nlrp_repl.perception.locate import on_the_table
-from nlrp_repl.perception.segmenters import NetSegmenter
-from nlrp_repl.perception.train import iou_per_class
+from nlrp_repl.perception.dataset import Randomiser, iou_per_class
+from nlrp_repl.perception.locate import heights, on_the_table
+from nlrp_repl.perception.segmenters import CHECKPOINT, NetSegmenter
 from nlrp_repl.scene import load_scene
 
 SCENES = 100
@@ -26,6 +31,9 @@ HAND_SCENES = 40
 SEED = 5000
 """Randomiser seed of the benchmark scenes: training used seed 0, validation seed 1000 (1 × 1000)."""
 GRASP_TRIALS = 20
+INFERENCE_IMAGES = 40
+"""Images (bird's-eye and hand camera, alternating) each runtime segments, the same for both."""
+REPO = Path(__file__).resolve().parent.parent
 
 
 def segmentation_figures(n: int = SCENES, seed: int = SEED, hand_share: float = 0.0) -> dict[str, object]:
@@ -90,6 +98,78 @@ def grasp_figures(trials: int = GRASP_TRIALS) -> dict[str, tuple[dict[str, tuple
     return out
 
 
+def inference_rows(n: int = INFERENCE_IMAGES, seed: int = SEED + 7) -> list[tuple[str, str]]:
+    """Per-image time of what `net` runs (ONNX in OpenCV's DNN module) beside the torch checkpoint it was
+    exported from, on the same images, alternating image by image; and how far their outputs differ."""
+    import cv2
+    import torch
+
+    from nlrp_repl.perception import net as torch_net
+
+    onnx = NetSegmenter()
+    model, card = torch_net.load(CHECKPOINT)
+    weights = card.get("class_weights")
+    times: dict[str, list[float]] = {"onnx": [], "torch": []}
+    score_diff, prob_diff, differing, pixels = 0.0, 0.0, 0, 0
+    frames = []
+    for share in (0.0, 1.0):
+        randomiser = Randomiser(load_scene("tabletop"), seed + int(share), hand_share=share)
+        try:
+            frames += [e.frame for e in randomiser.examples(n // 2)]
+        finally:
+            randomiser.close()
+    for frame in frames:
+        t = time.perf_counter()
+        labels, probability = onnx.segment(frame)  # heights from the depth, input, forward, prior correction
+        times["onnx"].append((time.perf_counter() - t) * 1000)
+        t = time.perf_counter()
+        torch_labels, torch_probability = torch_net.predict(model, frame.rgb, heights(frame), weights)
+        times["torch"].append((time.perf_counter() - t) * 1000)
+        h = heights(frame)
+        score_diff = max(
+            score_diff, float(np.abs(onnx.net.scores(frame.rgb, h) - torch_net.scores(model, frame.rgb, h)).max())
+        )
+        prob_diff = max(prob_diff, float(np.abs(probability - torch_probability).max()))
+        differing += int((labels != torch_labels).sum())
+        pixels += labels.size
+    threads = f"OpenCV {cv2.getNumThreads()} threads, torch {torch.get_num_threads()}"
+    return [
+        (
+            "net inference per image, 320x240 (aim <= 50 ms)",
+            f"ONNX in OpenCV DNN: median {statistics.median(times['onnx']):.1f} ms, max {max(times['onnx']):.1f}; "
+            f"torch: median {statistics.median(times['torch']):.1f} ms, max {max(times['torch']):.1f} "
+            f"({len(frames)} images each, alternating; {threads})",
+        ),
+        (
+            "net ONNX vs torch, same images",
+            f"scores max abs difference {score_diff:.1e}, probabilities {prob_diff:.1e}; "
+            f"labels differ at {differing} of {pixels} pixels",
+        ),
+    ]
+
+
+def install_rows() -> list[tuple[str, str]]:
+    """What a fresh default install (no extras) resolves to, from pip's dry-run report (needs the registry)."""
+    pip = [sys.executable, "-m", "pip", "install", "--dry-run", "--ignore-installed", "-q", "--report", "-"]
+    done = subprocess.run(
+        [*pip, "-c", "constraints.txt", "."],
+        capture_output=True,
+        text=True,
+        cwd=REPO,
+        timeout=600,
+    )
+    if done.returncode != 0:
+        return [("default install (pip --dry-run)", f"could not resolve: {done.stderr.strip()[-200:]}")]
+    names = sorted(item["metadata"]["name"].lower() for item in json.loads(done.stdout)["install"])
+    heavy = [n for n in names if n in ("torch", "onnx") or n.startswith(("nvidia-", "triton"))]
+    return [
+        (
+            "default install (pip --dry-run --report)",
+            f"{len(names)} packages; torch, onnx, CUDA: {', '.join(heavy) if heavy else 'none'}",
+        )
+    ]
+
+
 def run() -> list[tuple[str, str]]:
     rows = []
     ms: list[float] = []
@@ -112,7 +192,9 @@ def run() -> list[tuple[str, str]]:
                 )
             )
         ms += seg["infer_ms"]  # type: ignore[arg-type]
-    rows.append(("net inference, 320x240 (aim <= 50 ms)", f"median {statistics.median(ms):.1f} ms, max {max(ms):.1f}"))
+    rows.append(("net inference in the IoU runs, 320x240", f"median {statistics.median(ms):.1f} ms, max {max(ms):.1f}"))
+    rows += inference_rows()
+    rows += install_rows()
     grasps = grasp_figures()
     for name, (results, failures) in grasps.items():
         total = sum(ok for ok, _ in results.values()), sum(n for _, n in results.values())
@@ -125,3 +207,10 @@ def run() -> list[tuple[str, str]]:
         )
         rows += [(f"  failed, {name}", failure[:200]) for failure in failures]
     return rows
+
+
+if __name__ == "__main__":
+    PARTS = {"inference": inference_rows, "install": install_rows, "all": run}
+    for part in sys.argv[1:] or ["all"]:
+        for label, value in PARTS[part]():
+            print(f"  {label:42} {value}")

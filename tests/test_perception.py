@@ -1,25 +1,27 @@
-"""Perception with the real parts: pybullet renders, the trained torch network segments, OpenCV locates,
-the controller grasps from what was seen."""
+"""Perception with the real parts: pybullet renders, the trained network segments (its ONNX export, in
+OpenCV's DNN module), OpenCV locates, the controller grasps from what was seen.  Training (torch) is the
+`train` extra: its tests skip without it; nothing else here needs torch."""
 
 from __future__ import annotations
 
 import dataclasses
+import json
+import os
 import subprocess
 import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
-import torch
 
 from nlrp_repl.commands import CommandResult
 from nlrp_repl.engine import Session
 from nlrp_repl.errors import NlrpError, UsageError
 from nlrp_repl.perception import Perception
 from nlrp_repl.perception.dataset import Randomiser
-from nlrp_repl.perception.net import load
-from nlrp_repl.perception.segmenters import CHECKPOINT, NetSegmenter
-from nlrp_repl.perception.train import render_set, train
+from nlrp_repl.perception.locate import heights
+from nlrp_repl.perception.runtime import best_of
+from nlrp_repl.perception.segmenters import CHECKPOINT, MODEL, NetSegmenter
 from nlrp_repl.scene import load_scene
 
 SCENE_OBJECTS = ("TeddyBear", "Bottle", "Cup", "Book", "Scissors", "Box")
@@ -55,21 +57,69 @@ def test_a_rendered_scene_gives_the_objects_at_their_places(randomiser: Randomis
     assert len(errors) >= 12 and float(np.median(errors)) < median, errors
 
 
-def test_the_shipped_checkpoint_is_small_and_has_its_card() -> None:
-    assert CHECKPOINT.stat().st_size <= 10 * 1024 * 1024
-    _, card = load(CHECKPOINT)
-    assert set(SCENE_OBJECTS) <= set(card["classes"]) and card["seed"] == 0
-    assert all(0.0 <= v <= 1.0 for v in card["iou"].values())
-    assert CHECKPOINT.with_suffix(".md").read_text(encoding="utf-8").startswith("# Segmenter card")
+def test_the_shipped_model_is_small_and_has_its_card() -> None:
+    assert MODEL.stat().st_size <= 10 * 1024 * 1024 and CHECKPOINT.stat().st_size <= 10 * 1024 * 1024
+    card = NetSegmenter().card
+    assert set(SCENE_OBJECTS) <= set(card["classes"]) and card["seed"] == 0 and card["inputs"] == "rgb+height"
+    assert all(0.0 <= v <= 1.0 for v in card["iou"].values()) and len(card["class_weights"]) == len(card["classes"])
+    text = MODEL.with_suffix(".md").read_text(encoding="utf-8")
+    assert text.startswith("# Segmenter card") and "segmenter.onnx" in text
 
 
-def test_a_missing_or_foreign_checkpoint_is_a_clear_message(tmp_path: Path) -> None:
-    with pytest.raises(NlrpError, match=r"no trained segmenter at .*nope\.pt: train one with 'nlrp train-segmenter'"):
-        NetSegmenter(tmp_path / "nope.pt")
-    junk = tmp_path / "junk.pt"
-    junk.write_bytes(b"not a checkpoint")
-    with pytest.raises(NlrpError, match=r"junk\.pt is not a segmenter checkpoint for this version"):
+def test_the_prior_correction_takes_the_class_weights_back_out() -> None:
+    scores = np.zeros((3, 1, 2), dtype=np.float32)
+    scores[1, 0, 0] = scores[2, 0, 0] = 1.0  # a tie between classes 1 and 2 at the first pixel
+    labels, probability = best_of(scores)
+    assert labels.tolist() == [[1, 0]] and np.allclose(probability, [[np.e / (1 + 2 * np.e), 1 / 3]])
+    labels, _ = best_of(scores, [1.0, 1.0, 2.0])  # class 2 was weighted up in training: the tie goes to 1
+    assert labels.tolist() == [[1, 0]]
+    labels, _ = best_of(scores, [1.0, 2.0, 1.0])
+    assert labels.tolist() == [[2, 0]]
+
+
+def test_the_onnx_model_gives_what_the_torch_checkpoint_gives(randomiser: Randomiser) -> None:
+    pytest.importorskip("torch", reason="the train extra (torch) is not installed")
+    from nlrp_repl.perception import net as torch_net
+
+    model, card = torch_net.load(CHECKPOINT)
+    onnx = NetSegmenter()
+    assert onnx.card["classes"] == card["classes"] and onnx.card["class_weights"] == card["class_weights"]
+    for example in randomiser.examples(2):
+        h = heights(example.frame)
+        difference = onnx.net.scores(example.frame.rgb, h) - torch_net.scores(model, example.frame.rgb, h)
+        assert np.abs(difference).max() < 1e-3
+        labels, probability = onnx.segment(example.frame)
+        torch_labels, torch_probability = torch_net.predict(model, example.frame.rgb, h, card["class_weights"])
+        assert (labels != torch_labels).sum() <= 10 and np.abs(probability - torch_probability).max() < 1e-3
+    odd = np.zeros((97, 131, 3), dtype=np.uint8)  # any image size, as in torch
+    assert onnx.net.scores(odd, np.zeros((97, 131))).shape == (len(card["classes"]), 97, 131)
+
+
+def test_a_missing_or_foreign_model_is_a_clear_message(tmp_path: Path) -> None:
+    with pytest.raises(NlrpError, match=r"no trained segmenter at .*nope\.onnx: train one with 'nlrp train-segmenter'"):
+        NetSegmenter(tmp_path / "nope.onnx")
+    junk = tmp_path / "junk.onnx"
+    junk.write_bytes(b"not a model")
+    with pytest.raises(NlrpError, match=r"junk\.onnx has no card beside it \(junk\.json, with its classes\)"):
         NetSegmenter(junk)
+    card = json.loads(MODEL.with_suffix(".json").read_text(encoding="utf-8"))
+    (tmp_path / "junk.json").write_text(json.dumps(card), encoding="utf-8")
+    with pytest.raises(NlrpError, match=r"junk\.onnx is not a segmenter model for this version \("):
+        NetSegmenter(junk)
+    model = tmp_path / "model.onnx"
+    model.write_bytes(MODEL.read_bytes())
+    fewer = {**card, "classes": card["classes"][:-1], "class_weights": None}
+    cases = [
+        (fewer, "gives 8 class scores, its card names 7"),
+        ({**card, "class_weights": [1.0, 0.0]}, "class_weights are not 8 positive numbers"),
+        ([1, 2], "lists no classes"),
+    ]
+    for bad, why in cases:
+        (tmp_path / "model.json").write_text(json.dumps(bad), encoding="utf-8")
+        with pytest.raises(NlrpError, match=rf"model\.onnx is not a segmenter model for this version \(.*{why}"):
+            NetSegmenter(model)
+    with pytest.raises(NlrpError, match=r"segmenter\.pt is a torch checkpoint; nlrp runs the ONNX file beside it"):
+        NetSegmenter(CHECKPOINT)
 
 
 def test_a_grasp_from_the_nets_mask_lifts_the_object(tmp_path: Path) -> None:
@@ -191,6 +241,9 @@ def test_snapshots_include_the_annotated_view(tmp_path: Path) -> None:
 
 
 def test_training_data_shares_one_class_list_across_scenes_and_views() -> None:
+    pytest.importorskip("torch", reason="the train extra (torch) is not installed")
+    from nlrp_repl.perception.train import render_set
+
     images, height, labels, classes = render_set(["tabletop", "two_cups"], 4, seed=77, progress=lambda n: None)
     assert classes == ["background", "_robot", *SCENE_OBJECTS]  # two_cups adds no kind of its own
     assert images.shape == (4, 240, 320, 3) and labels.shape == height.shape == (4, 240, 320)
@@ -209,6 +262,9 @@ def test_training_data_shares_one_class_list_across_scenes_and_views() -> None:
 
 @pytest.mark.slow
 def test_training_is_reproducible_from_its_seed(tmp_path: Path) -> None:
+    torch = pytest.importorskip("torch", reason="the train extra (torch) is not installed")
+    from nlrp_repl.perception.train import train
+
     cards = [train(images=8, epochs=1, seed=3, out=tmp_path / f"{n}.pt", validation=2) for n in (1, 2)]
     assert cards[0]["iou"] == cards[1]["iou"]
     a, b = (torch.load(tmp_path / f"{n}.pt", weights_only=True)["state"] for n in (1, 2))
@@ -240,3 +296,52 @@ def test_train_segmenter_command_prints_the_iou_table(tmp_path: Path) -> None:
     assert done.returncode == 0, done.stderr
     assert "per-class IoU" in done.stdout and "TeddyBear" in done.stdout
     assert out.exists() and out.with_suffix(".md").exists()
+    trained = NetSegmenter(out.with_suffix(".onnx"))  # the ONNX file and its card, written at the end
+    assert trained.classes == ["background", "_robot", *SCENE_OBJECTS] and trained.card["epochs"] == 1
+    scene = Randomiser(load_scene("tabletop"), seed=9)
+    try:
+        assert trained.segment(scene.example().frame)[0].shape == (240, 320)
+    finally:
+        scene.close()
+
+
+# `import torch` fails in these processes, as where only the default set is installed
+NO_TORCH = "import sys; sys.modules['torch'] = None; from nlrp_repl.cli import main; "
+
+
+def nlrp_without_torch(tmp_path: Path, *args: str) -> subprocess.CompletedProcess[str]:
+    env = {**os.environ, "NLRP_HOME": str(tmp_path / "home")}
+    code = NO_TORCH + f"sys.exit(main({list(args)!r}))"
+    return subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300, env=env)
+
+
+def test_nlrp_run_with_net_perception_works_where_torch_cannot_be_imported(tmp_path: Path) -> None:
+    done = nlrp_without_torch(tmp_path, "run", "--json", "--perception", "net", "pick up the cup")
+    assert done.returncode == 0, done.stderr
+    result = json.loads(done.stdout)
+    assert result["steps"][0]["status"] == "done" and result["world"]["holding"] == "Cup"
+
+
+def test_train_segmenter_without_torch_says_how_to_get_it(tmp_path: Path) -> None:
+    done = nlrp_without_torch(tmp_path, "train-segmenter", "--images", "4", "--out", str(tmp_path / "x.pt"))
+    assert done.returncode == 1 and not (tmp_path / "x.pt").exists()
+    assert "training the segmenter needs torch and onnx, the optional extra 'train' (torch is not installed)" in (
+        done.stderr
+    )
+    assert "./dev test" in done.stderr and 'pip install "nlrp_repl[train]"' in done.stderr
+
+
+@pytest.mark.slow
+def test_run_parse_replay_and_the_console_never_import_torch(tmp_path: Path) -> None:
+    transcript = tmp_path / "t.nlrp"
+    transcript.write_text("scene: tabletop\n\n> pick up the cup\n  status: done\n  holding: Cup\n", encoding="utf-8")
+    code = (
+        "import sys; from nlrp_repl.cli import main; import nlrp_repl.shell;"
+        f"codes = [main(['run', '--perception', 'net', 'what do you see?', 'grab the bottle']),"
+        f" main(['parse', 'grab the cup']), main(['replay', {str(transcript)!r}])];"
+        "print(codes, sorted(m for m in sys.modules if m.split('.')[0] in ('torch', 'onnx')))"
+    )
+    env = {**os.environ, "NLRP_HOME": str(tmp_path / "home")}
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300, env=env)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.splitlines()[-1] == "[0, 0, 0] []", done.stdout[-2000:]

@@ -18,7 +18,8 @@ def nlp() -> Any:
     """The English pipeline (tagger, parser, lemmatizer); NER is not needed and stays off.
 
     spaCy's thinc imports torch whenever it is installed (2 s, for GPU and transformer support this
-    pipeline does not use).  torch is kept out while spaCy loads; perception imports it on first use.
+    pipeline does not use).  The default install has no torch, but the `train` extra brings it: so
+    torch is kept out while spaCy loads, and nothing but training imports it.
     """
     import sys
 

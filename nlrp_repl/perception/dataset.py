@@ -149,3 +149,13 @@ class Randomiser:
     def close(self) -> None:
         """Free the simulator."""
         self.sim.close()
+
+
+def iou_per_class(predicted: np.ndarray, truth: np.ndarray, n_classes: int) -> list[float]:
+    """Intersection over union of each class over a set of label images (nan where a class never occurs)."""
+    out = []
+    for c in range(n_classes):
+        p, t = predicted == c, truth == c
+        union = np.logical_or(p, t).sum()
+        out.append(float(np.logical_and(p, t).sum() / union) if union else float("nan"))
+    return out

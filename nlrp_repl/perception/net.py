@@ -1,11 +1,15 @@
-"""The segmentation network: a small U-Net in plain torch (no torchvision), its checkpoint and inference.
+"""The segmentation network in torch (training only): a small U-Net (no torchvision), its checkpoint, its export.
 
-torch is imported by this module only, on first use of the `net` backend or of training.
+nlrp itself runs the exported ONNX file with OpenCV (see `runtime`); torch is the optional extra `train`,
+imported by this module and `train` only.  `python -m nlrp_repl.perception.net [CHECKPOINT]` exports the
+ONNX file and its card beside a checkpoint (default: the shipped one).
 """
 
 from __future__ import annotations
 
 import pickle
+import sys
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -14,11 +18,13 @@ import torch
 from torch import nn
 
 from nlrp_repl.errors import NlrpError
+from nlrp_repl.perception import runtime
+from nlrp_repl.perception.runtime import INPUTS, takes_heights
 
-INPUTS = "rgb+height"
-"""What the net takes, as its card says."""
-HEIGHT_SCALE_M = 0.1
-"""The height channel's unit: 10 cm above the table is 1.0."""
+__all__ = ["INPUTS", "WIDTHS", "UNet", "export_onnx", "load", "predict", "save", "takes_heights", "to_input"]
+
+ONNX_OPSET = 17
+"""The ONNX operator set the export targets (OpenCV's DNN module reads it)."""
 WIDTHS = (16, 32, 48, 64)
 """Channels at 1/2, 1/4, 1/8 and 1/16 of the image size (a strided stem halves it first: 4× less work,
 and the class scores are upsampled back to full size)."""
@@ -69,37 +75,25 @@ class UNet(nn.Module):
         return nn.functional.interpolate(self.head(x), size=image.shape[-2:], mode="bilinear", align_corners=False)
 
 
-def takes_heights(card: dict[str, Any]) -> bool:
-    """Whether a checkpoint's net takes heights beside the colours (cards from before say no inputs: RGB)."""
-    return card.get("inputs") == INPUTS
-
-
 def to_input(rgb: np.ndarray, height: np.ndarray | None = None) -> torch.Tensor:
-    """H×W×3 uint8 (or N×H×W×3), and heights [m] H×W (or N×H×W) if the net takes them → N×C×H×W float."""
-    x = torch.from_numpy(np.ascontiguousarray(rgb)).float() / 127.5 - 1.0
-    if x.ndim == 3:
-        x = x[None]
-    if height is not None:
-        h = torch.from_numpy(np.clip(np.asarray(height, dtype=np.float32) / HEIGHT_SCALE_M, -1.0, 4.0))
-        x = torch.cat([x, h.reshape(x.shape[:3])[..., None]], dim=3)
-    return x.permute(0, 3, 1, 2).contiguous()
+    """H×W×3 uint8 (or N×H×W×3), and heights [m] H×W (or N×H×W) if the net takes them → N×C×H×W float.
+
+    The same numbers as the ONNX runtime's input (`runtime.to_input`).
+    """
+    return torch.from_numpy(runtime.to_input(rgb, height))
+
+
+def scores(model: UNet, rgb: np.ndarray, height: np.ndarray | None = None) -> np.ndarray:
+    """Class scores (C×H×W) for one image, in torch."""
+    with torch.inference_mode():
+        return np.asarray(model(to_input(rgb, height))[0].numpy())
 
 
 def predict(
     model: UNet, rgb: np.ndarray, height: np.ndarray | None = None, class_weights: list[float] | None = None
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Labels and their probabilities for one image.
-
-    A network trained with class weights w overstates each class c by w_c (small objects came out a
-    pixel too fat all round); subtracting log w_c from its scores takes that back out.
-    """
-    with torch.inference_mode():
-        scores = model(to_input(rgb, height))
-        if class_weights is not None:
-            scores = scores - torch.log(torch.tensor(class_weights, dtype=torch.float32))[None, :, None, None]
-        probs = torch.softmax(scores, dim=1)[0]
-        best, labels = probs.max(dim=0)
-    return labels.numpy().astype(np.int64), best.numpy().astype(np.float64)
+    """Labels and their probabilities for one image, in torch, after the prior correction (`runtime.best_of`)."""
+    return runtime.best_of(scores(model, rgb, height), class_weights)
 
 
 def save(model: UNet, card: dict[str, Any], path: Path) -> None:
@@ -130,3 +124,45 @@ def load(path: Path) -> tuple[UNet, dict[str, Any]]:
         ) from None
     model.eval()
     return model, card
+
+
+def export_onnx(model: UNet, card: dict[str, Any], path: Path) -> Path:
+    """The model as an ONNX file at path (any image size; float32) and its card beside it (.json).
+
+    Needs the `onnx` package (the `train` extra).  The TorchScript exporter (dynamo=False) gives a plain
+    graph OpenCV's DNN module reads; its deprecation warning is not for this use.
+    """
+    model.eval()
+    channels = 4 if takes_heights(card) else 3
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_suffix(".onnx.tmp")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        torch.onnx.export(
+            model,
+            (torch.zeros(1, channels, 240, 320),),
+            str(tmp),
+            dynamo=False,
+            opset_version=ONNX_OPSET,
+            input_names=["image"],
+            output_names=["scores"],
+            dynamic_axes={name: {0: "batch", 2: "rows", 3: "columns"} for name in ("image", "scores")},
+        )
+    tmp.replace(path)
+    runtime.write_card_json({**card, "onnx_opset": ONNX_OPSET, "exported_with": f"torch {torch.__version__}"}, path)
+    return path
+
+
+def main(argv: list[str]) -> int:
+    """Export the ONNX file and its card beside a checkpoint (default: the shipped one)."""
+    from nlrp_repl.perception.segmenters import CHECKPOINT
+
+    checkpoint = Path(argv[0]) if argv else CHECKPOINT
+    model, card = load(checkpoint)
+    out = export_onnx(model, card, checkpoint.with_suffix(".onnx"))
+    print(f"wrote {out} and {runtime.card_path(out)}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))

@@ -1,7 +1,8 @@
 """Segmentation backends behind one interface: an image in, a class per pixel (and its probability) out.
 
 `oracle` reads the simulator's segmentation buffer (exact; for tests and comparison), `net` runs the
-project's own trained network.  Another backend (say, Mask R-CNN weights of your own) needs only a
+project's own trained network (its ONNX file, in OpenCV's DNN module: no torch).
+Another backend (say, Mask R-CNN weights of your own) needs only a
 `segment(frame) -> (labels, probability)` method and a `classes` list, added to `BACKENDS`.
 """
 
@@ -15,7 +16,10 @@ import numpy as np
 from nlrp_repl.errors import UsageError, listing
 from nlrp_repl.paths import DATA_DIR
 
+MODEL = DATA_DIR / "segmenter.onnx"
+"""The shipped network that `net` runs (its card beside it: segmenter.json, segmenter.md)."""
 CHECKPOINT = DATA_DIR / "segmenter.pt"
+"""The torch checkpoint it was exported from (for training and comparison only)."""
 ROBOT_CLASS = "_robot"
 """The arm's class: learnt so that it is not taken for an object; never a detection."""
 
@@ -66,23 +70,23 @@ class OracleSegmenter:
 
 
 class NetSegmenter:
-    """The trained network (see `train`): runs on the CPU."""
+    """The trained network (see `train`), exported to ONNX: runs on the CPU in OpenCV's DNN module."""
 
     name = "net"
 
-    def __init__(self, checkpoint: Path = CHECKPOINT) -> None:
-        from nlrp_repl.perception.net import load
+    def __init__(self, model: Path = MODEL) -> None:
+        from nlrp_repl.perception.runtime import load
 
-        self.model, self.card = load(checkpoint)
-        self.classes = list(self.card["classes"])
+        self.net = load(model)
+        self.card = self.net.card
+        self.classes = list(self.net.classes)
 
     def segment(self, frame: Any) -> tuple[np.ndarray, np.ndarray]:
         """The network's most probable class per pixel (from the colours, and the heights if it takes them)."""
         from nlrp_repl.perception.locate import heights
-        from nlrp_repl.perception.net import predict, takes_heights
+        from nlrp_repl.perception.runtime import takes_heights
 
-        height = heights(frame) if takes_heights(self.card) else None
-        return predict(self.model, frame.rgb, height, self.card.get("class_weights"))
+        return self.net.predict(frame.rgb, heights(frame) if takes_heights(self.card) else None)
 
 
 BACKENDS = ("net", "oracle")

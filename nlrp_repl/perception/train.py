@@ -1,7 +1,10 @@
-"""`nlrp train-segmenter`: render a randomised data set, train the U-Net, report per-class IoU, save the checkpoint.
+"""`nlrp train-segmenter`: render randomised data, train the U-Net, report per-class IoU, save and export it.
+
+The checkpoint (torch) is exported to the ONNX file that nlrp runs.
 
 Reproducible from the seed: the training images come from seed S, the validation images from S + 1
-(scenes never seen in training), and torch is seeded with S.
+(scenes never seen in training), and torch is seeded with S.  torch and onnx are the optional extra
+`train`: without them, importing this module is an NlrpError that says how to install them.
 """
 
 from __future__ import annotations
@@ -13,12 +16,23 @@ from pathlib import Path
 from typing import Any, NamedTuple
 
 import numpy as np
-import torch
-from torch import nn
 
-from nlrp_repl.perception.dataset import HAND_SHARE, Randomiser
+from nlrp_repl.errors import NlrpError
+
+try:
+    import onnx  # noqa: F401  # only torch.onnx.export needs it, at the end of training: fail before, not after
+    import torch
+    from torch import nn
+except ImportError as exc:
+    raise NlrpError(
+        f"training the segmenter needs torch and onnx, the optional extra 'train' ({exc.name} is not installed): "
+        "in the checkout run './dev test' (or '.venv/bin/pip install -c constraints.txt -e \".[train]\"'); "
+        "elsewhere 'pip install \"nlrp_repl[train]\"'. Using nlrp needs neither"
+    ) from None
+
+from nlrp_repl.perception.dataset import HAND_SHARE, Randomiser, iou_per_class
 from nlrp_repl.perception.locate import heights
-from nlrp_repl.perception.net import INPUTS, WIDTHS, UNet, predict, save, to_input
+from nlrp_repl.perception.net import INPUTS, ONNX_OPSET, WIDTHS, UNet, export_onnx, predict, save, to_input
 from nlrp_repl.perception.segmenters import ROBOT_CLASS
 from nlrp_repl.scene import load_scene
 
@@ -64,16 +78,6 @@ def render_set(scenes: Sequence[str], n: int, seed: int, progress: Callable[[int
     return Rendered(np.stack(images), np.stack(height), np.stack(labels), classes)
 
 
-def iou_per_class(predicted: np.ndarray, truth: np.ndarray, n_classes: int) -> list[float]:
-    """Intersection over union of each class over a set of label images (nan where a class never occurs)."""
-    out = []
-    for c in range(n_classes):
-        p, t = predicted == c, truth == c
-        union = np.logical_or(p, t).sum()
-        out.append(float(np.logical_and(p, t).sum() / union) if union else float("nan"))
-    return out
-
-
 def class_weights(labels: np.ndarray, n_classes: int) -> torch.Tensor:
     """Inverse square-root class frequency as loss weights: small objects count, the background does not drown them.
 
@@ -105,7 +109,10 @@ def train(
     progress: Any = None,
     validation: int = 100,
 ) -> dict[str, Any]:
-    """Train and save; returns the card (data, classes, seed, per-class IoU, time)."""
+    """Train, save the checkpoint (out, .pt) and the ONNX file and its card beside it (.onnx, .json).
+
+    Returns the card (data, classes, seed, per-class IoU, time).
+    """
     torch.manual_seed(seed)
     rng = np.random.default_rng(seed)
     t0 = time.perf_counter()
@@ -156,12 +163,14 @@ def train(
         "near the viewing pose, the rest bird's-eye; positions, yaw, colours, table colour, light, shadows, "
         "distractor shapes, arm pose, camera jitter); labels from the segmentation buffer",
     }
-    save(model, card, out or default_checkpoint())
+    checkpoint = out or default_checkpoint()
+    save(model, card, checkpoint)
+    export_onnx(model, card, checkpoint.with_suffix(".onnx"))
     return card
 
 
 def write_card(card: dict[str, Any], checkpoint: Path | None = None) -> Path:
-    """The model card beside the checkpoint (same name, .md): data, classes, seed, metrics."""
+    """The model card beside the checkpoint (same name, .md): data, classes, seed, metrics, files."""
     path = (checkpoint or default_checkpoint()).with_suffix(".md")
     lines = [
         "# Segmenter card",
@@ -175,6 +184,9 @@ def write_card(card: dict[str, Any], checkpoint: Path | None = None) -> Path:
         f"- classes: {', '.join(card['classes'])} ('_robot' is the arm, never a detection)",
         f"- validation: {card['validation_images']} images of scenes rendered from seed {card['seed'] + 1}",
         f"- class weights of the loss (taken back out at inference): {card.get('class_weights')}",
+        f"- files: {path.stem}.onnx (ONNX opset {ONNX_OPSET}, float32, any image size) is what nlrp runs, in "
+        f"OpenCV's DNN module, with its card {path.stem}.json; {path.stem}.pt is the torch checkpoint it was "
+        "exported from (half precision)",
         *([f"- note: {card['note']}"] if card.get("note") else []),
         "",
         "| class | IoU |",
