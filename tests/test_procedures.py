@@ -57,6 +57,8 @@ def test_a_call_is_expanded_into_its_steps_each_marked_from_the_procedure(sessio
 def test_repetition_and_manner_apply_to_the_whole_procedure(session: Session) -> None:
     assert [p for _, _, p, _ in _steps(session, "wiggle twice")] == ["Left", "Right"] * 2
     assert [p for _, _, p, _ in _steps(session, "wiggle three times")] == ["Left", "Right"] * 3
+    assert [p for _, _, p, _ in _steps(session, "wiggle 2 times")] == ["Left", "Right"] * 2
+    assert [p for _, _, p, _ in _steps(session, "wiggle one time")] == ["Left", "Right"]
     slow = session.understand("wiggle slowly").parse.clauses
     assert [c.speed for c in slow] == [0.5, 0.5]
     refused = session.understand("wiggle 50 times")
@@ -196,6 +198,12 @@ def test_nlrp_parse_and_lexicon_list_from_the_shell(tmp_path: Path) -> None:
     assert used["kind"] == "command" and [c["from"] for c in used["clauses"]] == ["wiggle"] * 4
     listed = nlrp("lexicon", "list", "procedures", "--lexicon-dir", str(tmp_path))
     assert listed.stdout.strip() == "procedures.wiggle: move left 5 cm, then move right 5 cm  (taught)"
+    ran = json.loads(nlrp("run", "--json", "--lexicon-dir", str(tmp_path), "wiggle").stdout)
+    step = ran["steps"][0]
+    assert step["status"] == "done" and [(c["place"], c["from"]) for c in step["clauses"]] == [
+        ("Left", "wiggle"),
+        ("Right", "wiggle"),
+    ]
 
 
 # -- in the world -----------------------------------------------------------------------------------------
@@ -273,3 +281,13 @@ def test_killing_a_teacher_of_procedures_at_any_instant_loses_no_acknowledged_on
         assert acked <= set(lexicon.procedures), f"attempt {attempt}: lost {sorted(acked - set(lexicon.procedures))}"
         assert len(lexicon.procedures) - len(acked) <= 1
         assert all(p.steps == ("move left 5 cm", "move right 5 cm") for p in lexicon.procedures.values())
+
+
+def test_a_word_taught_as_a_procedure_is_a_procedure_of_one_step(session: Session, tmp_path: Path) -> None:
+    from nlrp_repl.lexicon.teach import teach
+
+    taught, lexicon = teach(session.overlay, session.lexicon, "jiggle", "wiggle", "jiggle means wiggle")
+    assert (taught.category, taught.steps) == ("procedures", ("wiggle",))
+    assert lexicon.procedures["jiggle"].steps == ("wiggle",)
+    again, warnings = load_lexicon(tmp_path)  # it survives a reload: not a synonym of an event that is no base key
+    assert warnings == [] and again.procedures["jiggle"].steps == ("wiggle",)

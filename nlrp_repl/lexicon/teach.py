@@ -65,6 +65,10 @@ def teach(overlay: LearnedOverlay, lexicon: Lexicon, word: str, meaning: str, se
     word = clean_word(word)
     _check_new_word(lexicon, word)
     category, key = resolve_meaning(lexicon, meaning)
+    if lexicon.entry(category, key).get("steps") is not None:  # "shake means wiggle": a procedure of one step
+        from nlrp_repl.lexicon.procedures import teach_procedure
+
+        return teach_procedure(overlay, lexicon, word, (clean_word(meaning),), sentence)
     note: list[str] = []
 
     base = lexicon.with_learned(()) if lexicon.learned else lexicon

@@ -74,8 +74,16 @@ def _parse_step(lexicon: Lexicon, step: str, previous_object: str | None) -> Any
 
 
 def without_repeat_counts(doc: Any, mentions: list[Mention]) -> list[Mention]:
-    """The mentions without the numbers that count repetitions ("three times" is no distance)."""
-    return [m for m in mentions if not (m.has("number") and m.end < len(doc) and doc[m.end].lower_ in _TIMES)]
+    """The mentions without the numbers that count repetitions ("three times" is no distance, "one time" no "it")."""
+    lowers = [t.lower_ for t in doc]
+    if not any(w in _TIMES for w in lowers):
+        return mentions  # the usual case: nothing counted
+    counted: set[int] = set()
+    for k in range(len(lowers)):
+        number = parse_number(lowers, k)
+        if number is not None and k + number[1] < len(lowers) and lowers[k + number[1]] in _TIMES:
+            counted.update(range(k, k + number[1]))
+    return [m for m in mentions if not counted.issuperset(range(m.start, m.end))] if counted else mentions
 
 
 def repeats(doc: Any, c: Clause, state: State) -> int | None:
