@@ -291,3 +291,56 @@ def test_a_word_taught_as_a_procedure_is_a_procedure_of_one_step(session: Sessio
     assert lexicon.procedures["jiggle"].steps == ("wiggle",)
     again, warnings = load_lexicon(tmp_path)  # it survives a reload: not a synonym of an event that is no base key
     assert warnings == [] and again.procedures["jiggle"].steps == ("wiggle",)
+
+
+# -- the console and speech ----------------------------------------------------------------------------------
+
+
+def test_the_console_completes_shows_and_lists_a_procedure_at_once(tmp_path: Path) -> None:
+    import io
+
+    from prompt_toolkit.document import Document
+    from prompt_toolkit.input import create_pipe_input
+    from prompt_toolkit.output import DummyOutput
+    from rich.console import Console
+
+    from nlrp_repl.shell import Shell
+
+    out = io.StringIO()
+    with create_pipe_input() as pipe:
+        shell = Shell(
+            Session(tmp_path / "lex"),
+            console=Console(file=out, width=110, color_system=None, force_terminal=False),
+            input=pipe,
+            output=DummyOutput(),
+            history_path=tmp_path / "history",
+        )
+        complete = lambda text: [c.text for c in shell.completer.get_completions(Document(text), None)]  # noqa: E731
+        assert "wiggle" not in complete("wig")
+        shell.dispatch(WIGGLE)
+        assert "wiggle" in complete("wig")
+        shell.dispatch("wiggle?")  # explained, not done
+        shell.dispatch(":lexicon procedures")
+        shell.close()
+    text = out.getvalue()
+    assert "taught: wiggle → move left 5 cm, then move right 5 cm, saved" in text
+    assert "(from wiggle)" in text  # the SDC table marks each step
+    assert "'wiggle' is a taught procedure: move left 5 cm, then move right 5 cm" in text  # the explanation
+    assert "procedures.wiggle" in text
+
+
+@pytest.mark.slow
+def test_a_procedure_can_be_spoken_once_taught(tmp_path: Path) -> None:
+    from nlrp_repl.speech.audio import read_wav
+    from nlrp_repl.speech.synth import espeak_available, say
+
+    if not espeak_available():
+        pytest.skip("espeak-ng makes the test speech: run ./dev start")
+    session = Session(tmp_path / "lex")
+    before = session.recognizer.grammar.sentences
+    assert session.understand(STASH).status == "taught"
+    assert session.recognizer.grammar.sentences > before  # regenerated, with sentences that use the procedure
+    heard = session.hear(read_wav(say("stash the bottle", tmp_path / "stash.wav")))
+    assert heard.text == "stash the bottle" and heard.certain
+    clauses = session.understand(heard.text).parse.clauses
+    assert [(c.event, c.object, c.place, c.origin) for c in clauses] == [("Place", "Bottle", "Box", "stash")]
