@@ -99,8 +99,12 @@ def grasp_figures(trials: int = GRASP_TRIALS) -> dict[str, tuple[dict[str, tuple
 
 
 def inference_rows(n: int = INFERENCE_IMAGES, seed: int = SEED + 7) -> list[tuple[str, str]]:
-    """Per-image time of what `net` runs (ONNX in OpenCV's DNN module) beside the torch checkpoint it was
-    exported from, on the same images, alternating image by image; and how far their outputs differ."""
+    """Per-image time of what `net` runs (ONNX in OpenCV's DNN module: heights, input, forward pass, prior
+    correction) beside the torch checkpoint it was exported from, on the same images; and how far they differ.
+
+    Each runtime goes through all the images in one block (after one image to warm up): interleaved image by
+    image, each one's idle worker threads, still spinning, slowed the other down 2-3×.
+    """
     import cv2
     import torch
 
@@ -109,8 +113,6 @@ def inference_rows(n: int = INFERENCE_IMAGES, seed: int = SEED + 7) -> list[tupl
     onnx = NetSegmenter()
     model, card = torch_net.load(CHECKPOINT)
     weights = card.get("class_weights")
-    times: dict[str, list[float]] = {"onnx": [], "torch": []}
-    score_diff, prob_diff, differing, pixels = 0.0, 0.0, 0, 0
     frames = []
     for share in (0.0, 1.0):
         randomiser = Randomiser(load_scene("tabletop"), seed + int(share), hand_share=share)
@@ -118,32 +120,35 @@ def inference_rows(n: int = INFERENCE_IMAGES, seed: int = SEED + 7) -> list[tupl
             frames += [e.frame for e in randomiser.examples(n // 2)]
         finally:
             randomiser.close()
+    runtimes = {
+        "ONNX in OpenCV DNN": onnx.segment,
+        "torch": lambda frame: torch_net.predict(model, frame.rgb, heights(frame), weights),
+    }
+    times: dict[str, list[float]] = {}
+    outputs: dict[str, list[tuple[np.ndarray, np.ndarray]]] = {}
+    for name, segment in runtimes.items():
+        segment(frames[0])
+        times[name], outputs[name] = [], []
+        for frame in frames:
+            t = time.perf_counter()
+            outputs[name].append(segment(frame))
+            times[name].append((time.perf_counter() - t) * 1000)
+    (onnx_out, torch_out) = outputs.values()
+    differing = sum(int((a[0] != b[0]).sum()) for a, b in zip(onnx_out, torch_out, strict=True))
+    prob_diff = max(float(np.abs(a[1] - b[1]).max()) for a, b in zip(onnx_out, torch_out, strict=True))
+    score_diff = 0.0
     for frame in frames:
-        t = time.perf_counter()
-        labels, probability = onnx.segment(frame)  # heights from the depth, input, forward, prior correction
-        times["onnx"].append((time.perf_counter() - t) * 1000)
-        t = time.perf_counter()
-        torch_labels, torch_probability = torch_net.predict(model, frame.rgb, heights(frame), weights)
-        times["torch"].append((time.perf_counter() - t) * 1000)
         h = heights(frame)
-        score_diff = max(
-            score_diff, float(np.abs(onnx.net.scores(frame.rgb, h) - torch_net.scores(model, frame.rgb, h)).max())
-        )
-        prob_diff = max(prob_diff, float(np.abs(probability - torch_probability).max()))
-        differing += int((labels != torch_labels).sum())
-        pixels += labels.size
+        difference = onnx.net.scores(frame.rgb, h) - torch_net.scores(model, frame.rgb, h)
+        score_diff = max(score_diff, float(np.abs(difference).max()))
     threads = f"OpenCV {cv2.getNumThreads()} threads, torch {torch.get_num_threads()}"
+    timing = "; ".join(f"{k}: median {statistics.median(v):.1f} ms, max {max(v):.1f}" for k, v in times.items())
     return [
-        (
-            "net inference per image, 320x240 (aim <= 50 ms)",
-            f"ONNX in OpenCV DNN: median {statistics.median(times['onnx']):.1f} ms, max {max(times['onnx']):.1f}; "
-            f"torch: median {statistics.median(times['torch']):.1f} ms, max {max(times['torch']):.1f} "
-            f"({len(frames)} images each, alternating; {threads})",
-        ),
+        ("net inference per image, 320x240 (aim <= 50 ms)", f"{timing} ({len(frames)} images each; {threads})"),
         (
             "net ONNX vs torch, same images",
             f"scores max abs difference {score_diff:.1e}, probabilities {prob_diff:.1e}; "
-            f"labels differ at {differing} of {pixels} pixels",
+            f"labels differ at {differing} of {sum(a[0].size for a in onnx_out)} pixels",
         ),
     ]
 

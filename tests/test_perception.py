@@ -305,27 +305,25 @@ def test_train_segmenter_command_prints_the_iou_table(tmp_path: Path) -> None:
         scene.close()
 
 
-# `import torch` fails in these processes, as where only the default set is installed
-NO_TORCH = "import sys; sys.modules['torch'] = None; from nlrp_repl.cli import main; "
-
-
-def nlrp_without_torch(tmp_path: Path, *args: str) -> subprocess.CompletedProcess[str]:
+def nlrp_without(tmp_path: Path, module: str, *args: str) -> subprocess.CompletedProcess[str]:
+    """nlrp ARGS in a process where `import MODULE` fails, as where only the default set is installed."""
     env = {**os.environ, "NLRP_HOME": str(tmp_path / "home")}
-    code = NO_TORCH + f"sys.exit(main({list(args)!r}))"
+    code = f"import sys; sys.modules[{module!r}] = None; from nlrp_repl.cli import main; sys.exit(main({list(args)!r}))"
     return subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300, env=env)
 
 
 def test_nlrp_run_with_net_perception_works_where_torch_cannot_be_imported(tmp_path: Path) -> None:
-    done = nlrp_without_torch(tmp_path, "run", "--json", "--perception", "net", "pick up the cup")
+    done = nlrp_without(tmp_path, "torch", "run", "--json", "--perception", "net", "pick up the cup")
     assert done.returncode == 0, done.stderr
     result = json.loads(done.stdout)
     assert result["steps"][0]["status"] == "done" and result["world"]["holding"] == "Cup"
 
 
-def test_train_segmenter_without_torch_says_how_to_get_it(tmp_path: Path) -> None:
-    done = nlrp_without_torch(tmp_path, "train-segmenter", "--images", "4", "--out", str(tmp_path / "x.pt"))
+@pytest.mark.parametrize("missing", ["torch", "onnx"])
+def test_train_segmenter_without_the_extra_says_how_to_get_it(tmp_path: Path, missing: str) -> None:
+    done = nlrp_without(tmp_path, missing, "train-segmenter", "--images", "4", "--out", str(tmp_path / "x.pt"))
     assert done.returncode == 1 and not (tmp_path / "x.pt").exists()
-    assert "training the segmenter needs torch and onnx, the optional extra 'train' (torch is not installed)" in (
+    assert f"training the segmenter needs torch and onnx, the optional extra 'train' ({missing} is not installed)" in (
         done.stderr
     )
     assert "./dev test" in done.stderr and 'pip install "nlrp_repl[train]"' in done.stderr

@@ -9,6 +9,7 @@ Reproducible from the seed: the training images come from seed S, the validation
 
 from __future__ import annotations
 
+import importlib.util
 import time
 from collections.abc import Callable, Sequence
 from datetime import date
@@ -20,9 +21,11 @@ import numpy as np
 from nlrp_repl.errors import NlrpError
 
 try:
-    import onnx  # noqa: F401  # only torch.onnx.export needs it, at the end of training: fail before, not after
     import torch
     from torch import nn
+
+    if importlib.util.find_spec("onnx") is None:  # torch.onnx.export needs it at the end: fail now, not after
+        raise ImportError(name="onnx")
 except ImportError as exc:
     raise NlrpError(
         f"training the segmenter needs torch and onnx, the optional extra 'train' ({exc.name} is not installed): "
