@@ -344,3 +344,14 @@ def test_a_procedure_can_be_spoken_once_taught(tmp_path: Path) -> None:
     assert heard.text == "stash the bottle" and heard.certain
     clauses = session.understand(heard.text).parse.clauses
     assert [(c.event, c.object, c.place, c.origin) for c in clauses] == [("Place", "Bottle", "Box", "stash")]
+
+
+def test_procedures_of_procedures_cannot_grow_without_bound(tmp_path: Path) -> None:
+    s = Session(tmp_path)
+    assert s.understand("creep means move left 1 cm 20 times").status == "taught"
+    assert s.understand("shuffle means creep 5 times").status == "taught"  # 100 clauses: allowed
+    assert len(s.understand("shuffle").parse.clauses) == 100
+    reply = s.understand("shuffle 3 times")
+    assert reply.status == "not_understood" and "more than 200 clauses" in (reply.reason or "")
+    taught = s.understand("dance means shuffle then shuffle then shuffle")  # 300: refused when taught
+    assert taught.status == "not_understood" and "more than 200 clauses" in (taught.reason or "")

@@ -26,7 +26,7 @@ from nlrp_repl.lexicon.model import Lexicon
 from nlrp_repl.nlu.clauses import order, split
 from nlrp_repl.nlu.mentions import Clause, Mention, State, Tokens
 from nlrp_repl.nlu.numbers import unreadable
-from nlrp_repl.nlu.procedures import expand, repeats, without_repeat_counts
+from nlrp_repl.nlu.procedures import MAX_CLAUSES, expand, repeats, too_long, without_repeat_counts
 from nlrp_repl.nlu.roles import RoleFiller
 from nlrp_repl.nlu.tagging import tag
 
@@ -127,6 +127,9 @@ def _called(doc: Any, c: Clause, sdcs: list[SDC], lexicon: Lexicon, state: State
         if steps is None:
             return None
         out.extend(steps)
+    if len(out) * times > MAX_CLAUSES:
+        state.fail(too_long(doc[c.start : c.end].text.strip()))
+        return None
     return out * times
 
 

@@ -25,6 +25,8 @@ from nlrp_repl.nlu.mentions import Clause, Mention, State
 from nlrp_repl.nlu.numbers import parse_number
 
 MAX_REPEATS = 20
+MAX_CLAUSES = 200
+"""The most clauses one command may expand into (procedures of procedures, repeated, grow fast)."""
 _ONCE_MORE = {"twice": 2, "thrice": 3}
 _TIMES = ("times", "time")
 _SAMPLE_OBJECT = "Cup"
@@ -55,6 +57,7 @@ def read_steps(lexicon: Lexicon, word: str, meaning: str) -> tuple[str, ...]:
             f"'{word}' cannot be taught: it would use itself ({' → '.join(chain)}); a procedure may only use"
             " words and procedures that do not lead back to it"
         )
+    clauses = 0
     for n, step in enumerate(steps, 1):
         result = _parse_step(lexicon, step, _SAMPLE_OBJECT)
         if result.kind != "command" or result.reason:
@@ -63,6 +66,9 @@ def read_steps(lexicon: Lexicon, word: str, meaning: str) -> tuple[str, ...]:
             raise LexiconError(
                 f"'{word}' cannot be taught as {describe(steps)}: {where} is not a command I can do: {why}"
             )
+        clauses += len(result.clauses)
+    if clauses > MAX_CLAUSES:
+        raise LexiconError(f"'{word}' cannot be taught: {too_long(word)}")
     return tuple(steps)
 
 
@@ -126,6 +132,8 @@ def expand(sdc: SDC, lexicon: Lexicon, state: State) -> list[SDC] | None:
         return None
     state.note(word, "procedure", f"'{word}' is a taught procedure: {describe(steps)}")
     out: list[SDC] = []
+    if not stack:
+        _calling.budget = MAX_CLAUSES  # shared by every procedure this command calls, however deep
     _calling.stack = [*stack, word]
     try:
         for n, step in enumerate(steps, 1):
@@ -134,10 +142,19 @@ def expand(sdc: SDC, lexicon: Lexicon, state: State) -> list[SDC] | None:
                 why = result.reason or "it is not a command"
                 state.fail(f"step {n} of '{word}' ('{step}') cannot be done: {why}")
                 return None
+            _calling.budget -= len(result.clauses)
+            if _calling.budget < 0:
+                state.fail(too_long(word))
+                return None
             out.extend(_bound(s, sdc, word) for s in result.clauses)
     finally:
         _calling.stack = stack
     return out
+
+
+def too_long(what: str) -> str:
+    """Why a command that expands into too many clauses is not carried out."""
+    return f"'{what}' makes more than {MAX_CLAUSES} clauses (procedures and repetitions multiply); give fewer at a time"
 
 
 def _bound(step: SDC, call: SDC, word: str) -> SDC:
