@@ -29,6 +29,7 @@ MAX_CLAUSES = 200
 """The most clauses one command may expand into (procedures of procedures, repeated, grow fast)."""
 _ONCE_MORE = {"twice": 2, "thrice": 3}
 _TIMES = ("times", "time")
+_COUNTING = frozenset((*_ONCE_MORE, *_TIMES))
 _SAMPLE_OBJECT = "Cup"
 """What "it" stands for while a step is checked at teaching time."""
 _calling = threading.local()
@@ -81,9 +82,9 @@ def _parse_step(lexicon: Lexicon, step: str, previous_object: str | None) -> Any
 
 def without_repeat_counts(doc: Any, mentions: list[Mention]) -> list[Mention]:
     """The mentions without the numbers that count repetitions ("three times" is no distance, "one time" no "it")."""
-    lowers = [t.lower_ for t in doc]
-    if not any(w in _TIMES for w in lowers):
+    if not any(t.lower_ in _TIMES for t in doc):
         return mentions  # the usual case: nothing counted
+    lowers = [t.lower_ for t in doc]
     counted: set[int] = set()
     for k in range(len(lowers)):
         number = parse_number(lowers, k)
@@ -94,6 +95,8 @@ def without_repeat_counts(doc: Any, mentions: list[Mention]) -> list[Mention]:
 
 def repeats(doc: Any, c: Clause, state: State) -> int | None:
     """How often the clause is to be done ("twice": 2, "five times": 5, else 1); None (a problem noted) if absurd."""
+    if not any(doc[k].lower_ in _COUNTING for k in range(c.start, c.end)):
+        return 1  # the usual case
     lowers = [t.lower_ for t in doc]
     for k in range(c.start, c.end):
         count: float | None = _ONCE_MORE.get(lowers[k])
