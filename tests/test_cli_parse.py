@@ -95,7 +95,9 @@ def test_binary_stdin_is_handled(tmp_path: Path) -> None:
     cmd = [sys.executable, "-m", "nlrp_repl", "parse", "--json", "--lexicon-dir", str(tmp_path), "-"]
     out = subprocess.run(cmd, input=b"\xff\xfe\x00grab\x00\n\x80\x81\n", capture_output=True, timeout=60)
     assert out.returncode == 0
-    assert all(json.loads(line)["kind"] for line in out.stdout.decode().splitlines())
+    lines = out.stdout.decode().splitlines()
+    assert len(lines) == 2  # one JSON object per input line, whatever bytes it held
+    assert all(json.loads(line)["kind"] in ("command", "not_understood", "question") for line in lines)
 
 
 def test_lexicon_suggest_and_teach(tmp_path: Path) -> None:

@@ -8,14 +8,11 @@ import sys
 from nlrp_repl.nlu.wordnet import first_sense_synonyms, related_category, suggest
 
 
-def test_wordnet_loads_offline_in_a_fresh_process_under_two_seconds() -> None:
-    code = (
-        "import time; t = time.perf_counter();"
-        "from nlrp_repl.nlu.wordnet import wordnet; w = wordnet();"
-        "assert w.synsets('grab'); print(time.perf_counter() - t)"
-    )
+def test_wordnet_loads_offline_in_a_fresh_process() -> None:
+    # how fast is the benchmark's figure (`./dev bench language`), not a timed test's
+    code = "from nlrp_repl.nlu.wordnet import wordnet; w = wordnet(); print(len(w.synsets('grab', pos='v')))"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
-    assert float(out.stdout) < 2.0 * 2  # the figure itself is in the benchmark; this catches a regression
+    assert int(out.stdout) >= 5  # WordNet 3.0 has nine verb senses of 'grab' ... and found them with no network
 
 
 def test_first_sense_synonyms() -> None:
