@@ -171,7 +171,10 @@ def test_explain_and_trailing_question_mark_do_not_execute(tmp_path: Path) -> No
         assert shell.session._robot is None  # nothing was executed
         text = out.getvalue()
         assert "How it was understood" in text and "compound was split" in text
-        shell.dispatch(":explain")
+        before = len(out.getvalue())
+        shell.dispatch(":explain")  # the last command again, step by step
+        assert "compound was split" in out.getvalue()[before:]
+        assert shell.session._robot is None
         shell.close()
 
 
