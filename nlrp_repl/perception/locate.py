@@ -68,8 +68,8 @@ def deproject(frame: Any, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
 def _to_base(frame: Any, i: int, x: np.ndarray, y: np.ndarray, z: np.ndarray) -> np.ndarray:
     """Base-frame coordinate i of camera points (x, y, depth z; the OpenGL camera looks along -z, y up).
 
-    Element by element, not a BLAS product: that would leave OpenBLAS's threads spinning beside
-    torch's on a small machine (it doubled the net's time per image).
+    Element by element, not a BLAS product: that would leave OpenBLAS's threads spinning beside the
+    net's on a small machine (beside torch's, it doubled the net's time per image).
     """
     row = frame.camera_to_base[i]
     return row[0] * x + row[1] * y - row[2] * z + row[3]
