@@ -1,4 +1,4 @@
-"""Robot figures: study task timing, render time, IK beside pybullet's, pick-and-place."""
+"""Robot figures: study task timing, render time, IK beside pybullet's, pick-and-place (nominal and jittered)."""
 
 from __future__ import annotations
 
@@ -11,7 +11,11 @@ import numpy as np
 from nlrp_repl.engine import Session
 
 TRIALS = 50
+JITTER_SEEDS = range(1, 21)
+"""Scenes perturbed from these seeds (`--jitter`): each object put in the box once from where it stands."""
+OUTCOME_SEEDS = range(1, 11)
 STUDY_TASK = "put the teddy bear in the box then put the water bottle in the box"
+KINDS = ("TeddyBear", "Bottle", "Cup", "Book", "Scissors")
 
 
 def _study_task(session: Session) -> tuple[float, float, bool]:
@@ -88,31 +92,89 @@ def random_placement(session: Session, key: str, rng: np.random.Generator) -> No
     raise RuntimeError(f"no free spot for {key}")
 
 
+def _put_in_the_box(session: Session, key: str, failures: list[str] | None, where: str = "") -> bool:
+    reply = session.handle(f"put the {key} in the box" if key != "TeddyBear" else "put the teddy bear in the box")
+    success = reply.status == "done" and session.world()["objects"][key]["in"] == "Box"
+    if not success and failures is not None:
+        f = session.robot.sim.footprint(key)
+        failures.append(f"{key}{where} at {np.round(f.center[:2], 3).tolist()}: {reply.status} {reply.reason or ''}")
+    return success
+
+
 def pick_and_place(
     session: Session, trials: int, seed: int = 7, failures: list[str] | None = None
 ) -> dict[str, tuple[int, int]]:
     """For each graspable object: successes out of `trials` seeded random placements, put into the box."""
     rng = np.random.default_rng(seed)
     results: dict[str, tuple[int, int]] = {}
-    for key in ("TeddyBear", "Bottle", "Cup", "Book", "Scissors"):
+    for key in KINDS:
         ok = 0
         for _ in range(trials):
             session.reset()
             session.previous_object = None
             random_placement(session, key, rng)
-            reply = session.handle(
-                f"put the {key} in the box" if key != "TeddyBear" else "put the teddy bear in the box"
-            )
-            success = reply.status == "done" and session.world()["objects"][key]["in"] == "Box"
-            ok += int(success)
-            if not success and failures is not None:
-                f = session.robot.sim.footprint(key)
-                failures.append(f"{key} at {np.round(f.center[:2], 3).tolist()}: {reply.status} {reply.reason or ''}")
+            ok += int(_put_in_the_box(session, key, failures))
         results[key] = (ok, trials)
     return results
 
 
-def run(trials: int = TRIALS) -> list[tuple[str, str]]:
+def pick_and_place_jittered(
+    home: str, seeds: range = JITTER_SEEDS, failures: list[str] | None = None
+) -> dict[str, tuple[int, int]]:
+    """For each graspable object: successes putting it in the box from where it stands, one scene per seed."""
+    ok = dict.fromkeys(KINDS, 0)
+    for seed in seeds:
+        session = Session(home, jitter=seed)
+        try:
+            for key in KINDS:
+                session.reset()
+                session.previous_object = None
+                ok[key] += int(_put_in_the_box(session, key, failures, f" (jitter {seed})"))
+        finally:
+            session.close()
+    return {key: (n, len(seeds)) for key, n in ok.items()}
+
+
+def outcomes_jittered(home: str, seeds: range = OUTCOME_SEEDS, failures: list[str] | None = None) -> tuple[int, int]:
+    """Issue 11's check: per seed, the study task (two outcomes), the cup on the book, the scissors held."""
+    ok = total = 0
+    for seed in seeds:
+        session = Session(home, jitter=seed)
+        try:
+            checks = []
+            reply = session.handle(STUDY_TASK)
+            objects = session.world()["objects"]
+            checks += [("TeddyBear in Box", objects["TeddyBear"]["in"] == "Box", reply)]
+            checks += [("Bottle in Box", objects["Bottle"]["in"] == "Box", reply)]
+            session.reset()
+            reply = session.handle("put the cup on the book")
+            checks += [("Cup on Book", session.world()["objects"]["Cup"]["on"] == "Book", reply)]
+            session.reset()
+            reply = session.handle("grab the scissors")
+            checks += [("holding Scissors", session.world()["holding"] == "Scissors", reply)]
+        finally:
+            session.close()
+        for what, good, reply in checks:
+            ok, total = ok + int(good), total + 1
+            if not good and failures is not None:
+                failures.append(f"{what} (jitter {seed}): {reply.status} {reply.reason or ''}")
+    return ok, total
+
+
+def _per_kind(results: dict[str, tuple[int, int]], aim: float = 0.98) -> str:
+    """'teddy 19/20, bottle 20/20 ...', a kind under the aim in bold (missed)."""
+    parts = []
+    for key, (ok, n) in results.items():
+        text = f"{key} {ok}/{n}"
+        parts.append(f"**{text}** (missed)" if ok < aim * n else text)
+    total_ok, total = sum(v[0] for v in results.values()), sum(v[1] for v in results.values())
+    return f"{', '.join(parts)}: {total_ok}/{total} = {100 * total_ok / total:.1f} %"
+
+
+def run(
+    trials: int = TRIALS, seeds: range = JITTER_SEEDS, outcome_seeds: range = OUTCOME_SEEDS
+) -> list[tuple[str, str]]:
+    failures: list[str] = []
     with tempfile.TemporaryDirectory() as home:
         session = Session(home)
         try:
@@ -131,9 +193,11 @@ def run(trials: int = TRIALS) -> list[tuple[str, str]]:
                     render(session.robot.sim, cam)
                     frames_t.append((time.perf_counter() - t) * 1000)
             ik = _ik_comparison(session)
-            pp = pick_and_place(session, trials)
+            pp = pick_and_place(session, trials, failures=failures)
         finally:
             session.close()
+        jittered = pick_and_place_jittered(home, seeds, failures)
+        outcomes = outcomes_jittered(home, outcome_seeds, failures)
     total_ok = sum(v[0] for v in pp.values())
     total = sum(v[1] for v in pp.values())
     rows = [
@@ -167,4 +231,14 @@ def run(trials: int = TRIALS) -> list[tuple[str, str]]:
     for key, (ok, n) in pp.items():
         rows.append((f"pick-and-place {key} → box", f"{ok}/{n} = {100 * ok / n:.0f} %"))
     rows.append(("pick-and-place, all objects", f"{total_ok}/{total} = {100 * total_ok / total:.1f} % (aim ≥ 98 %)"))
+    rows.append(("pick-and-place, nominal scene, random spots", _per_kind(pp)))
+    rows.append((f"pick-and-place, jittered scenes ({len(seeds)} seeds)", _per_kind(jittered)))
+    ok, n = outcomes
+    rows.append(
+        (
+            f"study task + cup on book + grab scissors, {len(outcome_seeds)} jittered seeds",
+            f"{ok}/{n} outcomes (aim ≥ {n - n // 40}/{n})",
+        )
+    )
+    rows.extend(("  failed", f) for f in failures)
     return rows

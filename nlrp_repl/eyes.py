@@ -10,6 +10,7 @@ a scene holds several); where it is, and how big, is perception's.
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Iterator
 from typing import Any
 
@@ -24,6 +25,10 @@ from nlrp_repl.perception.locate import deproject
 HELD_M = 0.18
 """Points this near the fingers, while the hand holds something, are what it holds (a held bottle
 hangs up to 14 cm below them)."""
+BIRD_OFFSET_M = (0.0017, -0.0033)
+"""Where the bird's-eye camera puts an object's centre, off the true one, base frame x and y [m]: measured
+over 12 objects (oracle and net masks, nominal and jittered scenes), give or take 1.5 mm.  A 7 cm cup
+leaves the fingers 5 mm each side, so a grasp is aimed at the corrected centre."""
 FRAGMENT_SHARE = 0.25
 """A detection with less than this share of another's pixels, of the same body, is a fragment of it."""
 SAME_OBJECT_M = 0.06
@@ -124,6 +129,8 @@ class Eyes:
             seen_keys |= {d.key for d in seen.detections}
             d = self.detection_of(key, seen)
             if d is not None and d.graspable:
+                if camera == "bird":  # where it is, not where the bird's-eye camera's pixels put it
+                    return dataclasses.replace(d, center=d.center - np.array([*BIRD_OFFSET_M, 0.0]))
                 return d  # a Detection is a Footprint
             if d is not None:
                 problems.append(f"the {camera} camera sees it, but {d.problem}")

@@ -427,3 +427,20 @@ def test_an_object_lowered_into_a_box_beside_a_tall_one_is_put_there_not_slipped
     objects = fresh.world()["objects"]
     assert objects["Scissors"]["in"] == "Box" and objects["Bottle"]["in"] == "Box"
     assert paths and not any(touched)  # the scissors in the hand never touched the bottle
+
+
+def test_a_round_object_is_offered_every_yaw_then_off_its_middle(fresh: Session) -> None:
+    from nlrp_repl.robot.controller import SIDE_SHIFT_M
+
+    controller = fresh.robot.controller
+    poses = controller.grasp_poses("Cup")
+    seen = controller.located["Cup"]
+    centred, beside = poses[:6], poses[6:]
+    assert len(poses) == 18 and len({round(p.yaw_rad, 3) for p in centred}) == 6
+    assert all(np.allclose(p.position[:2], seen.center[:2]) for p in centred)
+    for p in beside:  # 1 cm off the middle, along the fingers' width, not across the fingers
+        offset = p.position[:2] - seen.center[:2]
+        closing = np.array([-math.sin(p.yaw_rad), math.cos(p.yaw_rad)])  # the fingers close along the TCP's y
+        assert np.linalg.norm(offset) == pytest.approx(SIDE_SHIFT_M) and abs(offset @ closing) < 1e-6
+    reply = fresh.handle("grab the cup")
+    assert reply.status == "done" and fresh.world()["holding"] == "Cup"

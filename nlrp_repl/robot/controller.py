@@ -32,8 +32,8 @@ APPROACH_M = 0.12
 LIFT_M = 0.15
 OPENING_M = 0.08
 IK_TOLERANCE_M = 1e-3
-SEEN_ERROR_M = 0.005
-"""How far towards the bird's-eye camera the centre of an object seen may be pulled [m] (measured: 2-5 mm)."""
+SIDE_SHIFT_M = 0.01
+"""A round(-ish) object may be taken this far off its middle, beside the fingers, when a neighbour is in the way [m]."""
 CHECK_EVERY = 6
 RELEASE_GAP_M = 0.012
 """The held object's bottom is this far above where it goes when the fingers open [m]."""
@@ -368,9 +368,9 @@ class Controller:
 
         An object that fits the opening whichever way it is taken (round, or round-ish like the teddy
         bear) can be taken at any yaw: every 30° is offered, the one with most room for the fingers
-        first — where the centre seen is least uncertain across the fingers (see `_seen_error_m`) —
-        so that a neighbour in the way of the hand does not rule the grasp out.  A long one is also
-        offered a little off its middle along its length.
+        first, and then each 1 cm off its middle beside the fingers, so that a neighbour in the way of the
+        hand does not rule the grasp out.  A long one is also offered a little off its middle along
+        its length.
         """
         f = self._located_now.get(key) or self.locate(key)
         self.located[key] = self._located_now[key] = f
@@ -379,34 +379,24 @@ class Controller:
         turns = range(6) if round_ or f.wide_m <= OPENING_M - 0.008 else range(1)
         along = np.array([-math.sin(f.narrow_yaw_rad), math.cos(f.narrow_yaw_rad), 0.0])
         reach = max(0.0, f.wide_m / 2 - 0.035)
-        shifts = [0.0] if len(turns) > 1 or reach < 0.01 else [0.0, reach, -reach]
-        scored: list[tuple[float, int, GraspPose]] = []
+        # off the middle: a long one along its length; one taken at any yaw beside the fingers (a chord)
+        shifts = (
+            [0.0, SIDE_SHIFT_M, -SIDE_SHIFT_M] if len(turns) > 1 else [0.0] if reach < 0.01 else [0.0, reach, -reach]
+        )
+        scored: list[tuple[bool, float, int, GraspPose]] = []
         for shift in shifts:
             for k in turns:
                 turn = k * math.pi / 6  # the fingers close across the narrow side turned by this
                 width = f.narrow_m if round_ else f.narrow_m * abs(math.cos(turn)) + f.wide_m * abs(math.sin(turn))
-                room = (OPENING_M - width) / 2 - self._seen_error_m(f.center, f.narrow_yaw_rad + turn)
+                room = (OPENING_M - width) / 2
                 yaw = f.narrow_yaw_rad + math.pi / 2 + turn  # the fingers close along the TCP's y axis
                 yaw = (yaw + math.pi / 2) % math.pi - math.pi / 2  # the hand is symmetric: keep |yaw| <= 90°
-                center = np.array([f.center[0], f.center[1], z]) + shift * along
-                scored.append((-round(room, 4), len(scored), GraspPose(center, yaw, width, float(z - f.bottom_m))))
-        return [pose for _, _, pose in sorted(scored, key=lambda t: t[:2])]
-
-    def _seen_error_m(self, center: np.ndarray, closing_rad: float) -> float:
-        """How far off, across the fingers closing along `closing_rad`, the centre seen may be [m].
-
-        The bird's-eye camera sees an object's near side and loses its far rim to the table beyond
-        (the depth there is the table's), so the centre it finds is pulled a few millimetres towards
-        the point under the camera; across that line the error is small.
-        """
-        eye = next((c.eye for c in self.sim.scene.cameras.values() if c.eye is not None), None)
-        if eye is None:
-            return SEEN_ERROR_M
-        radial = np.asarray(center[:2]) - np.asarray(eye[:2])
-        if float(np.linalg.norm(radial)) < 1e-6:
-            return 0.0
-        along_line = abs(math.cos(closing_rad - math.atan2(radial[1], radial[0])))
-        return SEEN_ERROR_M * along_line
+                closing = f.narrow_yaw_rad + turn
+                beside = np.array([-math.sin(closing), math.cos(closing), 0.0]) if len(turns) > 1 else along
+                center = np.array([f.center[0], f.center[1], z]) + shift * beside
+                pose = GraspPose(center, yaw, width, float(z - f.bottom_m))
+                scored.append((shift != 0.0, -round(room, 4), len(scored), pose))
+        return [pose for *_, pose in sorted(scored, key=lambda t: t[:3])]
 
     def grasp_pose(self, key: str) -> GraspPose:
         """The preferred grasp of an object."""
