@@ -66,7 +66,7 @@ class Eyes:
 
     @property
     def perception(self) -> Perception:
-        """The backend, built on first use (the net loads torch and its checkpoint)."""
+        """The backend, built on first use (the net loads its ONNX model into OpenCV)."""
         if self._perception is None:
             sim = self.robot.sim
             bodies = {k: sim.bodies[k] for k in sim.object_keys()}
