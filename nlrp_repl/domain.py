@@ -66,6 +66,8 @@ class SDC:
     """The same for the place's object ("on the trowel")."""
     origin: str | None = None
     """The taught procedure this clause was expanded from, if any ("wiggle")."""
+    place_other: str | None = None
+    """The second object of a place between two ("between the plate and the bowl": place Plate, this Bowl)."""
 
     def to_json(self) -> dict[str, Any]:
         """The interface form used by `nlrp parse --json`.
@@ -96,6 +98,8 @@ class SDC:
             out["place_known"] = self.place_known
         if self.origin is not None:
             out["from"] = self.origin
+        if self.place_other is not None:
+            out["place_other"] = self.place_other
         return out
 
 

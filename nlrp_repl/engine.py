@@ -50,8 +50,10 @@ UNDO_DEPTH = 20
 
 
 def _named(sdc: SDC, role: str, name: str) -> SDC:
-    """The clause with its object (or place) named as one scene object."""
-    return replace(sdc, object=name) if role == "object" else replace(sdc, place=name)
+    """The clause with its object (or place, or the other side of a place between two) named as one scene object."""
+    if role == "object":
+        return replace(sdc, object=name)
+    return replace(sdc, place=name) if role == "place" else replace(sdc, place_other=name)
 
 
 @dataclass(frozen=True)
@@ -558,11 +560,11 @@ class Session:
 
     def _ground(self, sdc: SDC) -> SDC | Pending | str:
         """The clause with its object and place named as scene objects; a question, or why not (a refusal)."""
-        for role in ("object", "place"):
+        for role in ("object", "place", "place_other"):
             key = getattr(sdc, role)
             attributes = sdc.attributes if role == "object" else ()
-            text = (sdc.object_text if role == "object" else sdc.place_text) or (key or "").lower()
-            known = sdc.object_known if role == "object" else sdc.place_known
+            text = {"object": sdc.object_text, "place": sdc.place_text}.get(role) or (key or "").lower()
+            known = sdc.object_known if role == "object" else sdc.place_known if role == "place" else True
             if key and not known:
                 return self._absent(text, key).reason
             found = self._which(key, text, attributes) if key else None

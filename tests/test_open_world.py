@@ -104,3 +104,25 @@ def test_the_development_set_is_understood(parser, base_lexicon) -> None:
     assert result.rate("event") >= 0.9, result.misses
     assert result.path_hits / result.paths >= 0.95, result.misses
     assert result.others_not_acted / result.others >= 0.8, result.misses
+
+
+def test_between_two_objects_is_read_with_both(parser) -> None:
+    c = parser.parse("put the cup between the plate and the bowl").result.clauses[0]
+    assert (c.event, c.object, c.relation, c.place, c.place_other) == ("Place", "Cup", "Between", "Plate", "Bowl")
+    assert parser.parse("put the cup between the box").result.kind == "not_understood"
+
+
+@pytest.mark.slow
+def test_a_cup_put_between_two_objects_stands_between_them(tmp_path: Path) -> None:
+    s = Session(tmp_path, perception="oracle")
+    try:
+        reply = s.handle("put the cup between the bottle and the book")
+        assert reply.status == "done", reply.reason
+        objects = s.world()["objects"]
+        cup, a, b = (np.array(objects[k]["position"][:2]) for k in ("Cup", "Bottle", "Book"))
+        along = float((cup - a) @ (b - a) / ((b - a) @ (b - a)))
+        (dx, dy), (ex, ey) = b - a, cup - a
+        off_line = abs(dx * ey - dy * ex) / float(np.linalg.norm(b - a))
+        assert 0.2 < along < 0.8 and off_line < 0.03 and objects["Cup"]["on"] == "Table"
+    finally:
+        s.close()

@@ -96,6 +96,7 @@ class RoleFiller(Readings):
         """Clauses dropped as prohibitions ("don't touch the bottle")."""
         self._recent: list[str] = []
         self._absolute = False
+        self._place_other: str | None = None
 
     def fill(self, c: Clause, recent: list[str]) -> SDC | None:
         """The clause's SDC, or None (a problem recorded in the state, or a prohibition dropped)."""
@@ -118,7 +119,7 @@ class RoleFiller(Readings):
             self._prefer_event(c, ev_m)
         event = ev_m.key("events")
         entry = lex.entry("events", event)
-        self._recent, self._absolute = recent, False
+        self._recent, self._absolute, self._place_other = recent, False, None
         previous_object = self._antecedent(recent, entry)
         if ev_m.role == "event:bare":
             st.note("", "event", f"{event}: no verb, but a direction — the lexicon's event for bare directions")
@@ -205,6 +206,7 @@ class RoleFiller(Readings):
             speed=self._speed(c),
             object_known=obj_key is None or not any(m.unknown for m, _ in objects[:1]),
             place_known=not (place is not None and place[0].unknown),
+            place_other=self._place_other if place is not None and place[2] == "Between" else None,
         )
         sdc, entry = self._reinterpret(sdc, entry, c, ev_m)
         sdc = self._defaults(sdc, entry)
@@ -376,6 +378,8 @@ class RoleFiller(Readings):
                             "place",
                             f"{place_key} with relation {relation_key}: '{m.text}' is followed by an object",
                         )
+                        if relation_key == "Between":
+                            self._between(c, nxt)
                     continue
                 if nxt is not None and nxt.has("directions") and not m.has("directions"):
                     m.role = "relation"
@@ -453,6 +457,17 @@ class RoleFiller(Readings):
             if entry.get("default_object") or entry.get("level") != "task" or kind in ("scene", "container"):
                 return key
         return entry.get("default_object")
+
+    def _between(self, c: Clause, first: Mention) -> None:
+        """The second object of "between A and B": the next object named after A."""
+        other = next((x for x in c.mentions if x.start >= first.end and x.has("objects") and x.role == ""), None)
+        if other is None:
+            example = "book" if first.text != "book" else "box"
+            self.state.fail(f"between the {first.text} and what? e.g. 'between the {first.text} and the {example}'")
+            return
+        other.role = "place"
+        self._place_other = other.key("objects")
+        self.state.note(other.text, "place", f"{self._place_other}: the other side of 'between'")
 
     def _place_antecedent(self, m: Mention, objects: list[tuple[Mention, str]]) -> str | None:
         """What "it" means after a relation when the clause names its object ("put the bottle in it").

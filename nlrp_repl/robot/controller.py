@@ -461,6 +461,30 @@ class Controller:
         self.pending_grasp_offset = g.height_above_bottom_m
         return Plan(segments, f"holding {key}")
 
+    def _between(self, sdc: SDC, half_width: float) -> np.ndarray:
+        """The middle of the gap between the place and the other object, if the held object fits there."""
+        assert sdc.place is not None
+        if sdc.place_other is None or sdc.place_other not in self.sim.bodies:
+            raise Unreachable(f"between the {sdc.place} and what? Say e.g. 'between the {sdc.place} and the box'")
+        a, seen = self._seen_place(sdc.place)
+        b, _ = self._seen_place(sdc.place_other)
+        line = b.center[:2] - a.center[:2]
+        length = float(np.linalg.norm(line))
+        direction = line / length if length > 1e-6 else np.array([1.0, 0.0])
+        reach = lambda f: float(np.abs(f.half_extents() @ np.abs(direction)))  # noqa: E731 - half its extent along the line
+        gap = length - reach(a) - reach(b)
+        if gap < 2 * half_width + 0.02:
+            raise Unreachable(
+                f"there is no room between the {sdc.place} and the {sdc.place_other}: {gap * 100:.0f} cm apart,"
+                f" and the object needs {(2 * half_width + 0.02) * 100:.0f} cm"
+            )
+        middle = a.center[:2] + direction * (reach(a) + gap / 2)
+        spot = np.array([middle[0], middle[1], 0.0])
+        others = [f for k, f in seen.items() if k not in (sdc.place, sdc.place_other)]
+        if any(f.holds(spot, half_width) for f in others):
+            raise Unreachable(f"the gap between the {sdc.place} and the {sdc.place_other} is taken")
+        return spot
+
     def _beside(self, key: str, relation: str, half_width: float) -> np.ndarray:
         place, seen = self._seen_place(key)
         center = np.array([place.center[0], place.center[1], 0.0])
@@ -556,6 +580,10 @@ class Controller:
                     Release(np.array([p[0], p[1], z]), f"into the {place}", place) for p in self._spots_inside(place)
                 ]
             return [Release(np.array([f.center[0], f.center[1], f.top_m + lift]), f"onto the {place}", place)]
+        if relation == "Between":
+            spot = self._between(sdc, half_width)
+            words = f"between the {place} and the {sdc.place_other}"
+            return [Release(np.array([spot[0], spot[1], lift]), words, "Table")]
         spot = self._beside(place, relation, half_width)
         return [Release(np.array([spot[0], spot[1], lift]), f"{self._rel_words(relation)} the {place}", "Table")]
 
