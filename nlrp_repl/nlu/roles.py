@@ -408,6 +408,13 @@ class RoleFiller(Readings):
                     path = (self._vague(entry, objects), m.text)
                     st.note(m.text, "path", f"{path[0]}: '{m.text}' is a vague amount, the lexicon's small step")
                 continue
+            if ("trigger", "anaphora") in m.readings and tok.lower_ in ("there", "here") and not m.has("objects"):
+                m.role = "place"  # "put it there": the place named before
+                key = self._place_antecedent(m, objects) if place is None else None
+                if key is not None:
+                    relation = "To" if event == "Move" else "In" if self._kind(key) == "container" else "On"
+                    place = (m, key, relation, None)
+                continue
             if m.has("objects") or ("trigger", "anaphora") in m.readings:
                 if tok.pos_ == "VERB" and m.has("events") and not m.has("objects"):
                     continue
@@ -479,7 +486,7 @@ class RoleFiller(Readings):
             return objects[0][1]  # "stack the green block on the blue one"
         moved = {key for _, key in objects}
         others = [k for k in reversed(self._recent) if k not in moved and self._kind(k) in ("scene", "container")]
-        if not others:  # "put the green block on top of it" after the blue one: a block too
+        if not others and m.text.lower() not in ("there", "here"):  # "on top of it" after the blue block: a block too
             others = [k for k in reversed(self._recent) if self._kind(k) in ("scene", "container")]
         found = next((k for k in others if self._kind(k) == "container"), others[0] if others else None)
         if found is None:
