@@ -245,3 +245,29 @@ class Footprint:
         import numpy as np
 
         return bool(np.all(np.abs(np.asarray(xy)[:2] - self.center[:2]) < self.half_extents() + margin))
+
+
+Status = Literal["done", "refused", "stopped", "failed", "not_understood", "taught", "parsed", "asked", "answered"]
+"""What became of one input: done; refused (why: `reason`), stopped, failed; not_understood; taught (or
+forgotten) a word; parsed (understood, not yet carried out); asked (which object did you mean? — the next
+input may answer); answered (a question: `answer` holds the reply; nothing moved)."""
+
+
+@dataclass(frozen=True)
+class Reply:
+    """What the session made of one input: the parse, the outcome (`Status`), and what changed.
+
+    changes: what each clause did; snapshots: the files written after it; sim_time_s: simulated motion
+    time [s]; world: the world facts after it (None when nothing was asked of the world); answer: the
+    reply to a question.
+    """
+
+    text: str
+    parse: ParseResult
+    status: Status
+    reason: str | None = None
+    changes: tuple[str, ...] = ()
+    snapshots: tuple[str, ...] = ()
+    sim_time_s: float = 0.0
+    world: dict[str, Any] | None = field(default=None, compare=False)
+    answer: str | None = None

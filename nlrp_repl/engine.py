@@ -7,11 +7,11 @@ all drive it.  It never prints and imports no terminal library.
 from __future__ import annotations
 
 import threading
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
-from nlrp_repl.domain import SDC, ParseResult
+from nlrp_repl.domain import SDC, ParseResult, Reply, Status
 from nlrp_repl.errors import NlrpError, Unreachable
 from nlrp_repl.lexicon import LearnedOverlay, Lexicon, load_lexicon
 from nlrp_repl.lexicon.model import phrase_key
@@ -20,28 +20,7 @@ from nlrp_repl.lexicon.teach import forget, teach
 from nlrp_repl.nlu import Parser, Understanding
 from nlrp_repl.paths import BASE_LEXICON_DIR, user_dir
 
-
-@dataclass(frozen=True)
-class Reply:
-    """What the session made of one input: the parse, the outcome, and what changed.
-
-    status: "done" | "refused" | "stopped" | "failed" | "not_understood" | "taught" | "parsed" (understood,
-    not yet carried out) | "asked" (which object did you mean? — the next input may answer) | "answered"
-    (a question: `answer` holds the reply; nothing moved).
-    """
-
-    text: str
-    parse: ParseResult
-    status: str
-    reason: str | None = None
-    changes: tuple[str, ...] = ()
-    snapshots: tuple[str, ...] = ()
-    sim_time_s: float = 0.0
-    world: dict[str, Any] | None = field(default=None, compare=False)
-    answer: str | None = None
-
-
-STATUS_RANK = {
+STATUS_RANK: dict[Status, int] = {
     "done": 0, "taught": 0, "answered": 0, "asked": 1, "stopped": 1, "refused": 2, "failed": 3, "not_understood": 4
 }
 ALWAYS_ALLOWED = ("Recover", "Home", "Open", "Stop", "Start")
@@ -427,7 +406,7 @@ class Session:
         checkpoint = robot.checkpoint()
         started = robot.sim.ticks  # motions to look (eyes) count too, not only the clauses' own
         restored = False
-        statuses: list[str] = []
+        statuses: list[Status] = []
         changes: list[str] = []
         reason: str | None = None
         clauses = self._every_one(list(reply.parse.clauses), start)
@@ -444,6 +423,7 @@ class Session:
                 statuses.append("asked")
                 reason = grounded.question
                 break
+            status: Status
             if isinstance(grounded, str):
                 status, detail = "refused", grounded
             else:
@@ -524,7 +504,7 @@ class Session:
             out.extend(replace(sdc, object=c.name, attributes=rest) for c in fits)
         return out
 
-    def _carry_out(self, robot: Any, sdc: SDC) -> tuple[str, str]:
+    def _carry_out(self, robot: Any, sdc: SDC) -> tuple[Status, str]:
         """One clause: (status, what changed or why not); motion time is read off the simulator by the caller."""
         if sdc.event == "Stop":
             return "done", "the arm holds its position"

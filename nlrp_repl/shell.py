@@ -28,7 +28,8 @@ from rich.console import Console
 
 from nlrp_repl import views
 from nlrp_repl.commands import CommandResult
-from nlrp_repl.engine import Reply, Session
+from nlrp_repl.domain import Reply
+from nlrp_repl.engine import Session
 from nlrp_repl.errors import NlrpError
 from nlrp_repl.lexicon import Lexicon
 from nlrp_repl.speech.recognizer import Heard

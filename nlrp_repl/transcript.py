@@ -43,8 +43,8 @@ from pathlib import Path
 from typing import Any
 
 from nlrp_repl.commands import CommandResult
-from nlrp_repl.domain import SDC
-from nlrp_repl.engine import Reply, Session
+from nlrp_repl.domain import SDC, Reply
+from nlrp_repl.engine import Session
 from nlrp_repl.errors import NlrpError
 from nlrp_repl.scene import load_scene
 

@@ -10,8 +10,8 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from nlrp_repl.domain import SDC, ParseResult, Quantity
-from nlrp_repl.engine import Reply, Session
+from nlrp_repl.domain import SDC, ParseResult, Quantity, Reply
+from nlrp_repl.engine import Session
 from nlrp_repl.errors import Unreachable
 from nlrp_repl.lexicon import Lexicon
 from nlrp_repl.robot import Outcome, Robot, regions
