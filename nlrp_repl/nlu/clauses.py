@@ -53,6 +53,12 @@ def split(doc: Any, mentions: list[Mention]) -> list[Clause]:
                 and any(m.has("objects") for m in c.mentions)
                 and any(m.has("relations") or m.has("regions") for m in previous.mentions)
             )  # "put the apple in the bowl and the banana on the plate"; not "put the bear and the bottle in the box"
+            only_amount = all(m.has("number") or m.has("units") or m.has("vague") for m in c.mentions)
+            if only_amount and not any(m.has("directions") for m in previous.mentions[-1:]) and previous.mentions:
+                # "move up a little, perhaps two centimetres": the amount belongs to the clause before
+                previous.end = c.end
+                previous.mentions.extend(c.mentions)
+                continue
             if own_place or any(m.has("directions") or m.has("number") or m.has("vague") for m in c.mentions):
                 c.inherit_event = previous.inherit_event or next(
                     (m for m in previous.mentions if m.has("events")), None

@@ -132,6 +132,8 @@ def question(doc: Any, lexicon: Lexicon) -> Question | None:
     polite = first in MODALS and len(words) > 2 and words[1] == "you"
     if not polite and any(c == "events" for c, _ in lexicon.index.get((first,), ())) and doc[0].pos_ == "VERB":
         return None  # "grab the bottle?": a command, however it ends
+    if not polite and _request_inside(words, lexicon):
+        return None  # "please, when you have a moment, could you stop ...?", "would it be possible to go home?"
     if polite:
         verb = words[3] if words[2] in ("please", "kindly", "just") and len(words) > 3 else words[2]
         if verb not in CAPABILITY_VERBS and not (verb == "tell" and "me" in words):
@@ -177,6 +179,25 @@ def question(doc: Any, lexicon: Lexicon) -> Question | None:
     if first in AUX_OPENERS and objects and ("there" in words or lemmas & {"exist", "see"}):
         return Question("where", objects[0][0], objects[0][1])
     return Question("chat")
+
+
+def _request_inside(words: list[str], lexicon: Lexicon) -> bool:
+    """Whether a request is asked politely later in the sentence: "..., could you VERB", "possible to VERB"."""
+    fillers = {"please", "kindly", "just", "perhaps", "maybe"}
+    for k in range(len(words) - 2):
+        after = [w for w in words[k + 2 : k + 5] if w not in fillers]
+        asks = (words[k] in MODALS and words[k + 1] == "you") or (
+            words[k] in ("possible", "trouble", "ok", "okay", "alright", "able") and words[k + 1] in ("to", "for")
+        )
+        if asks and after and after[0] == "you" and len(after) > 1:
+            after = after[1:]  # "possible for you to"
+        if asks and after and after[0] == "to" and len(after) > 1:
+            after = after[1:]
+        if asks and after and after[0] not in CAPABILITY_VERBS and any(
+            c == "events" for c, _ in lexicon.index.get((after[0],), ())
+        ):
+            return True
+    return False
 
 
 def _inverted(doc: Any) -> bool:

@@ -212,7 +212,9 @@ class RoleFiller(Readings):
         sdc = self._defaults(sdc, entry)
         if not self._check(sdc, entry, c, taken | {i for m in c.mentions for i in range(m.start, m.end)}):
             return None
-        extra_objects = [key for _, key in objects[1:]] if self._conjoined(objects) else []
+        things = ("scene", "container", "any")
+        alike = lambda k: (self._kind(k) in things) == (self._kind(objects[0][1]) in things)  # noqa: E731
+        extra_objects = [key for _, key in objects[1:] if alike(key)] if self._conjoined(objects) else []
         self.extra = [replace(sdc, object=k, object_text=m.text) for (m, k) in objects[1:] if k in extra_objects]
         return sdc
 
@@ -320,6 +322,8 @@ class RoleFiller(Readings):
         direction: tuple[Mention, str] | None = None
         path: tuple[Quantity, str] | None = None
         bare_numbers: list[Mention] = []
+        vague_path = False
+        topic: Mention | None = None
         ms = [m for m in c.mentions if m is not ev_m and m.role == ""]
         k = 0
         while k < len(ms):
@@ -330,10 +334,13 @@ class RoleFiller(Readings):
             tok = doc[m.start]
             before = m.end <= ev_m.start
             aside = before and any(doc[j].is_punct for j in range(m.end, ev_m.start))
-            if before and m.has("objects") and (aside or self._kind(m.key("objects")) in ("robot", "surface")):
+            context = m.has("objects") and (m.unknown or aside or self._kind(m.key("objects")) in ("robot", "surface"))
+            if before and context:
                 m.role = "ignored"  # "robot, grab the cup": who is spoken to; "the wrist is off, turn it"
                 st.note(m.text, "ignored", "before the action word, not what it acts on")
                 previous_object = m.key("objects")  # the latest thing named: what "it" means now
+                if aside and not m.unknown:
+                    topic = m  # "the bottle, you put in the box": what it acts on, if nothing after names it
                 continue
             if aside and (m.has("vague") or m.has("number") or m.has("directions")):
                 m.role = "ignored"
@@ -385,6 +392,13 @@ class RoleFiller(Readings):
                     m.role = "relation"
                     continue  # "towards the left": the direction carries the meaning
                 if not m.has("directions"):
+                    needs_place = "place" in (entry.get("needs") or ())
+                    inside = m.key("relations") in ("In", "On") and place is None and needs_place
+                    key = self._place_antecedent(m, objects, quiet=True) if inside else None
+                    if key is not None:  # "open the drawer, put the pencil inside"
+                        m.role = "place"
+                        place = (m, key, m.key("relations"), None)
+                        continue
                     st.note(m.text, "ignored", f"relation word '{m.text}' with no object after it")
                     m.role = "ignored"
                     continue
@@ -396,8 +410,8 @@ class RoleFiller(Readings):
                     assert m.value is not None
                     q = Quantity(m.value * float(unit.get("scale")), si)
                     unit_m.role = m.role = "path"
-                    if path is None:
-                        path = (q, doc[m.start : unit_m.end].text)
+                    if path is None or vague_path:  # a stated amount beats "a little" said before it
+                        path, vague_path = (q, doc[m.start : unit_m.end].text), False
                         st.note(path[1], "path", f"{q}: a number followed by the unit '{unit_m.text}' ({unit.key})")
                     continue
                 bare_numbers.append(m)
@@ -405,7 +419,7 @@ class RoleFiller(Readings):
             if m.has("vague"):
                 m.role = "path"
                 if path is None:
-                    path = (self._vague(entry, objects), m.text)
+                    path, vague_path = (self._vague(entry, objects), m.text), True
                     st.note(m.text, "path", f"{path[0]}: '{m.text}' is a vague amount, the lexicon's small step")
                 continue
             if ("trigger", "anaphora") in m.readings and tok.lower_ in ("there", "here") and not m.has("objects"):
@@ -449,6 +463,9 @@ class RoleFiller(Readings):
             if m.has("events"):
                 m.role = "ignored"
                 st.note(m.text, "ignored", f"a second action word; the clause's event is already {event}")
+        if not objects and topic is not None and entry.get("level") == "task":
+            topic.role = "object"
+            objects.append((topic, topic.key("objects")))
         return _Roles(objects, place, direction, path, bare_numbers)
 
     def _conjoined(self, objects: list[tuple[Mention, str]]) -> bool:
@@ -476,7 +493,7 @@ class RoleFiller(Readings):
         self._place_other = other.key("objects")
         self.state.note(other.text, "place", f"{self._place_other}: the other side of 'between'")
 
-    def _place_antecedent(self, m: Mention, objects: list[tuple[Mention, str]]) -> str | None:
+    def _place_antecedent(self, m: Mention, objects: list[tuple[Mention, str]], quiet: bool = False) -> str | None:
         """What "it" means after a relation when the clause names its object ("put the bottle in it").
 
         The latest other object mentioned, a container first.
@@ -486,9 +503,11 @@ class RoleFiller(Readings):
             return objects[0][1]  # "stack the green block on the blue one"
         moved = {key for _, key in objects}
         others = [k for k in reversed(self._recent) if k not in moved and self._kind(k) in ("scene", "container")]
-        if not others and m.text.lower() not in ("there", "here"):  # "on top of it" after the blue block: a block too
+        if not others and m.text.lower() not in ("there", "here") and not quiet:  # "on top of it": a block too
             others = [k for k in reversed(self._recent) if self._kind(k) in ("scene", "container")]
         found = next((k for k in others if self._kind(k) == "container"), others[0] if others else None)
+        if quiet and (found is None or self._kind(found) != "container"):
+            return None  # "put the pencil inside": inside something named before, or nothing
         if found is None:
             self.state.fail(f"'{m.text}' refers to nothing yet: name the place, e.g. 'in the box'", ["in the box"])
             return None
