@@ -18,7 +18,7 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 from nlrp_repl.domain import SDC, ParseResult, TreeToken
@@ -74,6 +74,9 @@ def extract(doc: Any, lexicon: Lexicon, text: str | None = None, previous_object
         if produced is None:
             break
         for s in produced:
+            if s.event == "Place" and s.object is None and sdcs and sdcs[-1].event == "Grab" and sdcs[-1].object:
+                # "take the ball and put to basket": what is put is what was just taken
+                s = replace(s, object=sdcs[-1].object, object_text=sdcs[-1].object_text)
             sdcs.append(s)
             if s.place is not None and s.relation is not None and s.place not in lexicon.category("regions"):
                 recent.append(s.place)

@@ -25,6 +25,22 @@ def _event_mention(doc: Any, c: Clause) -> Mention | None:
     candidates = [m for m in c.mentions if m.has("events")]
     if not candidates:
         return None
+    found = _root_or_first_event(doc, c, candidates)
+    if doc[found.start].lemma_.lower() in _LIGHT_VERBS:  # "go put it on the plate", "come and take it"
+        serial = next(
+            (m for m in candidates if found.end <= m.start <= found.end + 2 and doc[m.start].pos_ == "VERB"), None
+        )
+        if serial is not None:
+            serial.role, found.role = found.role, ""
+            return serial
+    return found
+
+
+_LIGHT_VERBS = {"go", "come", "try"}
+"""Verbs that only lead into the real one when another action word follows at once."""
+
+
+def _root_or_first_event(doc: Any, c: Clause, candidates: list[Mention]) -> Mention:
     for m in candidates:  # the root verb of the clause, when it is a known event
         tok = doc[m.start]
         if tok.pos_ in ("VERB", "AUX") and (tok.dep_ == "ROOT" or not (c.start <= tok.head.i < c.end)):
