@@ -1,0 +1,69 @@
+"""Speech for a session: the recogniser (built on first use, regenerated after every teach/forget) and its texts."""
+
+from __future__ import annotations
+
+import threading
+from collections.abc import Callable
+from dataclasses import replace
+from typing import Any, Protocol
+
+from nlrp_repl.lexicon import Lexicon
+from nlrp_repl.nlu import Parser
+
+
+class Listens(Protocol):
+    """What hearing reads of a session: the words, the parser, what "it" is, who is told of new words."""
+
+    lexicon: Lexicon
+    parser: Parser
+    previous_object: str | None
+    listeners: list[Callable[[Lexicon], None]]
+
+
+class Hearing:
+    """The speech recogniser of one session, and the texts it hears that the parser understands."""
+
+    def __init__(self, session: Listens) -> None:
+        self.session = session
+        self._recognizer: Any = None
+        self._lock = threading.RLock()
+
+    @property
+    def recognizer(self) -> Any:
+        """The speech recogniser for this lexicon, built on first use and regenerated after every teach/forget."""
+        with self._lock:
+            if self._recognizer is None:
+                from nlrp_repl.speech import Recognizer
+
+                self._recognizer = Recognizer(self.session.lexicon)
+                self.session.listeners.append(self._lexicon_changed)
+            return self._recognizer
+
+    def _lexicon_changed(self, lexicon: Lexicon) -> None:
+        with self._lock:
+            self._recognizer.update(lexicon)
+
+    def hear(self, audio: Any) -> Any:
+        """The text of one utterance (16 kHz mono int16): a `speech.Heard`; nothing is understood or done.
+
+        The recogniser proposes, the language core disposes: of the command grammar's best texts, the
+        first that the parser understands is taken ("go go" is no command; "go go home" is).
+        """
+        recognizer = self.recognizer
+        with self._lock:
+            heard = recognizer.recognize(audio)
+        if heard.certain:
+            s = self.session
+            for option in (heard.text, *heard.alternatives):
+                if s.parser.parse(option, s.previous_object).result.kind != "not_understood":
+                    return replace(heard, text=option)
+        return heard
+
+    def speakable_note(self, word: str | None) -> tuple[str, ...]:
+        """Once speech is in use: whether a taught word can be said, and how its pronunciation was found."""
+        if word is None or self._recognizer is None:
+            return ()
+        in_grammar, how = self._recognizer.speakable(word)
+        if not in_grammar:
+            return (f"'{word}' can be typed but not spoken (no pronunciation found)",)
+        return () if how == "dictionary" else (f"'{word}' can be spoken (pronunciation from {how})",)
