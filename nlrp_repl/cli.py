@@ -272,62 +272,56 @@ def cmd_replay(args: argparse.Namespace) -> int:
 
 
 def cmd_lexicon(args: argparse.Namespace) -> int:
-    """`nlrp lexicon list|suggest|teach|forget`."""
+    """`nlrp lexicon list|suggest|teach|forget` (the pieces of `:lexicon`, `:suggest`, `:teach` they share)."""
+    from nlrp_repl.commands import category_entries, suggestion, teaching_sentence
     from nlrp_repl.engine import Session
-    from nlrp_repl.errors import NlrpError
+    from nlrp_repl.errors import NlrpError, UsageError
 
     session = Session(args.lexicon_dir)
     lex = session.lexicon
     if args.action == "suggest":
-        from nlrp_repl.nlu.wordnet import suggest
-
         for word in args.words:
-            key, words = suggest(word, lex)
-            what = f" ({key})" if key else ""
-            print(f"{word}{what}: {', '.join(words) if words else 'no WordNet synonyms that are not already known'}")
+            print(suggestion(word, lex)[0])
         return 0
     if args.action == "list":
-        from nlrp_repl.lexicon import CATEGORIES
-        from nlrp_repl.lexicon.model import PROCEDURES
-        from nlrp_repl.lexicon.procedures import category_rows
+        from nlrp_repl.commands import listed_categories
 
-        listed = (*CATEGORIES, PROCEDURES)
-        cats = args.words or list(listed)
-        for cat in cats:
-            if cat not in listed:
-                print(f"unknown category '{cat}'; valid: {', '.join(listed)}", file=sys.stderr)
+        for cat in args.words or list(listed_categories()):
+            try:
+                entries = category_entries(lex, cat)
+            except UsageError as exc:  # the categories before it are listed already
+                print(exc, file=sys.stderr)
                 return 2
-            for name, spelled, how in category_rows(lex, cat):
-                print(f"{cat}.{name}: {spelled}" + (f"  ({how})" if how else ""))
+            for entry, spelled, how in entries:
+                print(f"{entry}: {spelled}" + (f"  ({how})" if how else ""))
         return 0
     if args.action in ("teach", "forget"):
         if (args.action == "teach" and len(args.words) < 2) or not args.words:
             print("usage: nlrp lexicon teach WORD MEANING | nlrp lexicon forget WORD", file=sys.stderr)
             return 2
+        from nlrp_repl.engine.teaching import saved_note
         from nlrp_repl.lexicon.teach import forget, teach
 
         # straight to the teaching rules: the word is not parsed as a sentence ("don't" is a word to refuse)
         word = " ".join(args.words[:-1] if args.action == "teach" else args.words)
         try:
             if args.action == "teach":
-                meaning = args.words[-1]
+                meaning, sentence = args.words[-1], teaching_sentence(args.words)
                 if len(meaning.split()) > 1 and not lex.lookup(meaning):  # a whole command: a procedure
-                    from nlrp_repl.lexicon.procedures import describe, teach_procedure
+                    from nlrp_repl.lexicon.procedures import teach_procedure
                     from nlrp_repl.lexicon.teach import clean_word
                     from nlrp_repl.nlu.procedures import read_steps
 
                     steps = read_steps(lex, clean_word(word), meaning)
-                    taught, _ = teach_procedure(session.overlay, lex, word, steps, f"{word} means {meaning}")
-                    print(taught.note or f"{taught.word} → {describe(taught.steps)}, saved")
+                    taught, _ = teach_procedure(session.overlay, lex, word, steps, sentence)
                 else:
-                    taught, _ = teach(session.overlay, lex, word, meaning, f"{word} means {meaning}")
-                    print(taught.note or f"{taught.word} → {taught.meaning}, saved")
+                    taught, _ = teach(session.overlay, lex, word, meaning, sentence)
             else:
                 taught, _ = forget(session.overlay, lex, word)
-                print(taught.note or f"forgot '{taught.word}', saved")
         except NlrpError as exc:
             print(f"not {'taught' if args.action == 'teach' else 'forgotten'}: {exc}")
             return 1
+        print(saved_note(taught))
         return 0
     return 2
 

@@ -128,37 +128,62 @@ def parse_path(arg: str) -> Path:
     return Path(arg).expanduser()
 
 
-def core_commands(session: Any, settings: Settings) -> Registry:
-    """The registry of a session's console, with every command that needs only the engine."""
+def listed_categories() -> tuple[str, ...]:
+    """What `:lexicon` and `nlrp lexicon list` list: the lexicon's categories and the taught procedures."""
     from nlrp_repl.lexicon import CATEGORIES
     from nlrp_repl.lexicon.model import PROCEDURES
+
+    return (*CATEGORIES, PROCEDURES)
+
+
+def category_entries(lexicon: Any, category: str) -> list[tuple[str, str, str]]:
+    """One category's entries as (category.KEY, its words, how it was taught); UsageError names the valid ones."""
     from nlrp_repl.lexicon.procedures import category_rows
 
+    listed = listed_categories()
+    if category not in listed:
+        raise UsageError(f"unknown category '{category}'; valid: {', '.join(listed)}")
+    return [(f"{category}.{key}", words, taught) for key, words, taught in category_rows(lexicon, category)]
+
+
+def suggestion(word: str, lexicon: Any) -> tuple[str, list[str]]:
+    """WordNet's synonyms of a word not yet known, as one line ("yank: yankee, northerner"), and the words."""
+    from nlrp_repl.nlu.wordnet import suggest
+
+    key, words = suggest(word, lexicon)
+    what = f" ({key})" if key else ""
+    found = ", ".join(words) if words else "no WordNet synonyms that are not already known"
+    return f"{word}{what}: {found}", list(words)
+
+
+def teaching_sentence(words: list[str]) -> str:
+    """The sentence `:teach` and `nlrp lexicon teach` stand for: the last word is the meaning ("yank means grab")."""
+    return f"{' '.join(words[:-1])} means {words[-1]}"
+
+
+def core_commands(session: Any, settings: Settings) -> Registry:
+    """The registry of a session's console, with every command that needs only the engine."""
     reg = Registry()
 
     @reg.add("help", ":help", "this list")
     def _help(args: list[str]) -> CommandResult:
         return reg.help()
 
-    listed = (*CATEGORIES, PROCEDURES)
+    listed = listed_categories()
 
     @reg.add("lexicon", ":lexicon [CATEGORY]", f"the words the console knows ({', '.join(listed)})", 0, 1)
     def _lexicon(args: list[str]) -> CommandResult:
-        cats = args or list(listed)
-        for c in cats:
-            if c not in listed:
-                raise UsageError(f"unknown category '{c}'; valid: {', '.join(listed)}")
         rows = []
-        for c in cats:
-            for key, words, taught in category_rows(session.lexicon, c):
-                rows.append((f"{c}.{key}", words + (f" ({taught})" if taught else "")))
+        for c in args or list(listed):
+            for entry, words, taught in category_entries(session.lexicon, c):
+                rows.append((entry, words + (f" ({taught})" if taught else "")))
         return CommandResult(header=("entry", "words"), table=tuple(rows))
 
     @reg.add(
         "teach", ":teach WORD MEANING", "teach a word the meaning of a known one (like 'yank means grab')", 2, None
     )
     def _teach(args: list[str]) -> CommandResult:
-        return CommandResult(data=session.handle(f"{' '.join(args[:-1])} means {args[-1]}"))
+        return CommandResult(data=session.handle(teaching_sentence(args)))
 
     @reg.add("forget", ":forget WORD", "forget a taught word", 1, None)
     def _forget(args: list[str]) -> CommandResult:
@@ -166,13 +191,9 @@ def core_commands(session: Any, settings: Settings) -> Registry:
 
     @reg.add("suggest", ":suggest WORD", "WordNet synonyms of a word or category not yet known", 1, 1)
     def _suggest(args: list[str]) -> CommandResult:
-        from nlrp_repl.nlu.wordnet import suggest
-
-        key, words = suggest(args[0], session.lexicon)
-        what = f" ({key})" if key else ""
-        found = ", ".join(words) if words else "no WordNet synonyms that are not already known"
+        line, words = suggestion(args[0], session.lexicon)
         hint = f"; teach one with ':teach {words[0]} {args[0]}'" if words else ""
-        return CommandResult(lines=(f"{args[0]}{what}: {found}{hint}",))
+        return CommandResult(lines=(f"{line}{hint}",))
 
     @reg.add("scene", ":scene [NAME]", "list the scenes, or load one", 0, 1)
     def _scene(args: list[str]) -> CommandResult:

@@ -127,7 +127,7 @@ class Shell:
         seen = self.session.last_seen
         if seen is not None:
             objects = [d.key for d in seen.detections]
-        elif self.session._robot is not None:
+        elif self.session.has_world:
             objects = [o.of for o in self.session.robot.scene.objects]
         else:
             objects = list(lexicon.category("objects"))
@@ -267,22 +267,20 @@ class Shell:
         return self.session.is_stop(text) or word_rules(self.session.lexicon).contains_stop(text)
 
     def _english(self, text: str, spoken: bool = False) -> None:
-        answered = self.session.answer(text) if self.session.pending is not None else None
-        reply, start = answered or (self.session.understand(text), 0)
-        if answered is None:
+        understood = self.session.understand_or_answer(text)  # earlier stops are forgotten for a command to run
+        reply = understood.reply
+        if not understood.answered:
             self.console.print(views.parse_result(reply.parse, tree=self.session.settings.tree))
         if reply.status != "parsed":
             self._finished(text, reply, shown=True, spoken=spoken)
             return
         self.motion = "moving"
-        if not any(c.event == "Stop" for c in reply.parse.clauses):
-            # forget earlier stops here, not on the worker: a stop typed before it starts must still halt it
-            self.session.robot.executor.clear_stop()
         if self.background:
-            self.worker = threading.Thread(target=self._carry_out, args=(text, reply, spoken, start), daemon=True)
+            args = (text, reply, spoken, understood.start)
+            self.worker = threading.Thread(target=self._carry_out, args=args, daemon=True)
             self.worker.start()
         else:
-            self._carry_out(text, reply, spoken, start)
+            self._carry_out(text, reply, spoken, understood.start)
 
     def _carry_out(self, text: str, reply: Reply, spoken: bool, start: int = 0) -> None:
         out = self.bg_console if self.background else self.console

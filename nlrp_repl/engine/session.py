@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import threading
 from collections.abc import Callable
-from dataclasses import replace
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -25,6 +25,18 @@ from nlrp_repl.engine.undo import UndoStack
 from nlrp_repl.lexicon import LearnedOverlay, Lexicon, load_lexicon
 from nlrp_repl.nlu import Parser, Understanding
 from nlrp_repl.paths import BASE_LEXICON_DIR, user_dir
+
+
+@dataclass(frozen=True)
+class Understood:
+    """One input read by `Session.understand_or_answer`, before anything moves."""
+
+    reply: Reply
+    """Status "parsed": to be carried out (`Session.carry_out`); any other status is final."""
+    start: int = 0
+    """The clause to go on from (an answer to "which one?" goes on where its command stopped)."""
+    answered: bool = False
+    """The input answered "which one?": the reply's parse is the waiting command's."""
 
 
 class Session:
@@ -175,6 +187,11 @@ class Session:
     # -- the world --------------------------------------------------------------------------
 
     @property
+    def has_world(self) -> bool:
+        """Whether the robot world is built (reading `robot` builds it)."""
+        return self._robot is not None
+
+    @property
     def robot(self) -> Any:
         """The simulated robot, built on first use."""
         with self._robot_lock:
@@ -269,15 +286,37 @@ class Session:
 
     def handle(self, text: str) -> Reply:
         """Understand one input and carry it out; never raises for anything the user typed."""
+        understood = self.understand_or_answer(text)
+        reply = understood.reply
+        return self.carry_out(reply, understood.start) if reply.status == "parsed" else reply
+
+    def understand_or_answer(self, text: str) -> Understood:
+        """One input read, before anything moves: the answer to a waiting "which one?", or a new command.
+
+        A reply with status "parsed" is to be carried out (`carry_out`, from `start`): earlier stops are
+        forgotten now, so a stop typed from here on — even before a console's worker thread starts the
+        motion — halts it (pass `stop_cleared=True`).  Any other reply is final, and remembered; a
+        negated command comes with the world facts (nothing moved).
+        """
         if self.pending is not None:
             answered = self.answer(text)
             if answered is not None:
                 reply, start = answered
-                return self.carry_out(reply, start) if reply.status == "parsed" else reply
+                if reply.status == "parsed":
+                    self._accept(reply)
+                return Understood(reply, start, answered=True)
         reply = self.understand(text)
         if reply.parse.kind == "negated":
-            return self._remember(replace(reply, world=self.world()))  # nothing moved: the world says so
-        return self.carry_out(reply) if reply.status == "parsed" else self._remember(reply)
+            return Understood(self._remember(replace(reply, world=self.world())))  # nothing moved: the world says so
+        if reply.status != "parsed":
+            return Understood(self._remember(reply))
+        self._accept(reply)
+        return Understood(reply)
+
+    def _accept(self, reply: Reply) -> None:
+        """Forget earlier stops: a stop from now on halts this command (a stop command itself keeps them)."""
+        if not any(c.event == "Stop" for c in reply.parse.clauses):
+            self.robot.executor.clear_stop()
 
     def carry_out(self, reply: Reply, start: int = 0, stop_cleared: bool = False) -> Reply:
         """Execute an understood command (from `understand`) in the world, from clause `start`; one at a time.

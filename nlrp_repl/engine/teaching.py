@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import replace
 
-from nlrp_repl.domain import Reply
+from nlrp_repl.domain import Reply, Taught
 from nlrp_repl.errors import NlrpError
 from nlrp_repl.lexicon import LearnedOverlay, Lexicon
 from nlrp_repl.lexicon.procedures import describe, teach_procedure
@@ -33,7 +33,15 @@ def apply_teaching(
     except NlrpError as exc:
         bad = replace(result, kind="not_understood", taught=None, reason=str(exc))
         return Reply(text, bad, "not_understood", str(exc)), None, None
-    meaning = describe(taught.steps) if taught.steps else taught.meaning
-    change = taught.note or (f"{taught.word} → {meaning}, saved" if meaning else f"forgot '{taught.word}', saved")
-    reply = Reply(text, replace(result, taught=taught), "taught", changes=(change,))
-    return reply, learned, taught.word if meaning else None
+    reply = Reply(text, replace(result, taught=taught), "taught", changes=(saved_note(taught),))
+    return reply, learned, taught.word if _meaning(taught) else None
+
+
+def saved_note(taught: Taught) -> str:
+    """What a teaching saved, in one line ("yank → Grab, saved", "forgot 'yank', saved")."""
+    meaning = _meaning(taught)
+    return taught.note or (f"{taught.word} → {meaning}, saved" if meaning else f"forgot '{taught.word}', saved")
+
+
+def _meaning(taught: Taught) -> str | None:
+    return describe(taught.steps) if taught.steps else taught.meaning
