@@ -54,7 +54,7 @@ def split(doc: Any, mentions: list[Mention]) -> list[Clause]:
                 and any(m.has("relations") or m.has("regions") for m in previous.mentions)
             )  # "put the apple in the bowl and the banana on the plate"; not "put the bear and the bottle in the box"
             only_amount = all(m.has("number") or m.has("units") or m.has("vague") for m in c.mentions)
-            if only_amount and not any(m.has("directions") for m in previous.mentions[-1:]) and previous.mentions:
+            if only_amount and previous.mentions:
                 # "move up a little, perhaps two centimetres": the amount belongs to the clause before
                 previous.end = c.end
                 previous.mentions.extend(c.mentions)
@@ -63,14 +63,17 @@ def split(doc: Any, mentions: list[Mention]) -> list[Clause]:
                 c.inherit_event = previous.inherit_event or next(
                     (m for m in previous.mentions if m.has("events")), None
                 )
-                if c.inherit_event is not None:
+                bare_pair = c.inherit_event is None and not _has_event(previous.mentions) and all(
+                    any(m.has("directions") for m in x.mentions) for x in (previous, c)
+                )  # "up 5 cm and left 3 cm": two moves, each by its direction
+                if c.inherit_event is not None or bare_pair:
                     merged.append(c)
                     continue
             previous.end = c.end
             previous.mentions.extend([*([c.connector] if c.connector else []), *c.mentions])
             continue
         merged.append(c)
-    if merged and not _has_event(merged[0].mentions) and len(merged) > 1:
+    if merged and not _has_event(merged[0].mentions) and len(merged) > 1 and _has_event(merged[1].mentions):
         first = merged.pop(0)
         merged[0].mentions[:0] = first.mentions
         merged[0].start = first.start

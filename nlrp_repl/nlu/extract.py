@@ -28,7 +28,7 @@ from nlrp_repl.nlu.mentions import Clause, Mention, State, Tokens
 from nlrp_repl.nlu.numbers import unreadable
 from nlrp_repl.nlu.procedures import MAX_CLAUSES, expand, repeats, too_long, without_repeat_counts
 from nlrp_repl.nlu.roles import RoleFiller
-from nlrp_repl.nlu.tagging import tag
+from nlrp_repl.nlu.tagging import tag, without_corrections
 
 
 @dataclass(frozen=True)
@@ -45,7 +45,7 @@ def extract(doc: Any, lexicon: Lexicon, text: str | None = None, previous_object
     text = doc.text if text is None else text
     doc = Tokens(doc)
     state = State()
-    mentions = without_repeat_counts(doc, tag(doc, lexicon))
+    mentions = without_corrections(doc, without_repeat_counts(doc, tag(doc, lexicon)))
     for tok in doc:
         why = unreadable(tok.lower_)
         if why is not None:  # a number was given: read it exactly or refuse it, never fall back to a default

@@ -256,7 +256,9 @@ class RoleFiller(Readings):
         def before_noun(m: Mention) -> bool:
             between = doc[m.end : obj_m.start]
             return (
-                m.end <= obj_m.start and m.start >= ev_m.end and all(t.pos_ in ("DET", "ADJ", "ADV") for t in between)
+                m.end <= obj_m.start
+                and m.start >= ev_m.end
+                and all(t.pos_ in ("DET", "ADJ", "ADV") or t.dep_ == "compound" for t in between)  # "blue chip bag"
             )
 
         quantifiers = {w for q in self.lex.triggers.all for w in phrase_key(q)} - {"the", "of"}
@@ -365,6 +367,9 @@ class RoleFiller(Readings):
                 m.role = "place"
                 place = (m, m.key("regions"), "At", None)
                 st.note(m.text, "place", f"{m.key('regions')}: a part of the table")
+                continue
+            if m.has("relations") and m.end < len(doc) and doc[m.end].lower_ in ("me", "us"):
+                m.role = "ignored"  # "give to me the book": to whom, not where
                 continue
             if m.has("relations") or (m.has("directions") and (m.has("relations"))):
                 nxt = _next_mention(c, m, doc)

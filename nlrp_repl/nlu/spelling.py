@@ -226,6 +226,8 @@ def _closest(word: str, vocab: dict[str, frozenset[str]], verb_first: bool = Fal
     for known in _by_initial(vocab).get(word[0], ()):
         if abs(len(known) - len(word)) > limit:
             continue
+        if len(word) == 3 and not (len(known) == 4 and known[:2] == word[:2]):
+            continue  # a three-letter slip is only a letter left out ("giv", "bal"): anything else is a guess
         d = _distance(word, known)
         if d <= limit:
             best.append((d, known))
@@ -233,8 +235,9 @@ def _closest(word: str, vocab: dict[str, frozenset[str]], verb_first: bool = Fal
         return None
     top = min(d for d, _ in best)
     words = [w for d, w in best if d == top]
+    swaps = [w for w in words if len(w) == len(word) and sorted(w) == sorted(word)]
     same_length = [w for w in words if len(w) == len(word)]
-    words = same_length or words  # a swap or a slip of one key before a missing or extra letter
+    words = swaps or same_length or words  # two letters swapped, then a slip of one key, then one missing
     if verb_first and len({vocab[w] for w in words}) > 1:
         words = [w for w in words if any(m.startswith("events:") for m in vocab[w])] or words
     meanings = {vocab[w] for w in words}
@@ -254,7 +257,7 @@ def correct(text: str, lexicon: Lexicon) -> tuple[str, tuple[Inference, ...]]:
         if "-" in lower:
             joined = tuple(lower.split("-"))
             return " ".join(joined) if joined in lexicon.index else word  # "pick-up"
-        if lower in vocab or lower in FUNCTION_WORDS or len(lower) < 4 or (lower,) in lexicon.index:
+        if lower in vocab or lower in FUNCTION_WORDS or len(lower) < 3 or (lower,) in lexicon.index:
             return word
         for cut in range(2, len(lower) - 1):  # "pickup" -> "pick up"
             if (lower[:cut], lower[cut:]) in lexicon.index:

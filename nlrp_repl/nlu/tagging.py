@@ -142,3 +142,31 @@ def _ignored_nouns(triggers: Triggers) -> frozenset[tuple[str, ...]]:
     """Nouns never taken for an object: the lexicon's not-objects, fillers, manner and negation words."""
     words = (*triggers.not_objects, *triggers.filler, *triggers.slow, *triggers.fast, *triggers.negation)
     return frozenset(phrase_key(w) for w in words)
+
+
+_CORRECTIONS = {("no",), ("sorry",), ("i", "mean"), ("er",), ("erm",), ("uh",), ("um",), ("rather",), ("actually",)}
+_SAME_KIND = ("number", "directions", "objects", "units")
+
+
+def without_corrections(doc: Any, mentions: list[Mention]) -> list[Mention]:
+    """Mentions without those a speaker took back: "up five no ten cm", "right er left", "5 cm, no, 3 cm".
+
+    A mention (a number with its unit) followed by a correction word ("no", "sorry", "I mean", "er")
+    and then one of the same kind is dropped: the last thing said is meant.
+    """
+    dropped: set[int] = set()
+    for k, m in enumerate(mentions):
+        span = 2 if m.has("number") and k + 1 < len(mentions) and mentions[k + 1].has("units") else 1
+        if k + span >= len(mentions):
+            continue
+        last = mentions[k + span - 1]
+        later = [x for x in mentions[k + span :] if not all(doc[j].is_punct for j in range(x.start, x.end))]
+        if not later:
+            continue
+        nxt = later[0]  # past a comma: "5 cm, no, 3 cm"
+        between = tuple(t.lower_ for t in doc[last.end : nxt.start] if not t.is_punct)
+        corrected = any(between[i : i + len(c)] == c for c in _CORRECTIONS for i in range(len(between)))
+        same = any(m.has(kind) and nxt.has(kind) for kind in _SAME_KIND)
+        if corrected and same and len(between) <= 3:
+            dropped.update(range(k, k + span))
+    return [m for k, m in enumerate(mentions) if k not in dropped]
