@@ -17,6 +17,8 @@ from nlrp_repl.domain import ParseResult
 from nlrp_repl.lexicon.model import Lexicon, phrase_key
 
 DEVSET = Path(__file__).resolve().parent.parent / "tests" / "data" / "real-commands.jsonl"
+HELDOUT = DEVSET.with_name("heldout-commands.jsonl")
+"""Written blind (by someone who had not read the parser or the lexicon), then used for development too."""
 FIELDS = ("event", "object", "place", "relation", "path")
 SI = {
     "cm": ("m", 0.01),

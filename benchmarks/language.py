@@ -67,25 +67,24 @@ def run() -> list[tuple[str, str]]:
         for _ in range(3)
     ]
     lexicon = load_lexicon(None)[0]
-    lines = devset.load()
-    ours = devset.score(lexicon, lambda t: parser.parse(t).result, lines)
-    keywords = devset.score(lexicon, lambda t: devset.keyword_matcher(lexicon, t), lines)
-    dev = [
-        (
-            f"dev set ({len(lines)} lines), {field}",
-            f"{ours.rate(field):.1%} (keyword matcher: {keywords.rate(field):.1%})",
-        )
-        for field in devset.FIELDS
-    ]
-    dev += [
-        ("dev set, amounts with units", f"{ours.path_hits}/{ours.paths} = {ours.path_hits / ours.paths:.1%}"),
-        (
-            "dev set, non-commands not acted on",
-            f"{ours.others_not_acted}/{ours.others} = {ours.others_not_acted / ours.others:.1%}"
-            f" (keyword matcher: {keywords.others_not_acted / keywords.others:.1%})",
-        ),
-        ("dev set, commands acted on", f"{ours.commands_acted}/{ours.commands}"),
-    ]
+    dev: list[tuple[str, str]] = []
+    for name, path in (("dev set", devset.DEVSET), ("held-out set", devset.HELDOUT)):
+        lines = devset.load(path)
+        ours = devset.score(lexicon, lambda t: parser.parse(t).result, lines)
+        keywords = devset.score(lexicon, lambda t: devset.keyword_matcher(lexicon, t), lines)
+        dev += [
+            (f"{name} ({len(lines)} lines), {f}", f"{ours.rate(f):.1%} (keyword matcher: {keywords.rate(f):.1%})")
+            for f in devset.FIELDS
+        ]
+        dev += [
+            (f"{name}, amounts with units", f"{ours.path_hits}/{ours.paths} = {ours.path_hits / ours.paths:.1%}"),
+            (
+                f"{name}, non-commands not acted on",
+                f"{ours.others_not_acted}/{ours.others} = {ours.others_not_acted / ours.others:.1%}"
+                f" (keyword matcher: {keywords.others_not_acted / keywords.others:.1%})",
+            ),
+            (f"{name}, commands acted on", f"{ours.commands_acted}/{ours.commands}"),
+        ]
     return [
         *dev,
         ("commands timed", f"{len(commands)} × 3"),

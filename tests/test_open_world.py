@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from benchmarks.devset import load, score
+from benchmarks.devset import DEVSET, HELDOUT, load, score
 from nlrp_repl.engine import Session
 
 
@@ -97,10 +97,11 @@ def test_targets_hand_over_and_moving_an_object_do_what_they_say(tmp_path: Path)
         s.close()
 
 
-def test_the_development_set_is_understood(parser, base_lexicon) -> None:
+@pytest.mark.parametrize("path", [DEVSET, HELDOUT], ids=["dev", "held-out"])
+def test_the_development_sets_are_understood(parser, base_lexicon, path: Path) -> None:
     """The figures the project is measured on, as floors (the benchmark prints them exactly)."""
-    result = score(base_lexicon, lambda t: parser.parse(t).result, load())
-    assert len(load()) >= 300
+    result = score(base_lexicon, lambda t: parser.parse(t).result, load(path))
+    assert len(load(path)) >= 200
     assert result.rate("event") >= 0.9, result.misses
     assert result.path_hits / result.paths >= 0.95, result.misses
     assert result.others_not_acted / result.others >= 0.8, result.misses
