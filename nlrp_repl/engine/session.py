@@ -3,7 +3,7 @@
 `Session.handle(text) -> Reply` is the whole API: the REPL, `nlrp run` and transcript replay
 all drive it.  It never prints and imports no terminal library.  The session coordinates; the
 "which one?" dialogue (`clarify`), carrying a command out (`running`), questions (`asking`), teaching,
-hearing, undo and snapshots are rooms of their own.
+hearing, the world (`workspace`), undo and snapshots are rooms of their own.
 """
 
 from __future__ import annotations
@@ -21,7 +21,7 @@ from nlrp_repl.engine.hearing import Hearing
 from nlrp_repl.engine.running import Runner
 from nlrp_repl.engine.snapshots import write_snapshots
 from nlrp_repl.engine.teaching import apply_teaching
-from nlrp_repl.engine.undo import UndoStack
+from nlrp_repl.engine.workspace import Workspace
 from nlrp_repl.lexicon import LearnedOverlay, Lexicon, load_lexicon
 from nlrp_repl.nlu import Parser, Understanding
 from nlrp_repl.paths import BASE_LEXICON_DIR, user_dir
@@ -56,19 +56,10 @@ class Session:
     ) -> None:
         self.lexicon_dir = user_dir(lexicon_dir)
         self.base_lexicon = base_lexicon
-        self.scene_name = scene
-        self.jitter = jitter
-        """The seed every scene of this session is perturbed with (`--jitter SEED`), None for none."""
         self.snapshots_dir = Path(snapshots) if snapshots else None
         self.snapshot_paths: list[str] = []
-        self._robot: Any = None
-        from nlrp_repl.perception.segmenters import check_backend
-
-        self.perception_name = check_backend(perception)
-        self._eyes: Any = None
-        self.last_seen: Any = None
-        """What the last `look` (`:objects`) saw: the console completes those objects' names."""
-        self._undo = UndoStack()
+        self._workspace = Workspace(lambda: self.lexicon, scene, perception, jitter)
+        self._undo = self._workspace.undo
         self.commands = 0
         self.overlay = LearnedOverlay(self.lexicon_dir)
         self.lexicon, self.warnings = load_lexicon(self.lexicon_dir, base_lexicon)
@@ -81,7 +72,6 @@ class Session:
         self._runner = Runner(self.clarifier, self._undo)
         self.history: list[Reply] = []
         self._lock = threading.Lock()
-        self._robot_lock = threading.RLock()
         self.listeners: list[Callable[[Lexicon], None]] = []
         """Callables told `(lexicon)` after every teach/forget (completer, speech grammar)."""
         self._hearing = Hearing(self)
@@ -154,52 +144,54 @@ class Session:
             Reply(heard.text, replace(result, kind="not_understood", reason=reason), "not_understood", reason)
         )
 
-    # -- perception ---------------------------------------------------------------------------
+    # -- the world (the workspace keeps it) ------------------------------------------------------
 
     @property
-    def eyes(self) -> Any:
-        """What the robot sees (perception on its cameras), built with the robot."""
-        self.robot  # noqa: B018 - the eyes come with the robot
-        return self._eyes
+    def scene_name(self) -> str:
+        """The scene loaded now."""
+        return self._workspace.scene_name
 
-    def _with_eyes(self, robot: Any) -> Any:
-        """Grasps and places find their objects through the cameras, not from the simulator's poses."""
-        from nlrp_repl.eyes import Eyes
+    @property
+    def perception_name(self) -> str:
+        """How objects are found in the images: "net" or "oracle"."""
+        return self._workspace.perception_name
 
-        self._eyes = Eyes(robot, self.perception_name)
-        robot.controller.locate = self._eyes.locate
-        robot.controller.survey = self._eyes.survey
-        return robot
+    @property
+    def jitter(self) -> int | None:
+        """The seed every scene of this session is perturbed with (`--jitter SEED`), None for none."""
+        return self._workspace.jitter
 
-    def set_perception(self, name: str) -> None:
-        """Switch the backend ("net" or "oracle"); UsageError names the valid ones."""
-        from nlrp_repl.perception.segmenters import check_backend
+    @property
+    def last_seen(self) -> Any:
+        """What the last `look` (`:objects`) saw: the console completes those objects' names."""
+        return self._workspace.last_seen
 
-        self.perception_name = check_backend(name)
-        if self._robot is not None:
-            self._eyes.backend = self.perception_name
-
-    def look(self, camera: str = "bird") -> Any:
-        """What perception sees now from one camera (a `perception.Seen`; kept as `last_seen`)."""
-        self.last_seen = self.eyes.look(camera)
-        return self.last_seen
-
-    # -- the world --------------------------------------------------------------------------
+    @property
+    def _robot(self) -> Any:
+        return self._workspace.built
 
     @property
     def has_world(self) -> bool:
         """Whether the robot world is built (reading `robot` builds it)."""
-        return self._robot is not None
+        return self._workspace.built is not None
 
     @property
     def robot(self) -> Any:
         """The simulated robot, built on first use."""
-        with self._robot_lock:
-            if self._robot is None:
-                from nlrp_repl.robot import Robot
+        return self._workspace.robot
 
-                self._robot = self._with_eyes(Robot(self.scene_name, self.lexicon, self.jitter))
-            return self._robot
+    @property
+    def eyes(self) -> Any:
+        """What the robot sees (perception on its cameras), built with the robot."""
+        return self._workspace.eyes
+
+    def set_perception(self, name: str) -> None:
+        """Switch the backend ("net" or "oracle"); UsageError names the valid ones."""
+        self._workspace.set_perception(name)
+
+    def look(self, camera: str = "bird") -> Any:
+        """What perception sees now from one camera (a `perception.Seen`; kept as `last_seen`)."""
+        return self._workspace.look(camera)
 
     def warm_up(self) -> threading.Thread:
         """Load the spaCy pipeline and build the world on a background thread (fast first prompt)."""
@@ -216,18 +208,12 @@ class Session:
 
     def load_scene(self, name: str) -> None:
         """Replace the world with a fresh one of scene `name` (SceneError if there is none)."""
-        from nlrp_repl.robot import Robot
-
-        robot = self._with_eyes(Robot(name, self.lexicon, self.jitter))
-        self.close()
-        self._robot, self.scene_name, self.last_seen = robot, name, None
-        self._undo.drop()
+        self._workspace.load_scene(name)
 
     def reset(self) -> None:
         """Put the world back as it was when the scene was loaded."""
         self._runner.procedure_rest = []
-        self.robot.restore(self.robot.initial)
-        self._undo.forget_all(self.robot.sim)
+        self._workspace.reset()
 
     def undo(self) -> bool:
         """Restore the world before the last command that moved anything; False if there is none."""
@@ -239,8 +225,7 @@ class Session:
 
     def stop(self) -> None:
         """Halt the arm within one control tick (safe from any thread)."""
-        if self._robot is not None:
-            self._robot.stop()
+        self._workspace.stop()
 
     def take_snapshots(self, directory: Path | None = None) -> list[str]:
         """Write one snapshot per camera now (to `directory`, else the snapshot folder, else ./snapshots)."""
@@ -258,9 +243,7 @@ class Session:
 
     def close(self) -> None:
         """Free the simulator (the lexicon is already saved: every teach is written at once)."""
-        if self._robot is not None:
-            self._robot.close()
-            self._robot = None
+        self._workspace.close()
 
     # -- commands -----------------------------------------------------------------------------
 
@@ -371,4 +354,4 @@ class Session:
 
     def _kind_of(self, name: str) -> str:
         """The lexicon key of a scene object ("RedCup" is a "Cup"); other names are their own."""
-        return self._eyes.kind_of(name) if self._robot is not None else name
+        return self._workspace.kind_of(name)
