@@ -92,6 +92,8 @@ class Triggers:
     fast: tuple[str, ...] = ()
     negation: tuple[str, ...] = ()
     all: tuple[str, ...] = ()
+    shorthand: tuple[str, ...] = ()
+    """"short = long" pairs: text-speak read as the words it stands for ("u = you", "fwd = forward")."""
 
 
 @dataclass(frozen=True)

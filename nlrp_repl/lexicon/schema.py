@@ -147,7 +147,9 @@ REQUIRED = {
     "units": ("words", "quantity", "scale"),
     "attributes": ("words", "kind"),
 }
-TRIGGERS = ("learn", "split", "reverse", "stop", "filler", "anaphora", "not_objects", "slow", "fast", "negation", "all")
+TRIGGERS = (
+    "learn", "split", "reverse", "stop", "filler", "anaphora", "not_objects", "slow", "fast", "negation", "all", "shorthand"
+)  # fmt: skip
 _LINE = re.compile(r"line (\d+)")
 
 

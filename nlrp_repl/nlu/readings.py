@@ -18,6 +18,10 @@ REGION_OF_SIDE = {"LeftOf": "TableLeft", "RightOf": "TableRight", "InFrontOf": "
 """A side of the table named as a relation to it ("to the left of the table") is that part of the table."""
 
 
+_NOT_PROHIBITIONS = {"mind", "forget", "hesitate", "worry", "fail"}
+"""Verbs whose negation asks for something rather than forbidding it ("don't forget to close the gripper")."""
+
+
 class Readings:
     """Whole-clause readings (see the module docstring); `doc`, `lex` and `state` are the filler's."""
 
@@ -36,6 +40,8 @@ class Readings:
         heads = {verb.i, verb.head.i} if verb.dep_ in ("xcomp", "conj") else {verb.i}
         for k in range(c.start, c.end):
             tok = doc[k]
+            if tok.head.lemma_.lower() in _NOT_PROHIBITIONS and tok.head.i != verb.i:
+                continue  # "if you don't mind", "don't forget to ...": politeness and reminders, not "don't"
             if tok.dep_ == "neg" and tok.head.i in heads:
                 return tok.text
             if k < ev_m.start and ((tok.lower_,) in negation or (tok.lemma_.lower(),) in negation):

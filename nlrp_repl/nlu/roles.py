@@ -36,6 +36,11 @@ def _event_mention(doc: Any, c: Clause) -> Mention | None:
     return found
 
 
+def _relative_clause(tok: Any) -> Any:
+    """The verb of the relative clause a token belongs to ("that is on the tray"), if any."""
+    return next((a for a in tok.ancestors if a.dep_ in ("relcl", "acl") and a.pos_ in ("VERB", "AUX")), None)
+
+
 _LIGHT_VERBS = {"go", "come", "try"}
 """Verbs that only lead into the real one when another action word follows at once."""
 
@@ -169,6 +174,7 @@ class RoleFiller(Readings):
         if objects and obj_kind not in ("joint", "robot"):
             attributes, place, direction = self._attributes(c, ev_m, entry, objects[0][0], place, direction)
         is_joint = obj_kind == "joint"
+        bare_numbers = [b for b in bare_numbers if not self._names_or_counts(c, b)]
         if bare_numbers and path is None and self._quantity(entry, is_joint) == "angle":
             b = bare_numbers.pop(0)  # a turn by a bare number: angles are said in degrees
             assert b.value is not None
@@ -342,6 +348,7 @@ class RoleFiller(Readings):
         bare_numbers: list[Mention] = []
         vague_path = False
         topic: Mention | None = None
+        described: set[int] = set()
         ms = [m for m in c.mentions if m is not ev_m and m.role == ""]
         k = 0
         while k < len(ms):
@@ -367,6 +374,14 @@ class RoleFiller(Readings):
                 m.role = "place"
                 place = (m, m.key("regions"), "At", None)
                 st.note(m.text, "place", f"{m.key('regions')}: a part of the table")
+                continue
+            relative = _relative_clause(tok) if m.has("relations") else None
+            if relative is not None and c.start <= relative.i < m.start and relative.i not in described:
+                described.add(relative.i)  # its first relation describes the noun: "the block that's on the tray"
+                m.role = "place-attribute"
+                nxt = _next_mention(c, m, doc)
+                if nxt is not None and (nxt.has("objects") or ("trigger", "anaphora") in nxt.readings):
+                    nxt.role = "place-attribute"  # "... that has a spoon in it": 'it' is that noun
                 continue
             if m.has("relations") and m.end < len(doc) and doc[m.end].lower_ in ("me", "us"):
                 m.role = "ignored"  # "give to me the book": to whom, not where
@@ -453,7 +468,7 @@ class RoleFiller(Readings):
             if m.has("objects") or ("trigger", "anaphora") in m.readings:
                 if tok.pos_ == "VERB" and m.has("events") and not m.has("objects"):
                     continue
-                key = self._object_key(m, previous_object, objects)
+                key = self._object_key(m, previous_object, objects, held_ok=event in ("Place", "Open"))
                 if key is None:
                     continue
                 m.role = "object"
@@ -514,6 +529,21 @@ class RoleFiller(Readings):
         self._place_other = other.key("objects")
         self.state.note(other.text, "place", f"{self._place_other}: the other side of 'between'")
 
+    def _names_or_counts(self, c: Clause, b: Mention) -> bool:
+        """Whether a bare number counts or names a thing rather than measuring: "two blocks", "shelf 3", "bin C"."""
+        things = [
+            m
+            for m in c.mentions
+            if m.has("objects") and self._kind(m.key("objects")) in ("scene", "container", "surface", "any")
+        ]  # not the arm's parts: "rotate wrist 45" is an angle
+        adjective_after = b.end < len(self.doc) and self.doc[b.end].pos_ == "ADJ"
+        counts = any(m.start == b.end or (0 < m.start - b.end <= 2 and adjective_after) for m in things)
+        names = any(m.end == b.start for m in things)
+        if counts or names:
+            b.role = "ignored"
+            self.state.note(b.text, "ignored", "a count or a name of the thing, not an amount")
+        return counts or names
+
     def _place_antecedent(self, m: Mention, objects: list[tuple[Mention, str]], quiet: bool = False) -> str | None:
         """What "it" means after a relation when the clause names its object ("put the bottle in it").
 
@@ -535,11 +565,16 @@ class RoleFiller(Readings):
         self.state.note(m.text, "place", f"{found}: '{m.text}' refers to an object named before")
         return found
 
-    def _object_key(self, m: Mention, previous: str | None, objects: list[tuple[Mention, str]]) -> str | None:
+    def _object_key(
+        self, m: Mention, previous: str | None, objects: list[tuple[Mention, str]], held_ok: bool = False
+    ) -> str | None:
         if m.has("objects"):
             return m.key("objects")
         if objects:
             return None  # "it" after an object already named refers to that one
+        if previous is None and held_ok:
+            self.state.note(m.text, "object", f"'{m.text}' with nothing named before: what the hand holds")
+            return None  # "drop it", "let go of it": the held object, whatever it is
         if previous is None:
             self.state.fail(
                 f"'{m.text}' refers to nothing yet: name the object, e.g. 'grab the bottle'",

@@ -205,6 +205,11 @@ def _by_initial(vocab: dict[str, frozenset[str]]) -> dict[str, list[str]]:
 
 
 @lru_cache(maxsize=8)
+def _shorthands(pairs: tuple[str, ...]) -> dict[str, str]:
+    return {a.strip().lower(): b.strip() for a, _, b in (p.partition("=") for p in pairs) if a.strip() and b.strip()}
+
+
+@lru_cache(maxsize=8)
 def _filler_words(fillers: tuple[str, ...]) -> frozenset[str]:
     return frozenset(w for f in fillers for w in f.split())
 
@@ -248,12 +253,16 @@ def correct(text: str, lexicon: Lexicon) -> tuple[str, tuple[Inference, ...]]:
     """The text with unambiguous slips corrected, and what was read as what."""
     vocab = _vocabulary(lexicon)
     fixes: list[Inference] = []
+    short = _shorthands(lexicon.triggers.shorthand)
     fillers = _filler_words(lexicon.triggers.filler)
     first = next((m.start() for m in _WORD.finditer(text) if m.group(0).lower() not in fillers), -1)
 
     def fix(match: re.Match[str]) -> str:
         word = match.group(0)
         lower = word.lower()
+        if lower in short:
+            fixes.append(Inference(word, short[lower], "spelling"))
+            return short[lower]
         if "-" in lower:
             joined = tuple(lower.split("-"))
             return " ".join(joined) if joined in lexicon.index else word  # "pick-up"

@@ -94,6 +94,9 @@ def tag(doc: Any, lexicon: Lexicon) -> list[Mention]:
             if not readings:
                 i += 1
                 continue
+        if length == 1 and _noun_use(doc[i]) and all(c == "events" for c, _ in readings):
+            readings = ()  # "the slide", "your turn", "a smooth pick": an action word used as a noun
+            length = 0
         if length:
             after_number = bool(mentions) and mentions[-1].has("number") and mentions[-1].end == i
             if any(c == "units" for c, _ in readings):
@@ -119,6 +122,13 @@ def _filler_at(lexicon: Lexicon, lowers: Sequence[str], i: int) -> int:
 
 def _fillers(triggers: Triggers) -> frozenset[tuple[str, ...]]:
     return trigger_keys(triggers, "filler")
+
+
+def _noun_use(tok: Any) -> bool:
+    """Whether a word the lexicon knows as an action stands as a noun here: a determiner or possessive before it."""
+    return tok.pos_ == "NOUN" and any(
+        ch.dep_ in ("det", "poss") and ch.lower_ not in ("all", "both") for ch in tok.children
+    )
 
 
 def _unknown_object_noun(tok: Any, lexicon: Lexicon) -> bool:
