@@ -148,7 +148,8 @@ REQUIRED = {
     "attributes": ("words", "kind"),
 }
 TRIGGERS = (
-    "learn", "split", "reverse", "stop", "filler", "anaphora", "not_objects", "slow", "fast", "negation", "all", "shorthand"
+    "learn", "split", "reverse", "stop", "filler", "anaphora", "not_objects",
+    "slow", "fast", "negation", "all", "shorthand",
 )  # fmt: skip
 _LINE = re.compile(r"line (\d+)")
 
