@@ -46,6 +46,15 @@ def _key(lexicon: Lexicon, words: str | None, categories: Iterable[str]) -> str 
     return words.split()[-1].capitalize()
 
 
+REGION_LABELS = {
+    "centre": "TableCentre", "center": "TableCentre", "middle": "TableCentre", "left side": "TableLeft",
+    "right side": "TableRight", "front": "TableFront", "back": "TableBack",
+    "front left corner": "TableFrontLeft", "front right corner": "TableFrontRight",
+    "back left corner": "TableBackLeft", "back right corner": "TableBackRight",
+}  # fmt: skip
+"""The labels' names of the parts of the table (with relation "at")."""
+
+
 def expected(lexicon: Lexicon, clause: dict[str, Any]) -> dict[str, Any]:
     """A labelled clause in lexicon keys."""
     path = clause["path"]
@@ -55,7 +64,9 @@ def expected(lexicon: Lexicon, clause: dict[str, Any]) -> dict[str, Any]:
     return {
         "event": clause["event"],
         "object": _key(lexicon, clause["object"], ("objects",)),
-        "place": _key(lexicon, clause["place"], ("regions", "directions", "objects")),
+        "place": REGION_LABELS.get(clause["place"] or "")
+        if clause["relation"] == "at"
+        else _key(lexicon, clause["place"], ("regions", "directions", "objects")),
         "relation": _key(lexicon, clause["relation"], ("relations",)),
         "path": path,
     }

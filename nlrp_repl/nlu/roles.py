@@ -118,6 +118,7 @@ class RoleFiller(Readings):
         self._recent: list[str] = []
         self._absolute = False
         self._place_other: str | None = None
+        self._sides: list[str] = []
 
     def fill(self, c: Clause, recent: list[str]) -> SDC | None:
         """The clause's SDC, or None (a problem recorded in the state, or a prohibition dropped)."""
@@ -140,7 +141,7 @@ class RoleFiller(Readings):
             self._prefer_event(c, ev_m)
         event = ev_m.key("events")
         entry = lex.entry("events", event)
-        self._recent, self._absolute, self._place_other = recent, False, None
+        self._recent, self._absolute, self._place_other, self._sides = recent, False, None, []
         previous_object = self._antecedent(recent, entry)
         if ev_m.role == "event:bare":
             st.note("", "event", f"{event}: no verb, but a direction — the lexicon's event for bare directions")
@@ -173,6 +174,7 @@ class RoleFiller(Readings):
         attributes: tuple[str, ...] = ()
         if objects and obj_kind not in ("joint", "robot"):
             attributes, place, direction = self._attributes(c, ev_m, entry, objects[0][0], place, direction)
+            attributes = (*attributes, *(s for s in self._sides if s not in attributes))
         is_joint = obj_kind == "joint"
         bare_numbers = [b for b in bare_numbers if not self._names_or_counts(c, b)]
         if bare_numbers and path is None and self._quantity(entry, is_joint) == "angle":
@@ -490,6 +492,12 @@ class RoleFiller(Readings):
                 ):
                     m.role = "ignored"
                     st.note(m.text, "ignored", f"particle of '{ev_m.text}'")
+                    continue
+                noun_next = any(x.start == m.end and x.has("objects") for x in c.mentions)
+                if noun_next and m.start > ev_m.start:
+                    m.role = "attribute"  # "the leftmost can", "the nearest domino": which one, not which way
+                    self._sides.append(m.key("directions"))
+                    st.note(m.text, "attribute", f"{m.key('directions')}: tells which one (the one furthest that way)")
                     continue
                 m.role = "place"
                 if direction is None:

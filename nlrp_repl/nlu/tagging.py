@@ -78,10 +78,15 @@ def tag(doc: Any, lexicon: Lexicon) -> list[Mention]:
                 i += length
                 continue
         length, readings = _lookup(lexicon, lowers, lemmas, i)
+        one_of = lowers[i] == "one" and i + 1 < n and lowers[i + 1] == "of"  # "one of the pens": a pen
         if (
             readings == (("trigger", "anaphora"),)
             and length == 1
-            and ((doc[i].dep_ == "det" and doc[i].head.i > i) or doc[i].dep_ in ("nsubj", "nsubjpass", "expl"))
+            and (
+                (doc[i].dep_ == "det" and doc[i].head.i > i)
+                or doc[i].dep_ in ("nsubj", "nsubjpass", "expl")
+                or one_of
+            )
         ):
             i += 1  # "that cup": a determiner of the noun after it; "this is odd": a subject, not an object
             continue
@@ -89,7 +94,8 @@ def tag(doc: Any, lexicon: Lexicon) -> list[Mention]:
         if filler > max(length, 1):
             i += filler  # "stop right now": padding, however its words read alone
             continue
-        if length == 1 and doc[i].pos_ in ("AUX", "VERB", "ADP") and len(readings) > 0:
+        after_det = i > 0 and (doc[i - 1].pos_ in ("DET", "ADJ", "NUM") or doc[i - 1].dep_ == "amod")
+        if length == 1 and doc[i].pos_ in ("AUX", "VERB", "ADP") and len(readings) > 0 and not after_det:
             readings = tuple(r for r in readings if r[0] != "objects")  # "can you", "hand it over"
             if not readings:
                 i += 1
