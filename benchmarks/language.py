@@ -68,7 +68,8 @@ def run() -> list[tuple[str, str]]:
     ]
     lexicon = load_lexicon(None)[0]
     dev: list[tuple[str, str]] = []
-    for name, path in (("dev set", devset.DEVSET), ("held-out set", devset.HELDOUT)):
+    sets = (("dev set", devset.DEVSET), ("held-out set", devset.HELDOUT), ("second blind set", devset.BLIND2))
+    for name, path in sets:
         lines = devset.load(path)
         ours = devset.score(lexicon, lambda t: parser.parse(t).result, lines)
         keywords = devset.score(lexicon, lambda t: devset.keyword_matcher(lexicon, t), lines)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import re
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field, replace
-from functools import cached_property
+from functools import cached_property, lru_cache
 from json.encoder import encode_basestring
 from types import MappingProxyType
 from typing import Any
@@ -20,6 +20,12 @@ PROCEDURES = "procedures"
 
 def phrase_key(text: str) -> tuple[str, ...]:
     """Normalise a word or phrase into the token tuple used for matching ("End-effector" -> end - effector)."""
+    return _phrase_key(text) if len(text) < 64 else tuple(_TOKEN.findall(text.lower().replace("’", "'")))
+
+
+@lru_cache(maxsize=8192)
+def _phrase_key(text: str) -> tuple[str, ...]:
+    # the parser asks for the same few hundred phrases' keys in every sentence
     return tuple(_TOKEN.findall(text.lower().replace("’", "'")))
 
 

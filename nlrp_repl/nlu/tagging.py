@@ -170,6 +170,9 @@ def without_corrections(doc: Any, mentions: list[Mention]) -> list[Mention]:
     A mention (a number with its unit) followed by a correction word ("no", "sorry", "I mean", "er")
     and then one of the same kind is dropped: the last thing said is meant.
     """
+    words = {t.lower_ for t in doc}
+    if not any(c[-1] in words for c in _CORRECTIONS):
+        return mentions  # the usual sentence: nothing taken back
     dropped: set[int] = set()
     for k, m in enumerate(mentions):
         span = 2 if m.has("number") and k + 1 < len(mentions) and mentions[k + 1].has("units") else 1
