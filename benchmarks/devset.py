@@ -19,6 +19,7 @@ from nlrp_repl.lexicon.model import Lexicon, phrase_key
 DEVSET = Path(__file__).resolve().parent.parent / "tests" / "data" / "real-commands.jsonl"
 HELDOUT = DEVSET.with_name("heldout-commands.jsonl")
 BLIND2 = DEVSET.with_name("blind2-commands.jsonl")
+BLIND3 = DEVSET.with_name("blind3-commands.jsonl")
 """Written blind (by someone who had not read the parser or the lexicon), then used for development too."""
 FIELDS = ("event", "object", "place", "relation", "path")
 SI = {

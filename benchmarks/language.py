@@ -68,7 +68,12 @@ def run() -> list[tuple[str, str]]:
     ]
     lexicon = load_lexicon(None)[0]
     dev: list[tuple[str, str]] = []
-    sets = (("dev set", devset.DEVSET), ("held-out set", devset.HELDOUT), ("second blind set", devset.BLIND2))
+    sets = (
+        ("dev set", devset.DEVSET),
+        ("held-out set", devset.HELDOUT),
+        ("second blind set", devset.BLIND2),
+        ("third blind set", devset.BLIND3),
+    )
     for name, path in sets:
         lines = devset.load(path)
         ours = devset.score(lexicon, lambda t: parser.parse(t).result, lines)

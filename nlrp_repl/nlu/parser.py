@@ -99,6 +99,8 @@ class Parser:
         """An unknown verb read as the known one WordNet gives the same sense ("hoist" is "lift"), if any."""
         from nlrp_repl.nlu.wordnet import same_sense
 
+        if self.lexicon.lookup(word):
+            return None  # a known word the rules set aside ("that was close"): no other sense of it is meant
         found = same_sense(word, self.lexicon)
         if found is None:
             return None
@@ -130,6 +132,9 @@ class Parser:
     def _suggest(self, result: ParseResult, word: str) -> ParseResult:
         """Add a WordNet relation and close spellings for an unknown action word."""
         from nlrp_repl.nlu.wordnet import related_category
+
+        if self.lexicon.lookup(word):  # "that was close": a known word, not used as an action here
+            return replace(result, reason=f"'{word}' is not used as an action here, so there is nothing to do")
 
         hints: list[str] = []
         reason = result.reason or ""

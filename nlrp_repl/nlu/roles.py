@@ -71,6 +71,7 @@ def _next_mention(c: Clause, m: Mention, doc: Any, gap: int = 3) -> Mention | No
         for x in later
         if (x.has("attributes") and not x.has("objects") and not x.has("regions"))
         or (x.has("directions") and x.end in starts)  # "in the right bowl": a side telling which bowl
+        or (x.has("number") and x.end in starts)  # "between the two bowls": a count
     ]
     while later:
         nxt = min(later, key=lambda x: x.start)
@@ -529,6 +530,9 @@ class RoleFiller(Readings):
     def _between(self, c: Clause, first: Mention) -> None:
         """The second object of "between A and B": the next object named after A."""
         other = next((x for x in c.mentions if x.start >= first.end and x.has("objects") and x.role == ""), None)
+        if other is None and self.doc[first.end - 1].tag_ in ("NNS", "NNPS"):
+            self._place_other = first.key("objects")  # "between the two bowls": one bowl and the other
+            return
         if other is None:
             example = "book" if first.text != "book" else "box"
             self.state.fail(f"between the {first.text} and what? e.g. 'between the {first.text} and the {example}'")

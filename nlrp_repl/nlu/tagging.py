@@ -100,7 +100,7 @@ def tag(doc: Any, lexicon: Lexicon) -> list[Mention]:
             if not readings:
                 i += 1
                 continue
-        if length == 1 and _noun_use(doc[i]) and all(c == "events" for c, _ in readings):
+        if length == 1 and (_noun_use(doc[i]) or doc[i].dep_ == "acomp") and all(c == "events" for c, _ in readings):
             readings = ()  # "the slide", "your turn", "a smooth pick": an action word used as a noun
             length = 0
         if length:
@@ -131,7 +131,10 @@ def _fillers(triggers: Triggers) -> frozenset[tuple[str, ...]]:
 
 
 def _noun_use(tok: Any) -> bool:
-    """Whether a word the lexicon knows as an action stands as a noun here: a determiner or possessive before it."""
+    """Whether a word the lexicon knows as an action stands as a noun here: a determiner or possessive before it.
+
+    (A predicate adjective is no action either: "that was close".)
+    """
     return tok.pos_ == "NOUN" and any(
         ch.dep_ in ("det", "poss") and ch.lower_ not in ("all", "both") for ch in tok.children
     )
