@@ -13,30 +13,9 @@ from nlrp_repl.lexicon.model import Lexicon, phrase_key
 
 WH_WORDS = {"what", "where", "which", "who", "whom", "whose", "why", "how", "when", "what's", "where's", "whats"}
 AUX_OPENERS = {
-    "is",
-    "are",
-    "am",
-    "was",
-    "were",
-    "do",
-    "does",
-    "did",
-    "have",
-    "has",
-    "had",
-    "can",
-    "could",
-    "will",
-    "would",
-    "shall",
-    "should",
-    "may",
-    "might",
-    "isn't",
-    "aren't",
-    "don't",
-    "doesn't",
-}
+    "is", "are", "am", "was", "were", "do", "does", "did", "have", "has", "had", "can", "could", "will", "would",
+    "shall", "should", "may", "might", "isn't", "aren't", "don't", "doesn't",
+}  # fmt: skip
 MODALS = {"can", "could", "will", "would"}
 CAPABILITY_VERBS = {"reach", "see", "hear", "do", "understand", "speak", "feel", "tell", "sense", "detect"}
 """After "can you ...?" these ask what the robot is able to do; other verbs are polite requests."""
