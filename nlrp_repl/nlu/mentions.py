@@ -5,14 +5,15 @@ The state of an extraction is its explanation and its first problem.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from functools import lru_cache
-from typing import Any
+from typing import Any, TypeVar
 
 from nlrp_repl.domain import Step
 from nlrp_repl.lexicon.model import Lexicon, Triggers, phrase_key
 
+T = TypeVar("T")
 Reading = tuple[str, str]  # (category, key)
 
 
@@ -93,6 +94,26 @@ class Tokens:
 
     def __iter__(self) -> Any:
         return iter(self._tokens)
+
+
+def per_index(build: Callable[[Any], T]) -> Callable[[Any], T]:
+    """Cache what `build(thing)` derives from an unhashable, immutable thing (a lexicon's index), by identity.
+
+    A new lexicon snapshot (after teaching) has a new index, so it gets its own entry; a few are kept.
+    """
+    cache: dict[int, tuple[Any, T]] = {}
+
+    def cached(thing: Any) -> T:
+        hit = cache.get(id(thing))
+        if hit is not None and hit[0] is thing:
+            return hit[1]
+        if len(cache) > 8:
+            cache.clear()
+        value = build(thing)
+        cache[id(thing)] = (thing, value)
+        return value
+
+    return cached
 
 
 @lru_cache(maxsize=64)

@@ -9,7 +9,9 @@ from __future__ import annotations
 from typing import Any
 
 from nlrp_repl.domain import Question
-from nlrp_repl.lexicon.model import Lexicon, phrase_key
+from nlrp_repl.lexicon.model import Lexicon
+from nlrp_repl.nlu.mentions import kind_of, trigger_keys
+from nlrp_repl.nlu.tagging import tag
 
 WH_WORDS = {"what", "where", "which", "who", "whom", "whose", "why", "how", "when", "what's", "where's", "whats"}
 AUX_OPENERS = {
@@ -53,41 +55,25 @@ GREETINGS = {
 }
 
 
-def _objects(doc: Any, lexicon: Lexicon, start: int = 0) -> list[tuple[str, str, int]]:
-    """The object nouns of the sentence from token `start`: (key, words, token index), in order.
+def _objects(doc: Any, lexicon: Lexicon) -> list[tuple[str, str, int]]:
+    """The object nouns of the sentence: (key, words, index of the head token), in order.
 
-    A noun the lexicon has no kind for keeps its head noun as key ("Trowel").
+    The tagger's objects (a noun the lexicon has no kind for keeps its head noun as key, "Trowel"),
+    and a subject it leaves aside, since a question asks about its subject ("is the trowel in the box?").
     """
-    found: list[tuple[str, str, int]] = []
-    i, n = start, len(doc)
-    while i < n:
-        hit = None
-        for length in range(min(lexicon.max_phrase, n - i), 0, -1):
-            words = [t.lower_ for t in doc[i : i + length]]
-            for key in (tuple(words), (*words[:-1], doc[i + length - 1].lemma_.lower())):
-                readings = lexicon.index.get(key, ())
-                obj = next((k for c, k in readings if c == "objects"), None)
-                if obj is not None and lexicon.entry("objects", obj).get("kind") not in ("robot", "joint"):
-                    hit = (obj, doc[i : i + length].text, i + length - 1, length)
-                    break
-            if hit:
-                break
-        tok = doc[i]
-        if hit and not (hit[3] == 1 and tok.pos_ in ("AUX", "VERB")):  # "can you ...": no can
-            found.append(hit[:3])
-            i += hit[3]
-            continue
-        not_objects = {phrase_key(w) for w in lexicon.triggers.not_objects}
-        if (
-            tok.pos_ in ("NOUN", "PROPN")
-            and tok.is_alpha
-            and (tok.lemma_.lower(),) not in not_objects
-            and not (tok.dep_ == "compound" and tok.head.i > tok.i)
-            and not lexicon.index.get((tok.lower_,))
-        ):
-            found.append((tok.lemma_.lower().capitalize(), tok.text, i))
-        i += 1
-    return found
+    mentions = tag(doc, lexicon)
+    found = [
+        (m.key("objects"), m.text, m.end - 1)
+        for m in mentions
+        if m.has("objects") and kind_of(lexicon, m.key("objects")) not in ("robot", "joint")
+    ]
+    taken = {k for m in mentions for k in range(m.start, m.end)}
+    ignored = trigger_keys(lexicon.triggers, "not_objects")
+    for tok in doc:
+        subject = tok.dep_ in ("nsubj", "nsubjpass") and tok.pos_ in ("NOUN", "PROPN") and tok.is_alpha
+        if subject and tok.i not in taken and (tok.lemma_.lower(),) not in ignored:
+            found.append((tok.lemma_.lower().capitalize(), tok.text, tok.i))
+    return sorted(found, key=lambda f: f[2])
 
 
 def _relation_between(doc: Any, lexicon: Lexicon, first: int, second: int) -> str | None:
@@ -120,7 +106,7 @@ def question(doc: Any, lexicon: Lexicon) -> Question | None:
     elif first in ("when", "once", "if") and not asked:
         return None  # "when you get a moment, pick up the cup": a command with a condition
     elif not (asked or first in WH_WORDS or (first in AUX_OPENERS and _inverted(doc))):
-        fillers = {phrase_key(f) for f in lexicon.triggers.filler}
+        fillers = trigger_keys(lexicon.triggers, "filler")
         if all(w in GREETINGS or (w,) in fillers for w in words):
             return Question("chat")
         if first in ("tell", "show") and any(w in WH_WORDS for w in words[1:3]):

@@ -10,9 +10,11 @@ from __future__ import annotations
 
 import re
 from functools import lru_cache
+from typing import Any
 
 from nlrp_repl.domain import Inference
 from nlrp_repl.lexicon.model import Lexicon
+from nlrp_repl.nlu.mentions import per_index
 
 _WORD = re.compile(r"[A-Za-z]+(?:-[A-Za-z]+)*")
 FUNCTION_WORDS = frozenset(
@@ -48,39 +50,23 @@ def _distance(a: str, b: str) -> int:
     return prev[-1]
 
 
-_VOCABULARIES: dict[int, tuple[object, dict[str, frozenset[str]]]] = {}
-
-
-def _vocabulary(lexicon: Lexicon) -> dict[str, frozenset[str]]:
+@per_index
+def _vocabulary(index: Any) -> dict[str, frozenset[str]]:
     """Every word of the lexicon's phrases, with what it means alone (or just itself, inside a phrase)."""
-    cached = _VOCABULARIES.get(id(lexicon.index))
-    if cached is not None and cached[0] is lexicon.index:
-        return cached[1]
     vocab: dict[str, frozenset[str]] = {}
-    for phrase in lexicon.index:
+    for phrase in index:
         for word in phrase:
             if word.isalpha() and len(word) >= 3 and (len(phrase) == 1 or word not in vocab):
-                alone = lexicon.index.get((word,))
+                alone = index.get((word,))
                 vocab[word] = frozenset(f"{c}:{k}" for c, k in alone) if alone else frozenset({f"word:{word}"})
-    if len(_VOCABULARIES) > 8:
-        _VOCABULARIES.clear()
-    _VOCABULARIES[id(lexicon.index)] = (lexicon.index, vocab)
     return vocab
 
 
-_INITIALS: dict[int, tuple[object, dict[str, list[str]]]] = {}
-
-
+@per_index
 def _by_initial(vocab: dict[str, frozenset[str]]) -> dict[str, list[str]]:
-    cached = _INITIALS.get(id(vocab))
-    if cached is not None and cached[0] is vocab:
-        return cached[1]
     out: dict[str, list[str]] = {}
     for w in vocab:
         out.setdefault(w[0], []).append(w)
-    if len(_INITIALS) > 8:
-        _INITIALS.clear()
-    _INITIALS[id(vocab)] = (vocab, out)
     return out
 
 
@@ -131,7 +117,7 @@ def _closest(word: str, vocab: dict[str, frozenset[str]], verb_first: bool = Fal
 
 def correct(text: str, lexicon: Lexicon) -> tuple[str, tuple[Inference, ...]]:
     """The text with unambiguous slips corrected, and what was read as what."""
-    vocab = _vocabulary(lexicon)
+    vocab = _vocabulary(lexicon.index)
     fixes: list[Inference] = []
     short = _shorthands(lexicon.triggers.shorthand)
     fillers = _filler_words(lexicon.triggers.filler)

@@ -11,25 +11,17 @@ from functools import lru_cache
 from typing import Any
 
 from nlrp_repl.lexicon.model import Lexicon, Triggers, phrase_key
-from nlrp_repl.nlu.mentions import Mention, Reading, numbered, trigger_keys
+from nlrp_repl.nlu.mentions import Mention, Reading, numbered, per_index, trigger_keys
 from nlrp_repl.nlu.numbers import parse_number
 
-_LENGTHS: dict[int, tuple[object, dict[str, tuple[int, ...]]]] = {}
 
-
-def _lengths(lexicon: Lexicon) -> dict[str, tuple[int, ...]]:
+@per_index
+def _lengths(index: Any) -> dict[str, tuple[int, ...]]:
     """For each first word of a lexicon phrase, the lengths of the phrases it starts, longest first."""
-    cached = _LENGTHS.get(id(lexicon.index))
-    if cached is not None and cached[0] is lexicon.index:
-        return cached[1]
     found: dict[str, set[int]] = {}
-    for phrase in lexicon.index:
+    for phrase in index:
         found.setdefault(phrase[0], set()).add(len(phrase))
-    lengths = {w: tuple(sorted(ls, reverse=True)) for w, ls in found.items()}
-    if len(_LENGTHS) > 8:
-        _LENGTHS.clear()
-    _LENGTHS[id(lexicon.index)] = (lexicon.index, lengths)
-    return lengths
+    return {w: tuple(sorted(ls, reverse=True)) for w, ls in found.items()}
 
 
 def _lookup(lexicon: Lexicon, lowers: Sequence[str], lemmas: Sequence[str], i: int) -> tuple[int, tuple[Reading, ...]]:
@@ -37,7 +29,7 @@ def _lookup(lexicon: Lexicon, lowers: Sequence[str], lemmas: Sequence[str], i: i
     n = len(lowers)
     if i >= n:
         return 0, ()
-    starts = _lengths(lexicon)
+    starts = _lengths(lexicon.index)
     for length in starts.get(lowers[i], ()):
         if length <= n - i:
             hit = lexicon.index.get(tuple(lowers[i : i + length]))
