@@ -166,6 +166,7 @@ def put_down(ctrl: Controller, held: InHand, spot: np.ndarray, words: str) -> li
         q_above = ctrl._ik(above, rotation, q, f"carrying the {held.key} {words}")
         segments.append(ctrl._joints_to(q, q_above, f"carrying the {held.key} {words}", load, CARRY_SPEED))
         down = ctrl._line(q_above, target, rotation, f"lowering the {held.key} {words}", ignore=load)
+        down.lands = "Table"  # let down onto the table: leaving the fingers there is a put, not a slip
         segments.append(down)
         segments.append(Segment("gripper", "letting go", opening_m=0.08, effect="release"))
         assert down.q is not None

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import threading
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -86,23 +86,11 @@ class Executor:
         if first.kind == "line":
             assert first.goal_position is not None and first.goal_rotation is not None
             line = traj.cartesian_line(self.controller.kin, q, first.goal_position, first.goal_rotation, self.sim.hz)
-            first = Segment(
-                "line",
-                first.label,
-                q=line.q,
-                goal_position=first.goal_position,
-                goal_rotation=first.goal_rotation,
-                effect=first.effect,
-            )
+            first = replace(first, q=line.q)  # all else kept: what it lands, its effect
         elif first.kind == "joints":
             assert first.goal_q is not None
-            first = Segment(
-                "joints",
-                first.label,
-                q=traj.joint_move(q, first.goal_q, self.controller.kin.velocity_limit, self.sim.hz),
-                goal_q=first.goal_q,
-                effect=first.effect,
-            )
+            joints = traj.joint_move(q, first.goal_q, self.controller.kin.velocity_limit, self.sim.hz)
+            first = replace(first, q=joints)
         return self.run([first, *rest])
 
     def _tick(self) -> bool:

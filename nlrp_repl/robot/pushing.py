@@ -148,14 +148,11 @@ def _hand_against(ctrl: Controller, key: str, q: np.ndarray, shift: np.ndarray) 
     they were all along the push: one look there tells whether the hand, not the fingers, would shove it.
     """
     sim = ctrl.sim
-    body = sim.bodies[key]
     fingers = set(sim.scene.robot["finger_links"])
     state = sim.save()
     try:
-        for joint, value in zip(sim.arm, q, strict=True):
-            sim.p.resetJointState(sim.robot, joint, float(value))
-        position, orientation = sim.p.getBasePositionAndOrientation(body)
-        sim.p.resetBasePositionAndOrientation(body, (np.array(position) + shift).tolist(), orientation)
+        sim.pose_arm(q)
+        sim.shift_object(key, shift)
         others = {b for k, b in sim.bodies.items() if k != key}
         return next((link for link, _ in sim.robot_hits(others, margin_m=0.003) if link not in fingers), None)
     finally:

@@ -321,6 +321,12 @@ class Sim:
                 hits.append((links.get(pt[3], str(pt[3])), names.get(body, key)))
         return hits
 
+    def shift_object(self, key: str, offset: np.ndarray) -> None:
+        """Move an object by an offset [m] at once, with no physics (for checks between save and restore)."""
+        body = self.bodies[key]
+        position, orientation = self.p.getBasePositionAndOrientation(body)
+        self.p.resetBasePositionAndOrientation(body, (np.array(position) + offset).tolist(), orientation)
+
     def pose_arm(self, q: np.ndarray) -> None:
         """Put the arm at q at once, with no physics and no motor targets (for checks between save and restore)."""
         for j, v in zip(self.arm, q, strict=True):
