@@ -95,9 +95,7 @@ class Session:
             return Reply(text, result, "not_understood", result.reason)
         if result.kind == "negated":
             return Reply(text, result, "refused", result.reason)
-        if result.kind == "question":
-            return Reply(text, result, "parsed")
-        return Reply(text, result, "parsed")
+        return Reply(text, result, "parsed")  # a command to carry out, or a question to answer
 
     def _answer(self, reply: Reply) -> Reply:
         """A question answered from what the cameras see and the world facts; nothing moves."""

@@ -87,8 +87,8 @@ def procedure_entries(
             problems.append(f"words[{i}] is ignored: the procedure '{lw.word}' is already a word of the lexicon")
         elif not lw.steps or len(lw.steps) > MAX_STEPS:
             problems.append(f"words[{i}] is ignored: the procedure '{lw.word}' needs 1 to {MAX_STEPS} steps")
-        elif cycle(lw.word, lw.steps, steps_of) is not None:
-            chain = " → ".join(cycle(lw.word, lw.steps, steps_of) or ())
+        elif (loop := cycle(lw.word, lw.steps, steps_of)) is not None:
+            chain = " → ".join(loop)
             problems.append(f"words[{i}] is ignored: the procedure '{lw.word}' uses itself ({chain})")
         else:
             known.add(phrase_key(lw.word))
@@ -107,12 +107,10 @@ def teach_procedure(
     overlay: LearnedOverlay, lexicon: Lexicon, word: str, steps: tuple[str, ...], sentence: str
 ) -> tuple[Taught, Lexicon]:
     """Teach `word` as the procedure `steps` (each already understood as a command); the new snapshot."""
-    from nlrp_repl.lexicon.teach import SINGULAR, clean_word, word_rules
+    from nlrp_repl.lexicon.teach import SINGULAR, check_new_word, clean_word
 
     word = clean_word(word)
-    problem = word_rules(lexicon).problem(word)
-    if problem is not None:
-        raise LexiconError(problem)
+    check_new_word(lexicon, word)
     if not steps or len(steps) > MAX_STEPS:
         raise LexiconError(f"a procedure has 1 to {MAX_STEPS} steps; '{word}' was given {len(steps)}")
     base = lexicon.with_learned(()) if lexicon.learned else lexicon

@@ -54,7 +54,8 @@ def word_rules(lexicon: Lexicon) -> WordRules:
     return rules_for(lexicon.triggers, stop.words if stop else ())
 
 
-def _check_new_word(lexicon: Lexicon, word: str) -> None:
+def check_new_word(lexicon: Lexicon, word: str) -> None:
+    """Refuse a word the teaching rules forbid (a stop word, a negation, ...), naming the rule."""
     problem = word_rules(lexicon).problem(word)
     if problem is not None:
         raise LexiconError(problem)
@@ -63,7 +64,7 @@ def _check_new_word(lexicon: Lexicon, word: str) -> None:
 def teach(overlay: LearnedOverlay, lexicon: Lexicon, word: str, meaning: str, sentence: str) -> tuple[Taught, Lexicon]:
     """Teach `word` the meaning of the known `meaning`; returns what was taught and the new snapshot."""
     word = clean_word(word)
-    _check_new_word(lexicon, word)
+    check_new_word(lexicon, word)
     category, key = resolve_meaning(lexicon, meaning)
     if lexicon.entry(category, key).get("steps") is not None:  # "shake means wiggle": a procedure of one step
         from nlrp_repl.lexicon.procedures import teach_procedure
