@@ -35,7 +35,8 @@ class SceneObject:
     radius_m: float | None = None
     height_m: float | None = None
     urdf: str | None = None
-    """A URDF in pybullet_data (shape "mesh")."""
+    """A URDF (shape "mesh"): a path beside the scene file (`models/bowl.urdf`, made absolute when loaded), else
+    one in pybullet_data (`tray/traybox.urdf`)."""
     scale: float = 1.0
     fixed: bool = False
     of: str = ""
@@ -172,7 +173,15 @@ def _object(ck: _Checker, i: int, body: dict[str, Any]) -> SceneObject | None:
         if 2 * radius > MAX_OPENING_M:
             ck.fail(f"{where}.radius", f"a {2 * radius:.3f} m diameter is wider than the 0.08 m gripper opening")
     elif not isinstance(body.get("urdf"), str):
-        ck.fail(f"{where}.urdf", "a mesh object needs a URDF file name (from pybullet_data)")
+        ck.fail(f"{where}.urdf", "a mesh object needs a URDF file name (beside the scene, or from pybullet_data)")
+    else:
+        urdf = model_file(ck.path.parent, body["urdf"])
+        if urdf is None:
+            ck.fail(
+                f"{where}.urdf",
+                f"no file {body['urdf']!r} beside the scene ({ck.path.parent}) or in pybullet_data;"
+                f" the scene's own models: {listing(shipped_models(ck.path.parent)) or 'none'}",
+            )
     colour = ck.vector(f"{where}.colour", body.get("colour", [0.6, 0.6, 0.6, 1.0]), 4)
     position = ck.vector(f"{where}.position", body.get("position"), 2)
     return SceneObject(
@@ -185,12 +194,33 @@ def _object(ck: _Checker, i: int, body: dict[str, Any]) -> SceneObject | None:
         size=(size[0], size[1], size[2]) if size else None,
         radius_m=radius,
         height_m=height,
-        urdf=body.get("urdf"),
+        urdf=str(model_file(ck.path.parent, body["urdf"]) or body["urdf"]) if shape == "mesh" else None,
         scale=ck.number(f"{where}.scale", body.get("scale", 1.0)),
         fixed=bool(body.get("fixed", False)),
         of=str(body.get("of") or body.get("key")),
         friction=ck.number(f"{where}.friction", body.get("friction", 1.0)),
     )
+
+
+def model_file(directory: Path, urdf: str) -> Path | None:
+    """Where a mesh object's URDF is: beside the scene (`models/bowl.urdf`), else in pybullet_data; None if neither.
+
+    A file of the scene's own comes back absolute; one of pybullet_data as it was named (the simulator
+    searches pybullet_data).
+    """
+    own = directory / urdf
+    if own.is_file():
+        return own.resolve()
+    import importlib.util
+
+    spec = importlib.util.find_spec("pybullet_data")
+    roots = list(spec.submodule_search_locations or []) if spec is not None else []
+    return Path(urdf) if any((Path(root) / urdf).is_file() for root in roots) else None
+
+
+def shipped_models(directory: Path) -> list[str]:
+    """The URDFs beside the scenes in `directory` (under models/), as a scene names them."""
+    return sorted(str(p.relative_to(directory)) for p in (directory / "models").glob("*.urdf"))
 
 
 def _camera(ck: _Checker, name: str, body: dict[str, Any]) -> Camera:

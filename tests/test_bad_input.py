@@ -354,7 +354,7 @@ def test_a_snapshot_failing_after_a_motion_still_prints_the_json_of_what_was_don
 
 @pytest.mark.parametrize(
     ("head", "needle"),
-    [("scene: kitchen", "no scene 'kitchen'"), ("scene: tabletop\nperception: magic", ":2: perception is 'net'")],
+    [("scene: attic", "no scene 'attic'"), ("scene: tabletop\nperception: magic", ":2: perception is 'net'")],
 )
 def test_a_transcript_naming_a_bad_scene_or_perception_is_an_error_naming_the_file(
     tmp_path: Path, head: str, needle: str
