@@ -111,7 +111,7 @@ def pick_and_place(
         ok = 0
         for _ in range(trials):
             session.reset()
-            session.previous_object = None
+            session.antecedent.key = session.antecedent.name = None
             random_placement(session, key, rng)
             ok += int(_put_in_the_box(session, key, failures))
         results[key] = (ok, trials)
@@ -128,7 +128,7 @@ def pick_and_place_jittered(
         try:
             for key in KINDS:
                 session.reset()
-                session.previous_object = None
+                session.antecedent.key = session.antecedent.name = None
                 ok[key] += int(_put_in_the_box(session, key, failures, f" (jitter {seed})"))
         finally:
             session.close()

@@ -81,7 +81,7 @@ def cmd_console(args: argparse.Namespace) -> int:
     if args.vi:
         session.settings.editing_mode = "vi"
     session.warm_up()
-    shell = Shell(session, console=_console(), history_path=history_file(session.lexicon_dir))
+    shell = Shell(session, console=_console(), history_path=history_file(session.language.lexicon_dir))
     return shell.run()
 
 
@@ -92,7 +92,7 @@ def cmd_parse(args: argparse.Namespace) -> int:
     _require_input(args)
     session = Session(args.lexicon_dir)
     console = None if args.json else _console()
-    for warning in session.warnings:
+    for warning in session.language.warnings:
         print(f"warning: {warning}", file=sys.stderr)
     inputs = [(heard.text, heard) for heard in _heard(session, args.audio)] + [(t, None) for t in _inputs(args.text)]
     for text, heard in inputs:
@@ -147,7 +147,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     steps = []
     status = 0
     try:
-        for warning in session.warnings:
+        for warning in session.language.warnings:
             print(f"warning: {warning}", file=sys.stderr)
         session.world()  # build the world before the first command, so scene errors come first
         heard_inputs = _heard(session, args.audio)
@@ -172,7 +172,7 @@ def cmd_run(args: argparse.Namespace) -> int:
                     console.print(f"  snapshot: {path}", style="dim")
         world = session.world()
         if args.json:
-            print(strict_json({"steps": steps, "world": world, "snapshots": session.snapshot_paths}))
+            print(strict_json({"steps": steps, "world": world, "snapshots": session.snapshots.paths}))
         else:
             assert console is not None
             console.print_json(strict_json(world))
@@ -313,11 +313,11 @@ def cmd_lexicon(args: argparse.Namespace) -> int:
                     from nlrp_repl.nlu.procedures import read_steps
 
                     steps = read_steps(lex, clean_word(word), meaning)
-                    taught, _ = teach_procedure(session.overlay, lex, word, steps, sentence)
+                    taught, _ = teach_procedure(session.language.overlay, lex, word, steps, sentence)
                 else:
-                    taught, _ = teach(session.overlay, lex, word, meaning, sentence)
+                    taught, _ = teach(session.language.overlay, lex, word, meaning, sentence)
             else:
-                taught, _ = forget(session.overlay, lex, word)
+                taught, _ = forget(session.language.overlay, lex, word)
         except NlrpError as exc:
             print(f"not {'taught' if args.action == 'teach' else 'forgotten'}: {exc}")
             return 1

@@ -200,8 +200,8 @@ def core_commands(session: Any, settings: Settings) -> Registry:
         from nlrp_repl.scene import available
 
         if not args:
-            return CommandResult(lines=(f"scene: {session.scene_name}; available: {', '.join(available())}",))
-        session.load_scene(args[0])
+            return CommandResult(lines=(f"scene: {session.workspace.scene_name}; available: {', '.join(available())}",))
+        session.workspace.load_scene(args[0])
         return CommandResult(lines=(f"loaded scene '{args[0]}'",))
 
     @reg.add("objects", ":objects [bird|hand]", "what perception sees (class, position, size, confidence)", 0, 1)
@@ -210,7 +210,7 @@ def core_commands(session: Any, settings: Settings) -> Registry:
         cameras = list(session.robot.scene.cameras)
         if camera not in cameras:
             raise UsageError(f"no camera '{camera}'; cameras: {', '.join(cameras)}")
-        seen = session.look(camera)
+        seen = session.workspace.look(camera)
         rows = tuple(
             (
                 d.key,
@@ -221,17 +221,17 @@ def core_commands(session: Any, settings: Settings) -> Registry:
             )
             for d in sorted(seen.detections, key=lambda d: d.key)
         )
-        note = f"{session.perception_name} perception, {camera} camera, {seen.seconds * 1000:.0f} ms"
+        note = f"{session.workspace.perception_name} perception, {camera} camera, {seen.seconds * 1000:.0f} ms"
         header = ("object", "centre x y z [m]", "size [cm]", "confidence", "graspable")
         return CommandResult(lines=(note,) if rows else (note, "nothing I know is in view"), header=header, table=rows)
 
     @reg.add("perception", ":perception [net|oracle]", "show or choose how objects are found in the images", 0, 1)
     def _perception(args: list[str]) -> CommandResult:
         if args:
-            session.set_perception(args[0].lower())
+            session.workspace.set_perception(args[0].lower())
         return CommandResult(
             lines=(
-                f"perception: {session.perception_name} (net = the trained network, oracle = "
+                f"perception: {session.workspace.perception_name} (net = the trained network, oracle = "
                 "the simulator's segmentation)",
             )
         )
@@ -270,7 +270,7 @@ def core_commands(session: Any, settings: Settings) -> Registry:
 
     @reg.add("svg", ":svg [FILE]", "write the last dependency tree as a displaCy SVG", 0, 1)
     def _svg(args: list[str]) -> CommandResult:
-        doc = session.last_doc
+        doc = session.language.last_doc
         if doc is None:
             raise UsageError("no sentence parsed yet: type a command first")
         from spacy import displacy
@@ -284,7 +284,7 @@ def core_commands(session: Any, settings: Settings) -> Registry:
 
     @reg.add("explain", ":explain", "walk through the rules for the last command (or end a command with '?')")
     def _explain(args: list[str]) -> CommandResult:
-        last = session.last_parse
+        last = session.language.last_parse
         if last is None:
             raise UsageError("nothing to explain yet: type a command first")
         return CommandResult(data=last)

@@ -12,14 +12,12 @@ import os
 import sys
 import threading
 import traceback
-from collections.abc import Iterable, Iterator
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
 from prompt_toolkit import PromptSession
 from prompt_toolkit.auto_suggest import AutoSuggestFromHistory
-from prompt_toolkit.completion import Completer, Completion, DynamicCompleter
-from prompt_toolkit.document import Document
 from prompt_toolkit.enums import EditingMode
 from prompt_toolkit.history import FileHistory, InMemoryHistory
 from prompt_toolkit.key_binding import KeyBindings
@@ -28,54 +26,15 @@ from rich.console import Console
 
 from nlrp_repl import views
 from nlrp_repl.commands import CommandResult
+from nlrp_repl.completion import LexiconCompleter, SessionCompletion
 from nlrp_repl.domain import Reply
 from nlrp_repl.engine import Session
 from nlrp_repl.errors import NlrpError
-from nlrp_repl.lexicon import Lexicon
 from nlrp_repl.speech.recognizer import Heard
 from nlrp_repl.transcript import Recorder, replay
 
-
-def completion_words(lexicon: Lexicon, scene_objects: Iterable[str], commands: Iterable[str]) -> list[str]:
-    """Every word worth completing: events, objects (lexicon keys), places, attributes, units, `:` commands."""
-    words: list[str] = []
-    for category in ("events", "directions", "relations", "attributes", "units"):
-        words.extend(lexicon.words(category))
-    objects = lexicon.category("objects")
-    for key in scene_objects:
-        if key in objects:
-            words.extend(objects[key].words)
-    for entry in objects.values():
-        if entry.get("kind") in ("robot", "joint"):
-            words.extend(entry.words)
-    return list(dict.fromkeys([*commands, *words]))
-
-
 WORLD_COMMANDS = {"scene", "objects", "reset", "undo", "snapshot", "replay"}
 """Commands that touch the simulator, refused while the worker thread is moving the arm."""
-
-
-class LexiconCompleter(Completer):
-    """Completes the word being typed from a fixed list (rebuilt, not mutated, after teaching)."""
-
-    def __init__(self, words: list[str]) -> None:
-        self.words = words
-
-    def get_completions(self, document: Document, complete_event: Any) -> Iterable[Completion]:
-        """Words starting with the one before the cursor (`:` commands at the start of a line)."""
-        text = document.text_before_cursor
-        if text.lstrip().startswith(":") and " " not in text.strip():
-            prefix = text.strip()
-            for w in self.words:
-                if w.startswith(":") and w.startswith(prefix):
-                    yield Completion(w, -len(prefix))
-            return
-        prefix = document.get_word_before_cursor(WORD=True).lower()
-        if not prefix:
-            return
-        for w in self.words:
-            if not w.startswith(":") and w.lower().startswith(prefix) and w.lower() != prefix:
-                yield Completion(w, -len(prefix))
 
 
 class Shell:
@@ -103,14 +62,13 @@ class Shell:
         self.world: dict[str, Any] | None = None
         self.suggested = ""
         """Text put on the next prompt for the user to confirm (speech that was not certain)."""
-        self._completing_seen: Any = None
-        self.completer = LexiconCompleter(self._words(session.lexicon))
-        session.listeners.append(self._lexicon_changed)
+        self._register_shell_commands()
+        self.completion = SessionCompletion(session)
         history = FileHistory(str(history_path)) if history_path else InMemoryHistory()
         self.prompt: PromptSession[str] = PromptSession(
             history=history,
             auto_suggest=AutoSuggestFromHistory(),
-            completer=DynamicCompleter(lambda: self.completer),
+            completer=self.completion.dynamic(),
             complete_while_typing=False,
             bottom_toolbar=self.toolbar,
             input=input,
@@ -118,24 +76,13 @@ class Shell:
             editing_mode=EditingMode.VI if session.settings.editing_mode == "vi" else EditingMode.EMACS,
             key_bindings=self._keys(),
         )
-        self._register_shell_commands()
 
-    # -- completion and toolbar ---------------------------------------------------------------
+    @property
+    def completer(self) -> LexiconCompleter:
+        """The completer now (rebuilt after teaching and after a look)."""
+        return self.completion.completer
 
-    def _words(self, lexicon: Lexicon) -> list[str]:
-        """What perception saw last (after `:objects`), else the scene's kinds of object."""
-        seen = self.session.last_seen
-        if seen is not None:
-            objects = [d.key for d in seen.detections]
-        elif self.session.has_world:
-            objects = [o.of for o in self.session.robot.scene.objects]
-        else:
-            objects = list(lexicon.category("objects"))
-        self._completing_seen = seen
-        return completion_words(lexicon, objects, self.session.registry.names())
-
-    def _lexicon_changed(self, lexicon: Lexicon) -> None:
-        self.completer = LexiconCompleter(self._words(lexicon))  # swap, don't mutate
+    # -- toolbar ------------------------------------------------------------------------------
 
     def toolbar(self) -> str:
         """The bottom line: scene, what the hand holds, gripper, motion state, last result."""
@@ -146,7 +93,7 @@ class Shell:
             if w
             else "open"
         )
-        scene = self.session.scene_name
+        scene = self.session.workspace.scene_name
         return f" scene: {scene} │ holding: {holding} │ gripper: {gripper} │ {self.motion} │ last: {self.last}"
 
     @staticmethod
@@ -173,7 +120,7 @@ class Shell:
             "[bold]nlrp[/] — Natural Language Robot Programming. Type a command in English, "
             "[bold]:help[/] for the console's commands, Ctrl-D to leave."
         )
-        for warning in self.session.warnings:
+        for warning in self.session.language.warnings:
             self.console.print(f"[yellow]warning:[/] {warning}")
         try:
             with self._background_output() if self._real_terminal() else contextlib.nullcontext():
@@ -228,8 +175,9 @@ class Shell:
         if not text:
             return True
         try:
-            if self.moving and self._holds_stop_word(text):
-                # any line with a stop word stops the arm first ("stop moving", "please halt", "freeze!")
+            if self.moving and not text.startswith(":") and self.session.lexicon.rules.holds_stop(text):
+                # any line with a stop word stops the arm first ("stop moving", "please halt", "freeze!"); a `:`
+                # command is none (':stop-recording')
                 self.session.stop()
                 self.console.print("[yellow]stopping[/]")
                 return True
@@ -258,14 +206,6 @@ class Shell:
             self.console.print("".join(traceback.format_exception(exc, limit=-3)), style="dim", markup=False)
         return True
 
-    def _holds_stop_word(self, text: str) -> bool:
-        """Whether a line holds a stop word anywhere (not a `:` command: ':stop-recording' is no stop)."""
-        if text.startswith(":"):
-            return False
-        from nlrp_repl.lexicon.teach import word_rules
-
-        return self.session.is_stop(text) or word_rules(self.session.lexicon).contains_stop(text)
-
     def _english(self, text: str, spoken: bool = False) -> None:
         understood = self.session.understand_or_answer(text)  # earlier stops are forgotten for a command to run
         reply = understood.reply
@@ -277,12 +217,13 @@ class Shell:
         self.motion = "moving"
         if self.background:
             args = (text, reply, spoken, understood.start)
-            self.worker = threading.Thread(target=self._carry_out, args=args, daemon=True)
+            self.worker = threading.Thread(target=self._move, args=args, daemon=True)
             self.worker.start()
         else:
-            self._carry_out(text, reply, spoken, understood.start)
+            self._move(text, reply, spoken, understood.start)
 
-    def _carry_out(self, text: str, reply: Reply, spoken: bool, start: int = 0) -> None:
+    def _move(self, text: str, reply: Reply, spoken: bool, start: int = 0) -> None:
+        """The worker's part: the session carries the command out; its outcome is shown above the prompt."""
         out = self.bg_console if self.background else self.console
         try:
             done = self.session.carry_out(reply, start, stop_cleared=True)
@@ -332,8 +273,7 @@ class Shell:
 
     def _command(self, text: str) -> bool:
         result = self.session.registry.run(text)
-        if self.session.last_seen is not self._completing_seen:  # `:objects` looked: complete what it saw
-            self._lexicon_changed(self.session.lexicon)
+        self.completion.after_command()
         if isinstance(result.data, Heard):
             return self._heard(result.data)
         if isinstance(result.data, Reply):
@@ -352,8 +292,9 @@ class Shell:
 
         @reg.add("record", ":record FILE", "record this session as a transcript (a test that replays)", 1, 1)
         def _record(args: list[str]) -> CommandResult:
+            workspace = self.session.workspace
             self.recorder = Recorder(
-                Path(args[0]).expanduser(), self.session.scene_name, perception=self.session.perception_name
+                Path(args[0]).expanduser(), workspace.scene_name, perception=workspace.perception_name
             )
             return CommandResult(lines=(f"recording to {args[0]}",))
 

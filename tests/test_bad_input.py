@@ -197,7 +197,7 @@ def test_a_newer_overlay_format_is_refused_and_not_rewritten(tmp_path: Path) -> 
     body = json.dumps({"format": 99, "words": [word]})
     (tmp_path / "learned.json").write_text(body)
     session = Session(tmp_path)
-    assert any("written by a newer nlrp (format 99" in w for w in session.warnings)
+    assert any("written by a newer nlrp (format 99" in w for w in session.language.warnings)
     reply = session.understand("snag means grab")
     assert reply.status == "not_understood" and "format 99" in (reply.reason or "")
     assert (tmp_path / "learned.json").read_text() == body

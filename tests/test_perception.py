@@ -10,6 +10,7 @@ import os
 import subprocess
 import sys
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -153,8 +154,9 @@ def test_places_come_from_what_the_cameras_see(tmp_path: Path) -> None:
     session = Session(tmp_path, perception="net")
     try:
         controller = session.robot.controller
-        assert controller.survey == session.eyes.survey  # plugged in: no place is read from the simulator
-        seen = session.eyes.survey("Box")
+        eyes = session.workspace.eyes
+        assert controller.sight is eyes  # plugged in: no place is read from the simulator
+        seen = eyes.survey("Box")
         truth = session.robot.sim.footprint("Box")
         assert np.linalg.norm(seen["Box"].center[:2] - truth.center[:2]) < 0.01
         assert abs(seen["Box"].wide_m - truth.wide_m) < 0.02
@@ -162,7 +164,7 @@ def test_places_come_from_what_the_cameras_see(tmp_path: Path) -> None:
         # (at one of the spots the controller offers in the box as seen, none of those in the box as it is)
         shifted = dataclasses.replace(seen["Box"], center=seen["Box"].center + np.array([0.0, 0.04, 0.0]))
         spots_as_is = controller._spots_inside("Box")
-        controller.survey = lambda place: {**seen, "Box": shifted}
+        controller.sight = SimpleNamespace(locate=eyes.locate, survey=lambda place=None: {**seen, "Box": shifted})
         reply = session.handle("put the cup in the box")
         assert reply.status == "done", reply.reason
         cup = session.robot.sim.footprint("Cup").center[:2]
@@ -219,7 +221,8 @@ def test_objects_and_perception_commands(tmp_path: Path) -> None:
         result: CommandResult = session.registry.run(":objects")
         assert {row[0] for row in result.table} == set(SCENE_OBJECTS)
         assert "oracle perception, bird camera" in result.lines[0]
-        assert "net" in session.registry.run(":perception net").lines[0] and session.eyes.perception.name == "net"
+        assert "net" in session.registry.run(":perception net").lines[0]
+        assert session.workspace.eyes.perception.name == "net"
         with pytest.raises(UsageError, match=r"unknown perception backend 'maskrcnn'; valid: net, oracle"):
             session.registry.run(":perception maskrcnn")
         with pytest.raises(UsageError, match=r"no camera 'side'; cameras: hand, bird"):

@@ -178,7 +178,7 @@ def test_procedures_persist_and_are_listed(session: Session, tmp_path: Path) -> 
 
 
 def test_procedures_complete_and_are_speakable(session: Session) -> None:
-    from nlrp_repl.shell import completion_words
+    from nlrp_repl.completion import completion_words
     from nlrp_repl.speech.grammar import sentences
 
     assert {"wiggle", "stash"} <= set(completion_words(session.lexicon, [], []))
@@ -286,7 +286,7 @@ def test_killing_a_teacher_of_procedures_at_any_instant_loses_no_acknowledged_on
 def test_a_word_taught_as_a_procedure_is_a_procedure_of_one_step(session: Session, tmp_path: Path) -> None:
     from nlrp_repl.lexicon.teach import teach
 
-    taught, lexicon = teach(session.overlay, session.lexicon, "jiggle", "wiggle", "jiggle means wiggle")
+    taught, lexicon = teach(session.language.overlay, session.lexicon, "jiggle", "wiggle", "jiggle means wiggle")
     assert (taught.category, taught.steps) == ("procedures", ("wiggle",))
     assert lexicon.procedures["jiggle"].steps == ("wiggle",)
     again, warnings = load_lexicon(tmp_path)  # it survives a reload: not a synonym of an event that is no base key

@@ -30,7 +30,7 @@ def session(tmp_path_factory: pytest.TempPathFactory) -> Session:
 @pytest.fixture
 def fresh(session: Session) -> Session:
     session.reset()
-    session.previous_object = None
+    session.antecedent.key = session.antecedent.name = None
     return session
 
 

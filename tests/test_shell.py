@@ -48,7 +48,7 @@ def test_typing_commands_teaching_and_leaving(tmp_path: Path) -> None:
     assert "yank → Grab, saved" in text and "holding Bottle" in text
     for name in (":lexicon", ":teach WORD MEANING", ":record FILE", ":replay FILE", ":explain", ":svg [FILE]"):
         assert name in text
-    assert shell.session._robot is None  # closed on exit
+    assert not shell.session.workspace.has_world  # closed on exit
     history = (tmp_path / "history").read_text()
     assert "yank means grab" in history and "move up 2 cm" in history
 
@@ -168,20 +168,20 @@ def test_explain_and_trailing_question_mark_do_not_execute(tmp_path: Path) -> No
     with create_pipe_input() as pipe:
         shell, out = make_shell(tmp_path, pipe)
         shell.dispatch("put the cup in the box then go home?")
-        assert shell.session._robot is None  # nothing was executed
+        assert not shell.session.workspace.has_world  # nothing was executed
         text = out.getvalue()
         assert "How it was understood" in text and "compound was split" in text
         before = len(out.getvalue())
         shell.dispatch(":explain")  # the last command again, step by step
         assert "compound was split" in out.getvalue()[before:]
-        assert shell.session._robot is None
+        assert not shell.session.workspace.has_world
         shell.close()
 
 
 def test_a_question_is_answered_and_a_prohibition_refused_in_the_console(tmp_path: Path) -> None:
     with create_pipe_input() as pipe:
         shell, out = make_shell(tmp_path, pipe)
-        shell.session.set_perception("oracle")
+        shell.session.workspace.set_perception("oracle")
         shell.dispatch("what do you see?")
         joints = shell.session.world()["joints_deg"]
         shell.dispatch("don't grab the bottle")

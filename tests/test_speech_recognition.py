@@ -133,7 +133,7 @@ def test_uncertain_speech_waits_on_the_prompt_for_a_yes(tmp_path: Path) -> None:
         shell, out = make_shell(tmp_path, pipe)
         assert shell._heard(Heard("move up two centimetres", "language_model", 0.3))
         assert shell.suggested == "move up two centimetres"
-        assert shell.session._robot is None  # nothing was done
+        assert not shell.session.workspace.has_world  # nothing was done
         pipe.send_text("\r\x04")  # Enter accepts the suggested text
         shell.run()
     assert "not sure" in out.getvalue() and "TCP moved 0.020 m up" in out.getvalue()

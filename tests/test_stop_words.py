@@ -12,7 +12,6 @@ from prompt_toolkit.input import create_pipe_input
 
 from nlrp_repl.engine import Session
 from nlrp_repl.lexicon import load_lexicon
-from nlrp_repl.lexicon.teach import word_rules
 
 
 @pytest.mark.parametrize(
@@ -85,12 +84,12 @@ def test_a_hand_edited_overlay_is_screened_by_the_same_rules_and_kept(lexicon_di
 
 @pytest.mark.parametrize("line", ["stop moving", "please stop", "halt the robot", "stay", "freeze!", "stop stop"])
 def test_any_line_with_a_stop_word_is_a_stop(base_lexicon, line: str) -> None:
-    assert word_rules(base_lexicon).contains_stop(line)
+    assert base_lexicon.rules.contains_stop(line)
 
 
 @pytest.mark.parametrize("line", ["move up 2 cm", "grab the cup", "put it in the box"])
 def test_other_lines_are_not(base_lexicon, line: str) -> None:
-    assert not word_rules(base_lexicon).contains_stop(line)
+    assert not base_lexicon.rules.contains_stop(line)
 
 
 @pytest.mark.slow

@@ -6,6 +6,7 @@ from __future__ import annotations
 import math
 from collections.abc import Iterator
 from dataclasses import replace
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -435,10 +436,12 @@ def test_a_push_near_the_base_and_a_tall_thing_pushed_low(world: Robot) -> None:
 
 
 def test_reaching_what_is_not_seen_says_so(world: Robot) -> None:
-    seen = world.controller.survey
-    world.controller.survey = lambda place: {k: f for k, f in seen(place).items() if k != "Cup"}
+    sight = world.controller.sight
+    world.controller.sight = SimpleNamespace(
+        locate=sight.locate, survey=lambda place=None: {k: f for k, f in sight.survey(place).items() if k != "Cup"}
+    )
     try:
         reason = refused(world, SDC("Reach", "task", object="Cup"))
     finally:
-        world.controller.survey = seen
+        world.controller.sight = sight
     assert reason.startswith("I cannot see the Cup to reach it; I see: Book")

@@ -127,4 +127,4 @@ def test_damaged_overlay_is_a_warning_naming_file_and_line(lexicon_dir: Path) ->
     assert len(warnings) == 1 and "learned.json:3" in warnings[0]
     assert lexicon.lookup("grab")  # the base lexicon still loads
     s = Session(lexicon_dir)
-    assert s.warnings and s.understand("grab the cup").parse.clauses[0].event == "Grab"
+    assert s.language.warnings and s.understand("grab the cup").parse.clauses[0].event == "Grab"

@@ -3,28 +3,19 @@
 from __future__ import annotations
 
 import threading
-from collections.abc import Callable
 from dataclasses import replace
-from typing import Any, Protocol
+from typing import Any
 
+from nlrp_repl.engine.language import Antecedent, Language
 from nlrp_repl.lexicon import Lexicon
-from nlrp_repl.nlu import Parser
-
-
-class Listens(Protocol):
-    """What hearing reads of a session: the words, the parser, what "it" is, who is told of new words."""
-
-    lexicon: Lexicon
-    parser: Parser
-    previous_object: str | None
-    listeners: list[Callable[[Lexicon], None]]
 
 
 class Hearing:
     """The speech recogniser of one session, and the texts it hears that the parser understands."""
 
-    def __init__(self, session: Listens) -> None:
-        self.session = session
+    def __init__(self, language: Language, antecedent: Antecedent) -> None:
+        self.language = language
+        self.antecedent = antecedent
         self._recognizer: Any = None
         self._lock = threading.RLock()
 
@@ -35,8 +26,8 @@ class Hearing:
             if self._recognizer is None:
                 from nlrp_repl.speech import Recognizer
 
-                self._recognizer = Recognizer(self.session.lexicon)
-                self.session.listeners.append(self._lexicon_changed)
+                self._recognizer = Recognizer(self.language.lexicon)
+                self.language.listeners.append(self._lexicon_changed)
             return self._recognizer
 
     def _lexicon_changed(self, lexicon: Lexicon) -> None:
@@ -53,9 +44,8 @@ class Hearing:
         with self._lock:
             heard = recognizer.recognize(audio)
         if heard.certain:
-            s = self.session
             for option in (heard.text, *heard.alternatives):
-                if s.parser.parse(option, s.previous_object).result.kind != "not_understood":
+                if self.language.understands(option, self.antecedent.key):
                     return replace(heard, text=option)
         return heard
 

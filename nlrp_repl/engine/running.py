@@ -22,6 +22,12 @@ ALWAYS_ALLOWED = ("Recover", "Home", "Open", "Stop", "Start")
 """Events the arm still takes in an error state."""
 
 
+def forget_earlier_stops(robot: Any, reply: Reply) -> None:
+    """A command accepted: a stop from now on halts it, not one typed before (a stop command itself keeps them)."""
+    if not any(c.event == "Stop" for c in reply.parse.clauses):
+        robot.executor.clear_stop()
+
+
 class Runner:
     """Runs a command's clauses on the robot, one at a time; owns the steps a stopped procedure has left."""
 
@@ -36,8 +42,8 @@ class Runner:
 
         `stop_cleared`: the caller already forgot earlier stops (see `Session.carry_out`).
         """
-        if not stop_cleared and not any(c.event == "Stop" for c in reply.parse.clauses):
-            robot.executor.clear_stop()  # a stop typed from now on, even while planning, halts this command
+        if not stop_cleared:
+            forget_earlier_stops(robot, reply)  # a stop typed from now on, even while planning, halts this command
         checkpoint = robot.checkpoint()
         started = robot.sim.ticks  # motions to look (eyes) count too, not only the clauses' own
         clauses = self.clarifier.every_one(list(reply.parse.clauses), start)
@@ -127,8 +133,5 @@ class Runner:
             plan = robot.plan(sdc)
         except Unreachable as exc:
             return "refused", str(exc)
-        robot.remaining = []
-        outcome = robot.execute(plan)
-        if outcome.status == "done" and sdc.event == "Recover":
-            robot.error = None
+        outcome = robot.run_command(plan, recovering=sdc.event == "Recover")
         return outcome.status, outcome.reason or "; ".join(outcome.done) or plan.summary

@@ -21,23 +21,28 @@ class Workspace:
         self.jitter = jitter
         """The seed every scene of this session is perturbed with (`--jitter SEED`), None for none."""
         self.perception_name = check_backend(perception)
-        self.built: Any = None
+        self._built: Any = None
         """The robot once it is built (None before, and after `close`)."""
         self._eyes: Any = None
-        self.last_seen: Any = None
-        """What the last `look` (`:objects`) saw: the console completes those objects' names."""
+        self.last_look: Any = None
+        """What the last `look` (`:objects`) saw (a `perception.Seen`): the console completes those objects' names."""
         self.undo = UndoStack()
         self._lock = threading.RLock()
+
+    @property
+    def has_world(self) -> bool:
+        """Whether the robot world is built (reading `robot` builds it)."""
+        return self._built is not None
 
     @property
     def robot(self) -> Any:
         """The simulated robot, built on first use."""
         with self._lock:
-            if self.built is None:
+            if self._built is None:
                 from nlrp_repl.robot import Robot
 
-                self.built = self._with_eyes(Robot(self.scene_name, self._lexicon(), self.jitter))
-            return self.built
+                self._built = self._with_eyes(Robot(self.scene_name, self._lexicon(), self.jitter))
+            return self._built
 
     @property
     def eyes(self) -> Any:
@@ -50,8 +55,7 @@ class Workspace:
         from nlrp_repl.eyes import Eyes
 
         self._eyes = Eyes(robot, self.perception_name)
-        robot.controller.locate = self._eyes.locate
-        robot.controller.survey = self._eyes.survey
+        robot.controller.sight = self._eyes
         return robot
 
     def set_perception(self, name: str) -> None:
@@ -59,13 +63,13 @@ class Workspace:
         from nlrp_repl.perception.segmenters import check_backend
 
         self.perception_name = check_backend(name)
-        if self.built is not None:
+        if self._built is not None:
             self._eyes.backend = self.perception_name
 
     def look(self, camera: str = "bird") -> Any:
-        """What perception sees now from one camera (a `perception.Seen`; kept as `last_seen`)."""
-        self.last_seen = self.eyes.look(camera)
-        return self.last_seen
+        """What perception sees now from one camera (a `perception.Seen`; kept as `last_look`)."""
+        self.last_look = self.eyes.look(camera)
+        return self.last_look
 
     def load_scene(self, name: str) -> None:
         """Replace the world with a fresh one of scene `name` (SceneError if there is none)."""
@@ -73,7 +77,7 @@ class Workspace:
 
         robot = self._with_eyes(Robot(name, self._lexicon(), self.jitter))
         self.close()
-        self.built, self.scene_name, self.last_seen = robot, name, None
+        self._built, self.scene_name, self.last_look = robot, name, None
         self.undo.drop()
 
     def reset(self) -> None:
@@ -83,15 +87,15 @@ class Workspace:
 
     def kind_of(self, name: str) -> str:
         """The lexicon key of a scene object ("RedCup" is a "Cup"); other names are their own."""
-        return self._eyes.kind_of(name) if self.built is not None else name
+        return self._eyes.kind_of(name) if self._built is not None else name
 
     def stop(self) -> None:
         """Halt the arm within one control tick (safe from any thread)."""
-        if self.built is not None:
-            self.built.stop()
+        if self._built is not None:
+            self._built.stop()
 
     def close(self) -> None:
         """Free the simulator."""
-        if self.built is not None:
-            self.built.close()
-            self.built = None
+        if self._built is not None:
+            self._built.close()
+            self._built = None

@@ -8,7 +8,10 @@ from dataclasses import dataclass, field, replace
 from functools import cached_property, lru_cache
 from json.encoder import encode_basestring
 from types import MappingProxyType
-from typing import Any
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from nlrp_repl.lexicon.rules import WordRules
 
 _TOKEN = re.compile(r"[a-z0-9]+|[^\sa-z0-9]")
 
@@ -129,12 +132,10 @@ class Lexicon:
         "stop" grab): those that break them, or name a key the base no longer has, are left out and
         named in `rejected`.  Linear in the number of words.
         """
-        from nlrp_repl.lexicon.rules import rules_for
+        from nlrp_repl.lexicon.rules import rules_of
 
         merged: dict[str, dict[str, Entry]] = {c: dict(entries.get(c, {})) for c in CATEGORIES}
-        stop_entry = merged["events"].get("Stop")
-        rules = rules_for(triggers, stop_entry.words if stop_entry else ())
-        kept, rejected = rules.screen(learned)
+        kept, rejected = rules_of(triggers, merged["events"]).screen(learned)
         procedures = [(i, lw) for i, lw in kept if lw.category == PROCEDURES]
         numbered: list[tuple[int, LearnedWord]] = []
         by_entry: dict[tuple[str, str], list[str]] = {}
@@ -196,10 +197,7 @@ class Lexicon:
 
         The same as `with_learned((*self.learned, lw))`, in time independent of how many words are taught.
         """
-        from nlrp_repl.lexicon.rules import rules_for
-
-        stop_entry = self.entries["events"].get("Stop")
-        problem = rules_for(self.triggers, stop_entry.words if stop_entry else ()).problem(lw.word)
+        problem = self.rules.problem(lw.word)
         entry = self.entries.get(lw.category, {}).get(lw.key)
         if problem is not None or entry is None or lw.category == PROCEDURES:
             return self.with_learned((*self.learned, lw))  # the general path names why it is ignored
@@ -221,6 +219,13 @@ class Lexicon:
         if "_learned_keys" in self.__dict__:  # carried over, not recomputed from every taught word
             out.__dict__["_learned_keys"] = self._learned_keys | {k}
         return out
+
+    @property
+    def rules(self) -> WordRules:
+        """The rules every taught word obeys, and what stops the arm (`lexicon.rules`: one per base)."""
+        from nlrp_repl.lexicon.rules import rules_of
+
+        return rules_of(self.triggers, self.entries["events"])
 
     def category(self, name: str) -> Mapping[str, Entry]:
         """The entries of one category (events, objects, directions, relations, units)."""

@@ -11,9 +11,9 @@ from __future__ import annotations
 
 import functools
 import re
-from collections.abc import Iterable
+from collections.abc import Iterable, Mapping
 
-from nlrp_repl.lexicon.model import CATEGORIES, PROCEDURES, LearnedWord, Triggers, phrase_key
+from nlrp_repl.lexicon.model import CATEGORIES, PROCEDURES, Entry, LearnedWord, Triggers, phrase_key
 
 WORD = re.compile(r"^[a-z][a-z'\-]*( [a-z][a-z'\-]*){0,3}$")
 """A taught word: one to four words of letters (hyphens and apostrophes allowed)."""
@@ -69,6 +69,8 @@ class WordRules:
             self.forbidden.update(dict.fromkeys(phrases, kind))  # stop wins where a phrase is in several
         self.longest = max((len(k) for k in self.forbidden), default=1)
         self._tokens = {token for phrase in self.forbidden for token in phrase}
+        self._stop_triggers = {phrase_key(s) for s in triggers.stop}
+        self._one_word_fillers = {key[0] for key in fillers if len(key) == 1}
         self._problems: dict[str, str | None] = {}
 
     @staticmethod
@@ -125,6 +127,16 @@ class WordRules:
         """Whether a typed line holds a stop word anywhere ("stop moving", "please halt", "freeze!")."""
         return any(span in self.stop for span in _spans(phrase_key(text), self.longest))
 
+    def holds_stop(self, text: str) -> bool:
+        """Whether a line typed while the arm moves stops it.
+
+        It holds a stop word anywhere, or is one but for padding and punctuation ("stand, still").
+        """
+        if self.contains_stop(text):
+            return True
+        words = tuple(w for w in phrase_key(text) if w.isalnum() and w not in self._one_word_fillers)
+        return bool(words) and words in self._stop_triggers
+
     def screen(self, words: Iterable[LearnedWord]) -> tuple[list[tuple[int, LearnedWord]], list[str]]:
         """The learned words that obey the rules (with their places in the file), and why each other one is ignored."""
         kept: list[tuple[int, LearnedWord]] = []
@@ -140,7 +152,12 @@ class WordRules:
         return kept, problems
 
 
+def rules_of(triggers: Triggers, events: Mapping[str, Entry]) -> WordRules:
+    """The rules of one base lexicon: its triggers and the Stop event's words (built once per lexicon base)."""
+    stop = events.get("Stop")
+    return _rules_for(triggers, stop.words if stop else ())
+
+
 @functools.lru_cache(maxsize=8)
-def rules_for(triggers: Triggers, stop_words: tuple[str, ...]) -> WordRules:
-    """The rules of one base lexicon (its triggers and the Stop event's words), built once."""
+def _rules_for(triggers: Triggers, stop_words: tuple[str, ...]) -> WordRules:
     return WordRules(triggers, stop_words)

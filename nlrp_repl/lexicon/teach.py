@@ -8,7 +8,6 @@ from nlrp_repl.domain import Taught
 from nlrp_repl.errors import LexiconError, listing
 from nlrp_repl.lexicon.model import CATEGORIES, LearnedWord, Lexicon, phrase_key
 from nlrp_repl.lexicon.procedures import describe, users
-from nlrp_repl.lexicon.rules import WordRules, rules_for
 from nlrp_repl.lexicon.store import LearnedOverlay
 
 _ARTICLES = ("a ", "an ", "the ", "to ")
@@ -48,15 +47,9 @@ def resolve_meaning(lexicon: Lexicon, meaning: str) -> tuple[str, str]:
     )
 
 
-def word_rules(lexicon: Lexicon) -> WordRules:
-    """The teaching rules of a lexicon's base (stop words, negations, function words)."""
-    stop = lexicon.category("events").get("Stop")
-    return rules_for(lexicon.triggers, stop.words if stop else ())
-
-
 def check_new_word(lexicon: Lexicon, word: str) -> None:
     """Refuse a word the teaching rules forbid (a stop word, a negation, ...), naming the rule."""
-    problem = word_rules(lexicon).problem(word)
+    problem = lexicon.rules.problem(word)
     if problem is not None:
         raise LexiconError(problem)
 

@@ -92,6 +92,14 @@ class Robot:
         self._after(outcome)
         return outcome
 
+    def run_command(self, plan: Plan, recovering: bool = False) -> Outcome:
+        """Run a new command's plan: the rest of a stopped one is dropped; a recovery that is done clears the error."""
+        self.remaining = []
+        outcome = self.execute(plan)
+        if recovering and outcome.status == "done":
+            self.error = None
+        return outcome
+
     def resume(self) -> Outcome:
         """Continue what was stopped (a done outcome with no ticks if nothing was)."""
         remaining, self.remaining = self.remaining, []

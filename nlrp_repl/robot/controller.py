@@ -23,6 +23,7 @@ from nlrp_repl.robot import trajectory as traj
 from nlrp_repl.robot.kinematics import PandaKinematics, rotation_top_down
 from nlrp_repl.robot.plan import Plan, Segment
 from nlrp_repl.robot.safety import check_clause, check_tcp_heights, check_trajectory
+from nlrp_repl.robot.sight import Sight, SimulatorSight
 from nlrp_repl.robot.sim import Sim
 
 REACH_M = 0.855
@@ -90,19 +91,14 @@ class Controller:
         """For the held object: the TCP's height above the object's bottom [m]."""
         self.pending_grasp_offset = 0.0
         """The grasp offset of the grab being executed (becomes grasp_offset_m when it closes)."""
-        self.locate: Callable[[str], Footprint] = sim.footprint
-        """Where an object to grasp is: the simulator's own pose, unless perception is plugged in (see engine)."""
-        self.survey: Callable[[str | None], Mapping[str, Footprint]] = self._simulated_survey
-        """Where the objects on the table are, by name, making sure of one (the place) if named: the
-        simulator's poses, unless perception is plugged in (see engine).  Places are planned from it."""
+        self.sight: Sight = SimulatorSight(sim)
+        """Where objects are (to grasp; all of them, to plan places): the simulator's own poses, unless the engine
+        gives perception on the cameras."""
         self.located: dict[str, Footprint] = {}
         """Each object as it was last located for a grasp (the held one's size comes from here)."""
         self._surveyed: tuple[str | None, Mapping[str, Footprint]] | None = None
         self._located_now: dict[str, Footprint] = {}
         """What this plan has located already (looking again would see the same)."""
-
-    def _simulated_survey(self, place: str | None) -> dict[str, Footprint]:
-        return {k: self.sim.footprint(k) for k in self.sim.object_keys()}
 
     # -- entry point ------------------------------------------------------------------------
 
@@ -156,7 +152,7 @@ class Controller:
     def _seen(self, place: str | None = None) -> dict[str, Footprint]:
         """The objects on the table but the held one, surveyed once per command (making sure of the place)."""
         if self._surveyed is None or (place is not None and self._surveyed[0] != place):
-            self._surveyed = (place, self.survey(place))
+            self._surveyed = (place, self.sight.survey(place))
         return {k: f for k, f in self._surveyed[1].items() if k != self.holding}
 
     def _seen_place(self, place: str) -> tuple[Footprint, dict[str, Footprint]]:
@@ -372,7 +368,7 @@ class Controller:
         hand does not rule the grasp out.  A long one is also offered a little off its middle along
         its length.
         """
-        f = self._located_now.get(key) or self.locate(key)
+        f = self._located_now.get(key) or self.sight.locate(key)
         self.located[key] = self._located_now[key] = f
         z = max(f.top_m - 0.03, (f.top_m + f.bottom_m) / 2, f.bottom_m + 0.012)
         round_ = f.wide_m - f.narrow_m < 0.01

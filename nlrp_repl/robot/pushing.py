@@ -169,7 +169,7 @@ def push(ctrl: Controller, sdc: SDC) -> Plan:
     if ctrl.sim.scene.object(key).fixed or ctrl.kinds.get(key) != "scene":
         raise Unreachable(f"the {key} cannot be pushed (it is fixed in place)")
     ctrl._seen()  # first: looking may move the arm
-    f = ctrl._located_now.get(key) or ctrl.locate(key)
+    f = ctrl._located_now.get(key) or ctrl.sight.locate(key)
     ctrl.located[key] = ctrl._located_now[key] = f
     direction, length, way = _direction(ctrl, sdc, key, f)
     _check_sweep(ctrl, key, f, direction, length, way)
