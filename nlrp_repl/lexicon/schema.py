@@ -1,164 +1,188 @@
-"""Load and validate the base lexicon files (lexicon/*.toml); every problem is reported with where it is."""
+"""The base lexicon's files (lexicon/*.toml), declared as pydantic models: every problem is reported with where it is.
+
+One model per file (and per kind of entry); unknown keys are refused (`extra="forbid"`) and nothing is
+coerced (`strict=True`: "yes" is no boolean, true is no number).  Each problem is one line
+"FILE:LINE: KEY.FIELD: what is wrong; what is valid".  What the models cannot say alone — an event's
+default object must be a known object, a word it implies a known direction — is checked after them.
+"""
 
 from __future__ import annotations
 
 import re
 import tomllib
+from collections.abc import Iterable
 from pathlib import Path
 from types import MappingProxyType
-from typing import Any
+from typing import Annotated, Any, Literal, get_args, get_origin
 
-from nlrp_repl.domain import LEVELS
+from pydantic import BaseModel, ConfigDict, Field, RootModel, ValidationError
+
+from nlrp_repl.domain import Level
 from nlrp_repl.errors import LexiconError, listing
 from nlrp_repl.lexicon.model import Entry, Triggers
 
 FILES = ("events.toml", "objects.toml", "places.toml", "units.toml", "attributes.toml", "triggers.toml")
-QUANTITIES = ("length", "angle")
-OBJECT_KINDS = ("scene", "container", "surface", "robot", "joint", "any")
-ATTRIBUTE_KINDS = ("colour", "size", "other")
-NEEDS = ("object", "place", "direction_or_joint")
 
-# For each category, the fields an entry may have: name -> checker(value) -> error text or None.
-_is_str = lambda v: None if isinstance(v, str) else "must be a string"  # noqa: E731
-
-
-def _words(v: Any) -> str | None:
-    if not isinstance(v, list) or not v or not all(isinstance(w, str) and w.strip() for w in v):
-        return "must be a non-empty list of words"
-    return None
+Quantity = Literal["length", "angle"]
+ObjectKind = Literal["scene", "container", "surface", "robot", "joint", "any"]
+Words = Annotated[
+    list[Annotated[str, Field(pattern=r"^\s*\S")]], Field(min_length=1, description="a non-empty list of words")
+]
 
 
-def _level(v: Any) -> str | None:
-    return None if v in LEVELS else f"is '{v}'; valid: {', '.join(LEVELS)}"
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", strict=True, frozen=True)
 
 
-def _amount(v: Any) -> str | None:
-    if not (isinstance(v, dict) and set(v) == {"value", "unit"}):
-        return 'must be {value = N, unit = "cm"}'
-    if not isinstance(v["value"], int | float) or isinstance(v["value"], bool):
-        return f"value '{v['value']}' must be a number"
-    return None
+class Amount(_Strict):
+    """An amount with its unit: {value = 10, unit = "cm"}."""
+
+    value: float
+    unit: str
 
 
-def _default_path(v: Any) -> str | None:
-    if not isinstance(v, dict) or not v:
-        return f"must map {' or '.join(QUANTITIES)} to an amount"
-    for q, amount in v.items():
-        if q not in QUANTITIES:
-            return f"has quantity '{q}'; valid: {', '.join(QUANTITIES)}"
-        problem = _amount(amount)
-        if problem:
-            return f"{q} {problem}"
-    return None
+class EventEntry(_Strict):
+    """events.toml: one event (Move, Grab ...)."""
+
+    words: Words
+    level: Level
+    default_path: Annotated[dict[Quantity, Amount], Field(min_length=1)] | None = None
+    object_levels: dict[ObjectKind, Level] | None = None
+    default_object: str | None = None
+    needs: list[Literal["object", "place", "direction_or_joint"]] | None = None
+    implies: dict[str, str] | None = None
+    bare: bool | None = None
+    takes_place: bool | None = None
 
 
-def _levels_by_kind(v: Any) -> str | None:
-    if not isinstance(v, dict):
-        return "must map object kinds to levels"
-    for kind, level in v.items():
-        if kind not in OBJECT_KINDS:
-            return f"has kind '{kind}'; valid: {', '.join(OBJECT_KINDS)}"
-        if level not in LEVELS:
-            return f"maps {kind} to '{level}'; valid: {', '.join(LEVELS)}"
-    return None
+class ObjectEntry(_Strict):
+    """objects.toml: one kind of object, or a part of the robot."""
+
+    words: Words
+    kind: ObjectKind
+    joint: int | None = Field(None, ge=1, le=7, description="a joint number 1-7")
+    numbered: bool | None = None
 
 
-def _needs(v: Any) -> str | None:
-    if not isinstance(v, list) or any(n not in NEEDS for n in v):
-        return f"must be a list of {', '.join(NEEDS)}"
-    return None
+class DirectionEntry(_Strict):
+    """places.toml [directions.*]: a way to move, as an axis of the robot's base frame."""
+
+    words: Words
+    axis: list[float] = Field(min_length=3, max_length=3, description="three numbers [x, y, z]")
+    sense: float | None = None
 
 
-def _str_map(v: Any) -> str | None:
-    if not isinstance(v, dict) or not all(isinstance(x, str) for x in v.values()):
-        return "must map words to keys"
-    return None
+class RelationEntry(_Strict):
+    """places.toml [relations.*]: how a place relates to an object (In, On, NextTo ...)."""
+
+    words: Words
+    source: bool | None = None
 
 
-def _axis(v: Any) -> str | None:
-    ok = isinstance(v, list) and len(v) == 3 and all(isinstance(x, int | float) for x in v)
-    return None if ok else "must be three numbers [x, y, z]"
+Fraction = Annotated[float, Field(ge=-1, le=1)]
 
 
-def _number(v: Any) -> str | None:
-    ok = isinstance(v, int | float) and not isinstance(v, bool)
-    return None if ok else "must be a number"
+class RegionEntry(_Strict):
+    """places.toml [regions.*]: a part of the table as a place."""
+
+    words: Words
+    at: list[Fraction] = Field(
+        min_length=2, max_length=2, description="[x, y], fractions -1..1 of the table's half-extents"
+    )
 
 
-def _kind(v: Any) -> str | None:
-    return None if v in OBJECT_KINDS else f"is '{v}'; valid: {', '.join(OBJECT_KINDS)}"
+class UnitEntry(_Strict):
+    """units.toml [units.*]: a unit and how many SI units (m or deg) one of it is."""
+
+    words: Words
+    quantity: Quantity
+    scale: float
 
 
-def _attribute_kind(v: Any) -> str | None:
-    return None if v in ATTRIBUTE_KINDS else f"is '{v}'; valid: {', '.join(ATTRIBUTE_KINDS)}"
+Share = Annotated[float, Field(ge=0, le=1)]
 
 
-def _rgb(v: Any) -> str | None:
-    ok = isinstance(v, list) and len(v) == 3 and all(isinstance(x, int | float) and 0 <= x <= 1 for x in v)
-    return None if ok else "must be three numbers from 0 to 1 (red, green, blue)"
+class AttributeEntry(_Strict):
+    """attributes.toml: a word that tells objects of one kind apart (a colour, a size, "other")."""
+
+    words: Words
+    kind: Literal["colour", "size", "other"]
+    rgb: list[Share] | None = Field(
+        None, min_length=3, max_length=3, description="three numbers from 0 to 1 (red, green, blue)"
+    )
+    order: Literal["max", "min"] | None = None
 
 
-def _order(v: Any) -> str | None:
-    return None if v in ("max", "min") else f"is '{v}'; valid: max, min"
+class PlacesFile(_Strict):
+    """places.toml."""
+
+    directions: dict[str, DirectionEntry] = {}
+    relations: dict[str, RelationEntry] = {}
+    regions: dict[str, RegionEntry] = {}
 
 
-def _quantity(v: Any) -> str | None:
-    return None if v in QUANTITIES else f"is '{v}'; valid: {', '.join(QUANTITIES)}"
+class Vague(_Strict):
+    """units.toml [vague]: the amount meant by "a bit", per quantity."""
+
+    words: list[str] = []
+    length: Amount
+    angle: Amount
 
 
-def _joint(v: Any) -> str | None:
-    return None if isinstance(v, int) and 1 <= v <= 7 else "must be a joint number 1-7"
+class UnitsFile(_Strict):
+    """units.toml."""
+
+    units: dict[str, UnitEntry] = {}
+    vague: Vague
 
 
-def _region_at(v: Any) -> str | None:
-    ok = isinstance(v, list) and len(v) == 2 and all(isinstance(x, int | float) and -1 <= x <= 1 for x in v)
-    return None if ok else "must be [x, y], fractions -1..1 of the table's half-extents"
+class TriggersFile(_Strict):
+    """triggers.toml: the trigger phrases (see `model.Triggers`)."""
+
+    learn: Words
+    split: Words
+    reverse: Words
+    stop: Words
+    filler: Words
+    anaphora: Words
+    not_objects: Words
+    slow: Words
+    fast: Words
+    negation: Words
+    all: Words
+    shorthand: Words
 
 
-def _bool(v: Any) -> str | None:
-    return None if isinstance(v, bool) else "must be true or false"
+EventsFile = RootModel[dict[str, EventEntry]]
+ObjectsFile = RootModel[dict[str, ObjectEntry]]
+AttributesFile = RootModel[dict[str, AttributeEntry]]
 
-
-FIELDS: dict[str, dict[str, Any]] = {
-    "events": {
-        "words": _words,
-        "level": _level,
-        "default_path": _default_path,
-        "object_levels": _levels_by_kind,
-        "default_object": _is_str,
-        "needs": _needs,
-        "implies": _str_map,
-        "bare": _bool,
-        "takes_place": _bool,
-    },
-    "objects": {"words": _words, "kind": _kind, "joint": _joint, "numbered": _bool},
-    "directions": {"words": _words, "axis": _axis, "sense": _number},
-    "relations": {"words": _words, "source": _bool},
-    "regions": {"words": _words, "at": _region_at},
-    "units": {"words": _words, "quantity": _quantity, "scale": _number},
-    "attributes": {"words": _words, "kind": _attribute_kind, "rgb": _rgb, "order": _order},
+_SECTIONS: tuple[tuple[str, str, str | None], ...] = (
+    # category, file, the table of that file it is in (None: the whole file)
+    ("events", "events.toml", None),
+    ("objects", "objects.toml", None),
+    ("directions", "places.toml", "directions"),
+    ("relations", "places.toml", "relations"),
+    ("regions", "places.toml", "regions"),
+    ("units", "units.toml", "units"),
+    ("attributes", "attributes.toml", None),
+)
+_MODELS: dict[str, type[BaseModel]] = {
+    "events.toml": EventsFile,
+    "objects.toml": ObjectsFile,
+    "places.toml": PlacesFile,
+    "units.toml": UnitsFile,
+    "attributes.toml": AttributesFile,
+    "triggers.toml": TriggersFile,
 }
-REQUIRED = {
-    "events": ("words", "level"),
-    "objects": ("words", "kind"),
-    "directions": ("words", "axis"),
-    "relations": ("words",),
-    "regions": ("words", "at"),
-    "units": ("words", "quantity", "scale"),
-    "attributes": ("words", "kind"),
-}
-TRIGGERS = (
-    "learn", "split", "reverse", "stop", "filler", "anaphora", "not_objects",
-    "slow", "fast", "negation", "all", "shorthand",
-)  # fmt: skip
 _LINE = re.compile(r"line (\d+)")
 
 
-def read_toml(path: Path) -> dict[str, Any]:
-    """Parse one TOML file; a syntax error becomes a LexiconError naming the file and line."""
+def read_toml(path: Path) -> tuple[dict[str, Any], str]:
+    """Parse one TOML file (and keep its text, to say where a problem is); a syntax error names the file and line."""
     try:
-        with path.open("rb") as fp:
-            return tomllib.load(fp)
+        text = path.read_text(encoding="utf-8")
+        return tomllib.loads(text), text
     except FileNotFoundError:
         raise LexiconError(f"lexicon file {path} is missing; the base lexicon needs {', '.join(FILES)}") from None
     except tomllib.TOMLDecodeError as exc:
@@ -167,86 +191,174 @@ def read_toml(path: Path) -> dict[str, Any]:
         raise LexiconError(f"{where}: syntax error in lexicon file: {exc}") from None
 
 
-def _entries(category: str, table: Any, where: str, problems: list[str]) -> dict[str, Entry]:
-    fields = FIELDS[category]
-    out: dict[str, Entry] = {}
-    if not isinstance(table, dict):
-        problems.append(f"{where}: must be a table of {category}")
-        return out
-    for key, body in table.items():
-        at = f"{where}.{key}"
-        if not isinstance(body, dict):
-            problems.append(f"{at}: must be a table with {', '.join(REQUIRED[category])}")
-            continue
-        for name in REQUIRED[category]:
-            if name not in body:
-                problems.append(f"{at}: missing '{name}'")
-        for name, value in body.items():
-            check = fields.get(name)
-            if check is None:
-                problems.append(f"{at}.{name}: unknown key; valid: {listing(fields)}")
-                continue
-            problem = check(value)
-            if problem:
-                problems.append(f"{at}.{name}: {problem}")
-        words = tuple(w.strip() for w in body.get("words", []) if isinstance(w, str))
-        attrs = {k: v for k, v in body.items() if k != "words"}
-        out[key] = Entry(category, key, words, MappingProxyType(attrs))
-    return out
-
-
 def load_base(directory: Path) -> tuple[dict[str, dict[str, Entry]], Triggers, dict[str, Any]]:
     """Read and validate the base lexicon in `directory`; raises one LexiconError listing every problem."""
     problems: list[str] = []
-    events = read_toml(directory / "events.toml")
-    objects = read_toml(directory / "objects.toml")
-    places = read_toml(directory / "places.toml")
-    units = read_toml(directory / "units.toml")
-    triggers = read_toml(directory / "triggers.toml")
-    attributes = read_toml(directory / "attributes.toml")
+    files: dict[str, dict[str, Any]] = {}
+    texts: dict[str, str] = {}
+    for name in FILES:
+        files[name], texts[name] = read_toml(directory / name)
+        try:
+            _MODELS[name].model_validate(files[name])
+        except ValidationError as exc:
+            problems.extend(_located(directory / name, texts[name], _MODELS[name], exc))
     entries = {
-        "events": _entries("events", events, f"{directory / 'events.toml'}", problems),
-        "objects": _entries("objects", objects, f"{directory / 'objects.toml'}", problems),
-        "directions": _entries(
-            "directions", places.get("directions", {}), f"{directory / 'places.toml'}:directions", problems
-        ),
-        "relations": _entries(
-            "relations", places.get("relations", {}), f"{directory / 'places.toml'}:relations", problems
-        ),
-        "regions": _entries("regions", places.get("regions", {}), f"{directory / 'places.toml'}:regions", problems),
-        "units": _entries("units", units.get("units", {}), f"{directory / 'units.toml'}:units", problems),
-        "attributes": _entries("attributes", attributes, f"{directory / 'attributes.toml'}", problems),
+        category: _entries(category, files[name] if table is None else files[name].get(table, {}))
+        for category, name, table in _SECTIONS
     }
-    for name in set(places) - {"directions", "relations", "regions"}:
-        problems.append(f"{directory / 'places.toml'}: unknown table '{name}'; valid: directions, relations, regions")
-    for name in set(units) - {"units", "vague"}:
-        problems.append(f"{directory / 'units.toml'}: unknown table '{name}'; valid: units, vague")
-    vague = units.get("vague", {"words": []})
-    for q in QUANTITIES:
-        if q not in vague or _amount(vague[q]):
-            problems.append(f"{directory / 'units.toml'}:vague.{q}: must be {{value = N, unit = ...}}")
-    for name in set(triggers) - set(TRIGGERS):
-        problems.append(f"{directory / 'triggers.toml'}:{name}: unknown key; valid: {', '.join(TRIGGERS)}")
-    trig: dict[str, tuple[str, ...]] = {}
-    for name in TRIGGERS:
-        value = triggers.get(name)
-        if _words(value):
-            problems.append(f"{directory / 'triggers.toml'}:{name}: must be a non-empty list of words")
-            value = []
-        trig[name] = tuple(value or ())
-    for key, entry in entries["events"].items():
-        default_object = entry.get("default_object")
-        if default_object and default_object not in entries["objects"]:
-            problems.append(
-                f"{directory / 'events.toml'}.{key}.default_object: '{default_object}' is not an object;"
-                f" valid: {listing(entries['objects'])}"
-            )
-        for word, place in (entry.get("implies") or {}).items():
-            if place not in entries["directions"]:
-                problems.append(
-                    f"{directory / 'events.toml'}.{key}.implies.{word}: '{place}' is not a direction;"
-                    f" valid: {listing(entries['directions'])}"
-                )
+    events = directory / "events.toml"
+    problems.extend(_at(events, texts["events.toml"], loc) + what for loc, what in _cross_checks(entries))
     if problems:
         raise LexiconError("the base lexicon has problems:\n  " + "\n  ".join(problems))
-    return entries, Triggers(**trig), vague
+    triggers = files["triggers.toml"]
+    return entries, Triggers(**{k: tuple(v) for k, v in triggers.items()}), files["units.toml"]["vague"]
+
+
+def _entries(category: str, table: Any) -> dict[str, Entry]:
+    """A table's entries, their fields as written (no model's defaults); what is malformed is left out."""
+    if not isinstance(table, dict):
+        return {}
+    return {
+        key: Entry(
+            category,
+            key,
+            tuple(w.strip() for w in body.get("words", []) if isinstance(w, str)),
+            MappingProxyType({k: v for k, v in body.items() if k != "words"}),
+        )
+        for key, body in table.items()
+        if isinstance(body, dict)
+    }
+
+
+def _cross_checks(entries: dict[str, dict[str, Entry]]) -> list[tuple[tuple[str, ...], str]]:
+    """What an event names must exist: its default object, the directions its words imply (where, what is wrong)."""
+    problems: list[tuple[tuple[str, ...], str]] = []
+    for key, entry in entries["events"].items():
+        default_object = entry.get("default_object")
+        if isinstance(default_object, str) and default_object not in entries["objects"]:
+            why = f"'{default_object}' is not an object; valid: {listing(entries['objects'])}"
+            problems.append(((key, "default_object"), why))
+        implies = entry.get("implies")
+        for word, place in implies.items() if isinstance(implies, dict) else ():
+            if place not in entries["directions"]:
+                why = f"'{place}' is not a direction; valid: {listing(entries['directions'])}"
+                problems.append(((key, "implies", word), why))
+    return problems
+
+
+# -- located messages ---------------------------------------------------------------------------
+
+
+def _located(path: Path, text: str, model: type[BaseModel], exc: ValidationError) -> list[str]:
+    """One line per problem: file and line, the dotted key, what is wrong and what is valid."""
+    out = []
+    for error in exc.errors(include_url=False):
+        loc = tuple(str(part) for part in error["loc"] if part not in ("root", "[key]"))
+        where = loc[:-1] if error["type"] == "missing" else loc  # a missing key is missing from its table
+        out.append(_at(path, text, where) + _what(error, model, loc))
+    return list(dict.fromkeys(out))
+
+
+def _at(path: Path, text: str, loc: tuple[str, ...]) -> str:
+    """Where a problem is: "FILE:LINE: KEY.FIELD: " (the line when it can be told)."""
+    line = _line_of(text, loc)
+    return f"{path}{f':{line}' if line else ''}: {'.'.join(loc) + ': ' if loc else ''}"
+
+
+_MUST = {
+    "float_type": "a number",
+    "int_type": "a whole number",
+    "bool_type": "true or false",
+    "string_type": "a string",
+    "list_type": "a list",
+    "dict_type": "a table",
+    "model_type": "a table",
+}
+
+
+def _what(error: Any, model: type[BaseModel], loc: tuple[str, ...]) -> str:
+    """What is wrong at `loc`, in the lexicon's words, with what would be valid."""
+    kind, value = error["type"], error.get("input")
+    if kind == "missing":
+        return f"missing '{loc[-1]}'"
+    if kind == "extra_forbidden":
+        valid = _fields(_annotation_at(model, loc[:-1]))
+        return "unknown key" + (f"; valid: {listing(valid)}" if valid else "")
+    if kind == "literal_error":
+        expected = str(error.get("ctx", {}).get("expected", "")).replace("'", "").replace(" or ", ", ")
+        return f"is '{value}'; valid: {expected}"
+    hint = next((h for n in range(len(loc), 0, -1) if (h := _description(model, loc[:n]))), None) or _MUST.get(kind)
+    shown = "a table" if isinstance(value, dict) else str(value).lower() if isinstance(value, bool) else repr(value)
+    return f"is {shown}; must be {hint}" if hint else f"is {shown}; {error['msg'][0].lower()}{error['msg'][1:]}"
+
+
+def _annotation_at(model: Any, loc: Iterable[str]) -> Any:
+    """The declared type at a path into a model (through nested models, dict values and list items)."""
+    current: Any = model
+    for part in loc:
+        current = _unwrap(current)
+        if isinstance(current, type) and issubclass(current, RootModel):
+            current = _unwrap(current.model_fields["root"].annotation)
+        if isinstance(current, type) and issubclass(current, BaseModel):
+            field = current.model_fields.get(part)
+            if field is None:
+                return None
+            current = field.annotation
+        elif get_origin(current) is dict:
+            current = get_args(current)[1]
+        elif get_origin(current) is list:
+            current = get_args(current)[0]
+        else:
+            return None
+    return _unwrap(current)
+
+
+def _unwrap(annotation: Any) -> Any:
+    """`X | None` and `Annotated[X, ...]` as X."""
+    while True:
+        if get_origin(annotation) is Annotated:
+            annotation = get_args(annotation)[0]
+            continue
+        args = [a for a in get_args(annotation) if a is not type(None)]
+        if len(args) == 1 and type(None) in get_args(annotation):
+            annotation = args[0]
+            continue
+        return annotation
+
+
+def _fields(annotation: Any) -> list[str]:
+    """The keys a table of this type may have (none for a free-form table)."""
+    if isinstance(annotation, type) and issubclass(annotation, BaseModel) and not issubclass(annotation, RootModel):
+        return list(annotation.model_fields)
+    return []
+
+
+def _description(model: type[BaseModel], loc: tuple[str, ...]) -> str | None:
+    """What is valid for the field at `loc`, as its `description` says (None: it says nothing)."""
+    parent = _annotation_at(model, loc[:-1])
+    if isinstance(parent, type) and issubclass(parent, BaseModel) and loc[-1] in parent.model_fields:
+        return parent.model_fields[loc[-1]].description
+    return None
+
+
+def _line_of(text: str, loc: tuple[str, ...]) -> int | None:
+    """The line of a TOML file where the table or key at `loc` is written (None if it cannot be told)."""
+    lines = text.splitlines()
+    for split in range(len(loc), 0, -1):  # the longest table header that `loc` starts with, then a key in it
+        header = ".".join(loc[:split])
+        for n, line in enumerate(lines):
+            if line.strip() == f"[{header}]" or (split == len(loc) and line.strip().startswith(f"[{header}.")):
+                if split == len(loc):
+                    return n + 1
+                key = loc[split]
+                for m in range(n + 1, len(lines)):
+                    stripped = lines[m].strip()
+                    if stripped.startswith("["):
+                        break
+                    if re.match(rf'"?{re.escape(key)}"?\s*=', stripped):
+                        return m + 1
+                return n + 1
+    for n, line in enumerate(lines):  # a key at the top of the file (triggers.toml)
+        if loc and re.match(rf"{re.escape(loc[0])}\s*=", line.strip()):
+            return n + 1
+    return None
