@@ -7,6 +7,7 @@ import tempfile
 import time
 
 import numpy as np
+import pinocchio as pin
 
 from nlrp_repl.engine import Session
 
@@ -47,7 +48,7 @@ def _ik_comparison(session: Session, n: int = 200) -> dict[str, list[float]]:
         out["pin_t"].append((time.perf_counter() - t) * 1000)
         out["pin_err"].append(float(np.linalg.norm(kin.fk(result.q).translation - pose.translation)) * 1000)
         sim.reset_arm(home)
-        quat = _quat(pose.rotation)
+        quat = [float(v) for v in pin.Quaternion(pose.rotation).coeffs()]  # x, y, z, w: pybullet's order too
         t = time.perf_counter()
         sol = p.calculateInverseKinematics(
             sim.robot,
@@ -66,14 +67,6 @@ def _ik_comparison(session: Session, n: int = 200) -> dict[str, list[float]]:
     sim.restore(state)
     sim.forget(state)
     return out
-
-
-def _quat(r: np.ndarray) -> list[float]:
-    w = np.sqrt(max(0.0, 1 + r[0, 0] + r[1, 1] + r[2, 2])) / 2
-    x = np.sqrt(max(0.0, 1 + r[0, 0] - r[1, 1] - r[2, 2])) / 2 * np.sign(r[2, 1] - r[1, 2] or 1)
-    y = np.sqrt(max(0.0, 1 - r[0, 0] + r[1, 1] - r[2, 2])) / 2 * np.sign(r[0, 2] - r[2, 0] or 1)
-    z = np.sqrt(max(0.0, 1 - r[0, 0] - r[1, 1] + r[2, 2])) / 2 * np.sign(r[1, 0] - r[0, 1] or 1)
-    return [float(x), float(y), float(z), float(w)]
 
 
 def random_placement(session: Session, key: str, rng: np.random.Generator) -> None:

@@ -109,7 +109,7 @@ def cmd_parse(args: argparse.Namespace) -> int:
             if heard is not None:
                 console.print(views.heard(heard))
             console.print(views.parse_result(reply.parse))
-            if reply.status == "taught":
+            if reply.status in ("taught", "forgotten"):
                 console.print(views.status_line(reply.status, reply.reason, reply.changes))
     return 0
 

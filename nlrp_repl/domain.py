@@ -247,9 +247,11 @@ class Footprint:
         return bool(np.all(np.abs(np.asarray(xy)[:2] - self.center[:2]) < self.half_extents() + margin))
 
 
-Status = Literal["done", "refused", "stopped", "failed", "not_understood", "taught", "parsed", "asked", "answered"]
-"""What became of one input: done; refused (why: `reason`), stopped, failed; not_understood; taught (or
-forgotten) a word; parsed (understood, not yet carried out); asked (which object did you mean? — the next
+Status = Literal[
+    "done", "refused", "stopped", "failed", "not_understood", "taught", "forgotten", "parsed", "asked", "answered"
+]
+"""What became of one input: done; refused (why: `reason`), stopped, failed; not_understood; taught or
+forgotten a word; parsed (understood, not yet carried out); asked (which object did you mean? — the next
 input may answer); answered (a question: `answer` holds the reply; nothing moved)."""
 
 

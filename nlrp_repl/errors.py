@@ -29,10 +29,6 @@ class SceneError(NlrpError):
     """A scene file is malformed or names something that does not exist."""
 
 
-class NotUnderstoodError(NlrpError):
-    """Text that could not be turned into a command (carries the reason)."""
-
-
 class Unreachable(NlrpError):
     """A motion the controller refuses before anything moves."""
 

@@ -47,5 +47,4 @@ ORDINALS = {
     "eighth": 8,
     "ninth": 9,
     "tenth": 10,
-    "last": 7,
 }

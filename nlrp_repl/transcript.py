@@ -224,7 +224,7 @@ def facts(
         out.append(("status", reply.status))
         out.extend(("clause", clause_fact(c)) for c in reply.parse.clauses)
         taught = reply.parse.taught
-        if reply.status == "taught" and taught is not None:
+        if reply.status in ("taught", "forgotten") and taught is not None:
             meaning = " then ".join(taught.steps) if taught.steps else taught.meaning
             value = f"{taught.word} = {meaning} ({taught.category})" if meaning else f"forgot {taught.word}"
             out.append(("taught", value))

@@ -27,6 +27,7 @@ CATEGORY_STYLE = {
 STATUS_STYLE = {
     "done": "bold green",
     "taught": "bold green",
+    "forgotten": "bold green",
     "parsed": "green",
     "refused": "bold red",
     "failed": "bold red",

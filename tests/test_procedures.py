@@ -151,9 +151,9 @@ def test_forgetting_what_another_procedure_uses_says_which(session: Session) -> 
     assert reply.status == "not_understood"
     assert "'wiggle' is used by the procedure shake" in (reply.reason or "")
     assert "wiggle" in session.lexicon.procedures
-    assert session.understand("forget shake").status == "taught"
+    assert session.understand("forget shake").status == "forgotten"
     forgotten = session.understand("forget wiggle")
-    assert forgotten.status == "taught" and "was move left 5 cm, then move right 5 cm" in forgotten.changes[0]
+    assert forgotten.status == "forgotten" and "was move left 5 cm, then move right 5 cm" in forgotten.changes[0]
     assert session.understand("wiggle").status == "not_understood"
 
 

@@ -323,8 +323,13 @@ def test_a_scene_object_the_lexicon_does_not_know_is_refused(tmp_path: Path, bas
 
 
 def test_sdc_api_direct(fresh: Session) -> None:
+    before = tcp(fresh)
     plan = fresh.robot.plan(SDC("Move", "operational", place="Up", path=Quantity(0.05, "m")))
     assert plan.summary == "TCP moved 0.050 m up"
+    assert np.allclose(tcp(fresh), before)  # planning moves nothing
+    outcome = fresh.robot.execute(plan)
+    assert outcome.status == "done" and outcome.done == [plan.summary]
+    assert tcp(fresh) - before == pytest.approx([0.0, 0.0, 0.05], abs=0.003)  # what the summary says happened
 
 
 def test_an_implied_grab_reports_both_changes(fresh: Session) -> None:

@@ -69,7 +69,7 @@ def test_forget_undoes_a_taught_word(lexicon_dir: Path) -> None:
     s = Session(lexicon_dir)
     s.understand("yank means grab")
     reply = s.understand("forget yank")
-    assert reply.status == "taught" and reply.parse.taught and reply.parse.taught.meaning is None
+    assert reply.status == "forgotten" and reply.parse.taught and reply.parse.taught.meaning is None
     assert s.understand("yank the bottle").status == "not_understood"
     assert Session(lexicon_dir).understand("yank the bottle").status == "not_understood"
 

@@ -15,7 +15,8 @@ from nlrp_repl.engine.undo import UndoStack
 from nlrp_repl.errors import Unreachable
 
 STATUS_RANK: dict[Status, int] = {
-    "done": 0, "taught": 0, "answered": 0, "asked": 1, "stopped": 1, "refused": 2, "failed": 3, "not_understood": 4
+    "done": 0, "taught": 0, "forgotten": 0, "answered": 0,
+    "asked": 1, "stopped": 1, "refused": 2, "failed": 3, "not_understood": 4,
 }  # fmt: skip
 """Which clause's outcome a whole command reports: the worst."""
 ALWAYS_ALLOWED = ("Recover", "Home", "Open", "Stop", "Start")

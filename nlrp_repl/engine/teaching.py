@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import replace
 
-from nlrp_repl.domain import Reply, Taught
+from nlrp_repl.domain import Reply, Status, Taught
 from nlrp_repl.errors import NlrpError
 from nlrp_repl.lexicon import LearnedOverlay, Lexicon
 from nlrp_repl.lexicon.procedures import describe, teach_procedure
@@ -33,7 +33,8 @@ def apply_teaching(
     except NlrpError as exc:
         bad = replace(result, kind="not_understood", taught=None, reason=str(exc))
         return Reply(text, bad, "not_understood", str(exc)), None, None
-    reply = Reply(text, replace(result, taught=taught), "taught", changes=(saved_note(taught),))
+    status: Status = "forgotten" if understanding.forget is not None else "taught"
+    reply = Reply(text, replace(result, taught=taught), status, changes=(saved_note(taught),))
     return reply, learned, taught.word if _meaning(taught) else None
 
 

@@ -10,6 +10,8 @@ from json.encoder import encode_basestring
 from types import MappingProxyType
 from typing import TYPE_CHECKING, Any
 
+from nlrp_repl.domain import Quantity
+
 if TYPE_CHECKING:
     from nlrp_repl.lexicon.rules import WordRules
 
@@ -234,6 +236,12 @@ class Lexicon:
     def entry(self, category: str, key: str) -> Entry:
         """One entry by category and canonical key (KeyError if absent)."""
         return self.entries[category][key]
+
+    def si(self, value: float, unit: str) -> Quantity:
+        """An amount in SI — lengths in metres, angles in degrees — from a unit's key or word ("cm", "degrees")."""
+        units = self.entries["units"]
+        entry = units.get(unit) or units[next(k for c, k in self.lookup(unit) if c == "units")]
+        return Quantity(float(value) * float(entry.get("scale")), "m" if entry.get("quantity") == "length" else "deg")
 
     def lookup(self, phrase: str) -> tuple[tuple[str, str], ...]:
         """Every (category, key) a word or phrase means, e.g. 'grab' -> (('events', 'Grab'),)."""

@@ -208,6 +208,11 @@ def load_base(directory: Path) -> tuple[dict[str, dict[str, Entry]], Triggers, d
     }
     events = directory / "events.toml"
     problems.extend(_at(events, texts["events.toml"], loc) + what for loc, what in _cross_checks(entries))
+    units = {w for e in entries["units"].values() for w in (e.key, *e.words)}
+    for q, amount in files["units.toml"].get("vague", {}).items() if not problems else ():
+        if q in ("length", "angle") and amount["unit"] not in units:
+            why = f"'{amount['unit']}' is not a unit; valid: {listing(entries['units'])}"
+            problems.append(_at(directory / "units.toml", texts["units.toml"], ("vague", q)) + why)
     if problems:
         raise LexiconError("the base lexicon has problems:\n  " + "\n  ".join(problems))
     triggers = files["triggers.toml"]
@@ -238,6 +243,12 @@ def _cross_checks(entries: dict[str, dict[str, Entry]]) -> list[tuple[tuple[str,
         if isinstance(default_object, str) and default_object not in entries["objects"]:
             why = f"'{default_object}' is not an object; valid: {listing(entries['objects'])}"
             problems.append(((key, "default_object"), why))
+        units = {w for e in entries["units"].values() for w in (e.key, *e.words)}
+        default_path = entry.get("default_path")
+        for q, amount in default_path.items() if isinstance(default_path, dict) else ():
+            if isinstance(amount, dict) and isinstance(amount.get("unit"), str) and amount["unit"] not in units:
+                why = f"'{amount['unit']}' is not a unit; valid: {listing(entries['units'])}"
+                problems.append(((key, "default_path", q, "unit"), why))
         implies = entry.get("implies")
         for word, place in implies.items() if isinstance(implies, dict) else ():
             if place not in entries["directions"]:

@@ -216,6 +216,11 @@ class Referents(Readings):
         self.state.note(m.text, "object", f"{previous}: '{m.text}' refers to the previous clause's object")
         return previous
 
+    def _last_joint(self) -> int | None:
+        """The highest joint number the lexicon's joints name ("the last axis": the wrist's, 7 on the Panda)."""
+        numbers = [int(e.get("joint")) for e in self.lex.category("objects").values() if e.get("joint") is not None]
+        return max(numbers, default=None)
+
     def _joint_number(self, c: Clause, obj_m: Mention, numbers: list[Mention]) -> int | None:
         for b in list(numbers):
             if b.start in (obj_m.end, obj_m.end + 1) and b.value is not None and float(b.value).is_integer():
@@ -224,7 +229,8 @@ class Referents(Readings):
                 self._joint_text = self.doc[obj_m.start : b.end].text
                 return int(b.value)
         for k in range(max(c.start, obj_m.start - 2), obj_m.start):
-            ordinal = parse_ordinal(self.doc[k].lower_)
+            word = self.doc[k].lower_
+            ordinal = self._last_joint() if word == "last" else parse_ordinal(word)
             if ordinal is not None:
                 self._joint_text = self.doc[k : obj_m.end].text
                 return ordinal

@@ -168,7 +168,7 @@ class RoleFiller(Referents):
         if bare_numbers and path is None and self._quantity(entry, is_joint) == "angle":
             b = bare_numbers.pop(0)  # a turn by a bare number: angles are said in degrees
             assert b.value is not None
-            path = (_si(lex, {"value": b.value, "unit": "deg"}), b.text)
+            path = (lex.si(b.value, "deg"), b.text)
             st.note(b.text, "path", f"{b.value:g}°: a number with no unit in a turn is read in degrees")
         if bare_numbers:
             b = bare_numbers[0]
@@ -335,9 +335,8 @@ class RoleFiller(Referents):
                 unit_m = _next_mention(c, m, doc, gap=0)
                 if unit_m is not None and unit_m.has("units"):
                     unit = lex.entry("units", unit_m.key("units"))
-                    si = "m" if unit.get("quantity") == "length" else "deg"
                     assert m.value is not None
-                    q = Quantity(m.value * float(unit.get("scale")), si)
+                    q = lex.si(m.value, unit.key)
                     unit_m.role = m.role = "path"
                     if path is None or vague_path:  # a stated amount beats "a little" said before it
                         path, vague_path = (q, doc[m.start : unit_m.end].text), False
@@ -411,7 +410,8 @@ class RoleFiller(Referents):
     def _vague(self, entry: Any, objects: list[tuple[Mention, str]]) -> Quantity:
         key = objects[0][1] if objects else ""
         is_joint = key in self.lex.category("objects") and self.lex.entry("objects", key).get("kind") == "joint"
-        return _si(self.lex, self.lex.vague[self._quantity(entry, is_joint)])
+        amount = self.lex.vague[self._quantity(entry, is_joint)]
+        return self.lex.si(amount["value"], amount["unit"])
 
     def _defaults(self, sdc: SDC, entry: Any) -> SDC:
         defaults = entry.get("default_path") or {}
@@ -420,7 +420,7 @@ class RoleFiller(Referents):
         quantity = self._quantity(entry, sdc.level == "joint")
         if quantity not in defaults:
             return sdc
-        q = _si(self.lex, defaults[quantity])
+        q = self.lex.si(defaults[quantity]["value"], defaults[quantity]["unit"])
         self.state.note("", "path", f"{q}: no amount given, the default of {sdc.event}")
         return replace(sdc, path=q, defaults=(*sdc.defaults, "path"))
 
@@ -490,10 +490,3 @@ class RoleFiller(Referents):
         self.state.fail(f"'{candidate.text}' is not an action I know; known actions: {actions}")
         self.unknown_word = candidate.lower_
 
-
-def _si(lexicon: Lexicon, amount: Any) -> Quantity:
-    unit = lexicon.lookup(amount["unit"])
-    key = next(k for c, k in unit if c == "units")
-    entry = lexicon.entry("units", key)
-    si = "m" if entry.get("quantity") == "length" else "deg"
-    return Quantity(float(amount["value"]) * float(entry.get("scale")), si)

@@ -3,8 +3,6 @@
 from __future__ import annotations
 
 import contextlib
-import struct
-import zlib
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -92,15 +90,13 @@ def render(sim: Sim, cam: Camera, light: dict[str, Any] | None = None) -> Frame:
 
 
 def write_png(path: Path, rgb: np.ndarray) -> None:
-    """Write an H×W×3 uint8 image as a PNG (zlib only, no imaging library needed)."""
-    height, width, _ = rgb.shape
-    raw = b"".join(b"\x00" + rgb[y].tobytes() for y in range(height))
+    """Write an H×W×3 uint8 RGB image as a PNG (encoded by OpenCV, written atomically)."""
+    import cv2
 
-    def chunk(tag: bytes, data: bytes) -> bytes:
-        return struct.pack(">I", len(data)) + tag + data + struct.pack(">I", zlib.crc32(tag + data) & 0xFFFFFFFF)
-
-    png = b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", width, height, 8, 2, 0, 0, 0))
-    png += chunk(b"IDAT", zlib.compress(raw, 6)) + chunk(b"IEND", b"")
+    ok, encoded = cv2.imencode(".png", np.ascontiguousarray(rgb[:, :, ::-1]))  # OpenCV's order is BGR
+    if not ok:
+        raise NlrpError(f"cannot encode the snapshot {path} as a PNG (an image of shape {rgb.shape})")
+    png = encoded.tobytes()
     tmp = path.with_suffix(".tmp")
     try:
         path.parent.mkdir(parents=True, exist_ok=True)

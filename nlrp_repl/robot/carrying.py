@@ -43,14 +43,12 @@ DEFAULT_LENGTH_M = 0.10
 
 def default_length_m(lexicon: Lexicon, event: str) -> float:
     """The default length of an event (its `default_path.length`, else Move's), in metres."""
-    events, units = lexicon.category("events"), lexicon.category("units")
+    events = lexicon.category("events")
     for key in (event, "Move"):
         entry = events.get(key)
         length = (entry.get("default_path") or {}).get("length") if entry is not None else None
         if length:
-            unit = units.get(str(length.get("unit", "m")))
-            scale = float(unit.get("scale", 1.0)) if unit is not None else 1.0
-            return float(length["value"]) * scale
+            return lexicon.si(length["value"], length["unit"]).value
     return DEFAULT_LENGTH_M
 
 

@@ -20,6 +20,7 @@ from nlrp_repl.errors import Unreachable, listing
 from nlrp_repl.lexicon.model import Lexicon
 from nlrp_repl.robot import carrying, handover, pacing, pushing, reaching, regions, targets
 from nlrp_repl.robot import trajectory as traj
+from nlrp_repl.robot.carrying import fmt_m
 from nlrp_repl.robot.kinematics import PandaKinematics, rotation_top_down
 from nlrp_repl.robot.plan import Plan, Segment
 from nlrp_repl.robot.safety import check_clause, check_tcp_heights, check_trajectory
@@ -63,10 +64,6 @@ class Release:
     tcp_m: np.ndarray
     words: str
     support: str
-
-
-def _fmt_m(value: float) -> str:
-    return f"{value * 100:.0f} cm" if abs(value) < 1 else f"{value:.2f} m"
 
 
 def _fmt_amount_m(value: float) -> str:
@@ -228,7 +225,7 @@ class Controller:
             )
         if position[2] < 0:
             raise Unreachable(
-                f"{what} would go through the table: the hand would end {_fmt_m(-position[2])} below the table top"
+                f"{what} would go through the table: the hand would end {fmt_m(-position[2])} below the table top"
             )
         if position[2] < MIN_TCP_Z_M:
             raise Unreachable(
@@ -250,7 +247,7 @@ class Controller:
         if line.worst_error_m > IK_TOLERANCE_M or line.worst_rotation_rad > 0.02:
             raise Unreachable(
                 f"{what} is out of reach along a straight line: the arm's joint limits stop it"
-                f" {_fmt_m(line.worst_error_m)} short of the path"
+                f" {fmt_m(line.worst_error_m)} short of the path"
             )
         self._check(line.q, what, ignore, load_ignore)
         return Segment("line", what, q=line.q, goal_position=position, goal_rotation=rotation)
