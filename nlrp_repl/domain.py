@@ -68,6 +68,9 @@ class SDC:
     """The taught procedure this clause was expanded from, if any ("wiggle")."""
     place_other: str | None = None
     """The second object of a place between two ("between the plate and the bowl": place Plate, this Bowl)."""
+    place_attributes: tuple[str, ...] = ()
+    """What tells the place's object apart from others of its kind, as `attributes` does for the object
+    ("in the pink bowl": Pink; "on top of the blue one": Blue)."""
 
     def to_json(self) -> dict[str, Any]:
         """The interface form used by `nlrp parse --json`.
@@ -92,6 +95,8 @@ class SDC:
         out["object_known"] = self.object_known
         if self.attributes:
             out["attributes"] = list(self.attributes)
+        if self.place_attributes:
+            out["place_attributes"] = list(self.place_attributes)
         if self.speed is not None:
             out["speed"] = self.speed
         if self.place is not None and self.relation is not None:

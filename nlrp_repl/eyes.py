@@ -47,6 +47,26 @@ def _better(d: Any, other: Any) -> bool:
     return (d.graspable, size) > (other.graspable, other_size)
 
 
+TOP_BAND_M = 0.015
+"""An object's colour is that of its pixels this near its top: of a stack, the top block's, not the sides'."""
+
+
+def _top_colour(frame: Any, d: Any) -> np.ndarray:
+    """The mean colour (0-255) of a detection's pixels near its top (all of them, if too few are)."""
+    rows, cols = np.nonzero(d.pixels)
+    top = deproject(frame, rows, cols)[:, 2] > d.top_m - TOP_BAND_M
+    chosen = (rows[top], cols[top]) if top.sum() >= 5 else (rows, cols)
+    return np.asarray(frame.rgb[chosen].mean(axis=0))
+
+
+def _apart_m(body: Footprint, d: Any) -> float:
+    """How far a detection is from a body: across the table, and between their tops [m].
+
+    Seen from above, a stack of two blocks is one region as high as the upper one: that one it is.
+    """
+    return float(np.linalg.norm(body.center[:2] - d.center[:2])) + abs(body.top_m - d.top_m)
+
+
 class Eyes:
     """Perception on one robot's cameras, with one backend ("net" or "oracle")."""
 
@@ -149,9 +169,9 @@ class Eyes:
             return None
         if sum(o.of == kind for o in self.robot.scene.objects) == 1:
             return next((d for d in found if d.graspable), found[0])
-        where = self.robot.sim.footprint(key).center[:2]
-        d = min(found, key=lambda d: float(np.linalg.norm(where - d.center[:2])))
-        return d if float(np.linalg.norm(where - d.center[:2])) < SAME_OBJECT_M else None
+        body = self.robot.sim.footprint(key)
+        d = min(found, key=lambda d: _apart_m(body, d))
+        return d if _apart_m(body, d) < SAME_OBJECT_M else None
 
     def survey(self, place: str | None = None) -> dict[str, Any]:
         """The objects on the table (but the held one) by scene name, as detections; places are planned from it."""
@@ -184,7 +204,7 @@ class Eyes:
             names = [o.key for o in objects if o.of == d.key]
             if not names:
                 continue
-            name = min(names, key=lambda n: float(np.linalg.norm(sim.footprint(n).center[:2] - d.center[:2])))
+            name = min(names, key=lambda n: _apart_m(sim.footprint(n), d))
             if name not in named or _better(d, named[name]):
                 named[name] = d
         return named
@@ -194,6 +214,6 @@ class Eyes:
         from nlrp_repl.grounding import Candidate, colour_name
 
         return [
-            Candidate(name, d.key, d, colour_name(look.frame.rgb[d.pixels].mean(axis=0), lexicon))
+            Candidate(name, d.key, d, colour_name(_top_colour(look.frame, d), lexicon))
             for name, (look, d) in self._survey().items()
         ]

@@ -199,6 +199,8 @@ def clause_fact(c: SDC) -> str:
             parts.append(f"{name}={value}")
     if c.attributes:
         parts.append(f"attributes={','.join(c.attributes)}")
+    if c.place_attributes:
+        parts.append(f"place_attributes={','.join(c.place_attributes)}")
     if c.path is not None and "path" not in c.defaults:
         parts.append(f"path={c.path.value:.4g}{c.path.unit}")
     if c.absolute:

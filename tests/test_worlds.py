@@ -1,14 +1,18 @@
-"""More worlds (issue 15): the blocks scene — its files, what the lexicon and the eyes make of it."""
+"""More worlds (issue 15): the blocks scene — its files, the words for it, bowls and stacks."""
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
+import numpy as np
 import pytest
 
-from nlrp_repl.errors import SceneError
+from nlrp_repl.domain import SDC, Footprint
+from nlrp_repl.errors import SceneError, Unreachable
 from nlrp_repl.lexicon import Lexicon
-from nlrp_repl.robot import Robot
+from nlrp_repl.nlu import Parser
+from nlrp_repl.robot import Robot, containers, stacking
 from nlrp_repl.scene import load_scene
 
 BLOCKS = ("RedBlock", "GreenBlock", "BlueBlock", "YellowBlock", "OrangeBlock", "PurpleBlock")
@@ -51,3 +55,137 @@ def test_the_blocks_stand_apart_on_the_table_nominal_and_jittered(base_lexicon: 
                 assert world[key]["next_to"] == [], (jitter, key, world[key])
         finally:
             robot.close()
+
+
+# -- the words: colours of places, towers, "orange" the colour ------------------------------------------
+
+
+def _clauses(parser: Parser, text: str) -> list[tuple[object, ...]]:
+    result = parser.parse(text).result
+    assert result.kind == "command", (text, result.kind, result.reason)
+    return [(c.event, c.object, c.attributes, c.relation, c.place, c.place_attributes) for c in result.clauses]
+
+
+@pytest.mark.parametrize(
+    ("text", "expected"),
+    [
+        ("put it in the pink bowl", [("Place", None, (), "In", "Bowl", ("Pink",))]),
+        ("stack the blue block on the red block", [("Place", "Block", ("Blue",), "On", "Block", ("Red",))]),
+        ("put the green block on top of the blue one", [("Place", "Block", ("Green",), "On", "Block", ("Blue",))]),
+        ("put the orange block in the cyan bowl", [("Place", "Block", ("Orange",), "In", "Bowl", ("Cyan",))]),
+        ("put the cup in the box", [("Place", "Cup", (), "In", "Box", ())]),
+    ],
+)
+def test_the_words_before_a_place_s_noun_tell_which_one_it_is(parser: Parser, text: str, expected: list) -> None:
+    assert _clauses(parser, text) == expected
+
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        "build a tower of the red, green and blue blocks",
+        "stack the red, green and blue blocks",
+        "stack the red block, the green block and the blue block",
+        "put the red, green and blue blocks on top of each other",
+        "make a stack of the red, green and blue blocks",
+    ],
+)
+def test_a_tower_is_one_place_per_block_each_on_the_one_before(parser: Parser, text: str) -> None:
+    assert _clauses(parser, text) == [
+        ("Place", "Block", ("Green",), "On", "Block", ("Red",)),
+        ("Place", "Block", ("Blue",), "On", "Block", ("Green",)),
+    ]
+
+
+def test_a_tower_of_one_or_a_prohibited_one_is_not_carried_out(parser: Parser) -> None:
+    one = parser.parse("build a tower of the red block").result
+    assert one.kind == "not_understood" and "at least two pieces" in (one.reason or "")
+    assert parser.parse("don't stack the red, green and blue blocks").result.kind == "negated"
+    assert parser.parse("stack the red block").result.kind == "not_understood"  # where to?
+
+
+def test_orange_before_a_noun_is_its_colour_and_alone_the_fruit(parser: Parser) -> None:
+    assert _clauses(parser, "pick up the orange block") == [("Grab", "Block", ("Orange",), None, None, ())]
+    assert _clauses(parser, "pick up the orange") == [("Grab", "Orange", (), None, None, ())]
+    assert _clauses(parser, "build a tower of the orange, red and blue blocks")[0][2:] == (
+        ("Red",),
+        "On",
+        "Block",
+        ("Orange",),
+    )
+
+
+# -- bowls and stacks, planned --------------------------------------------------------------------------
+
+
+def _round(center: tuple[float, float], across_m: float) -> Footprint:
+    return Footprint(np.array([*center, 0.03]), 0.0, across_m, across_m, 0.0, 0.06)
+
+
+def test_a_bowl_takes_its_first_thing_in_the_middle_and_the_next_away_from_what_is_in_it() -> None:
+    bowl = _round((0.5, -0.3), 0.26)
+    first = containers.spots_in_round(bowl, [])
+    assert np.allclose(first[0], [0.5, -0.3])
+    outer = containers.ring(np.array([0.5, -0.3]), containers.RING_SHARE * 0.13)
+    assert len(outer) >= 5  # with the middle, room for the six blocks
+    ring = first[1 : 1 + len(outer)]
+    assert all(abs(float(np.linalg.norm(p - first[0])) - containers.RING_SHARE * 0.13) < 1e-9 for p in ring)
+    gaps = [float(np.linalg.norm(a - b)) for i, a in enumerate(ring) for b in ring[i + 1 :]]
+    assert min(gaps) >= containers.SPOT_GAP_M - 1e-9
+    second = containers.spots_in_round(bowl, [np.array([0.5, -0.3])])[0]
+    assert float(np.linalg.norm(second - np.array([0.5, -0.3]))) > 0.05
+    with pytest.raises(Unreachable, match="nowhere sensible"):
+        containers.spots_in_round(_round((math.nan, 0.0), 0.2), [])
+
+
+def test_letting_go_opens_the_fingers_a_little_past_what_they_hold() -> None:
+    assert containers.release_opening_m(0.04) == pytest.approx(0.06)
+    assert containers.release_opening_m(0.07) == pytest.approx(0.08)  # never past the full opening
+    assert containers.release_opening_m(math.nan) == pytest.approx(0.08)
+    assert containers.release_opening_m(-1.0) == pytest.approx(0.08)
+
+
+def test_a_block_seen_on_a_stack_keeps_its_own_height() -> None:
+    scene = load_scene("blocks")
+    on_two = Footprint(np.array([0.5, 0.0, 0.06]), 0.0, 0.04, 0.04, 0.0, 0.12)  # from above: the table its bottom
+    assert stacking.own_extent(scene, "RedBlock", on_two).bottom_m == pytest.approx(0.08)
+    alone = Footprint(np.array([0.5, 0.0, 0.02]), 0.0, 0.04, 0.04, 0.0, 0.041)
+    assert stacking.own_extent(scene, "RedBlock", alone) == alone
+    assert stacking.own_extent(scene, "PinkBowl", on_two) == on_two  # a mesh: no height declared
+
+
+@pytest.fixture(scope="module")
+def blocks(base_lexicon: Lexicon) -> Robot:
+    robot = Robot("blocks", base_lexicon)
+    yield robot
+    robot.close()
+
+
+def _stack(robot: Robot, keys: tuple[str, ...]) -> None:
+    """Put the blocks one on another over the first, at once (through the Sim facade), and let them settle."""
+    sim = robot.sim
+    base = sim.footprint(keys[0]).center
+    for n, key in enumerate(keys[1:], 1):
+        here = sim.footprint(key).center
+        sim.shift_object(key, np.array([base[0] - here[0], base[1] - here[1], 0.04 * n + 0.001]))
+    sim.step(120)
+
+
+def test_a_stack_that_would_topple_or_a_block_under_another_is_refused_before_anything_moves(blocks: Robot) -> None:
+    blocks.restore(blocks.initial)
+    _stack(blocks, ("RedBlock", "BlueBlock", "GreenBlock", "YellowBlock"))
+    world = blocks.world()["objects"]
+    assert [world[k]["on"] for k in ("BlueBlock", "GreenBlock", "YellowBlock")] == [
+        "RedBlock",
+        "BlueBlock",
+        "GreenBlock",
+    ]
+    before = blocks.sim.arm_q()
+    with pytest.raises(Unreachable, match=r"a stack 20 cm high on a 4 cm base would topple"):
+        blocks.plan(SDC("Place", "task", object="OrangeBlock", place="YellowBlock", relation="On"))
+    with pytest.raises(
+        Unreachable, match="the YellowBlock is on the GreenBlock: put the OrangeBlock on the YellowBlock"
+    ):
+        blocks.plan(SDC("Place", "task", object="OrangeBlock", place="GreenBlock", relation="On"))
+    assert np.allclose(blocks.sim.arm_q(), before) and blocks.holding is None
+    assert blocks.plan(SDC("Place", "task", object="OrangeBlock", place="PurpleBlock", relation="On")).segments

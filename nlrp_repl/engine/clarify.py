@@ -94,7 +94,7 @@ class Clarifier:
         in_view = self._in_view()
         for role in ("object", "place", "place_other"):
             key = getattr(sdc, role)
-            attributes = sdc.attributes if role == "object" else ()
+            attributes = sdc.attributes if role == "object" else sdc.place_attributes if role == "place" else ()
             text = {"object": sdc.object_text, "place": sdc.place_text}.get(role) or (key or "").lower()
             known = sdc.object_known if role == "object" else sdc.place_known if role == "place" else True
             if key and not known:

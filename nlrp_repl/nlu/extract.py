@@ -29,6 +29,7 @@ from nlrp_repl.nlu.numbers import unreadable
 from nlrp_repl.nlu.procedures import MAX_CLAUSES, expand, repeats, too_long, without_repeat_counts
 from nlrp_repl.nlu.roles import RoleFiller
 from nlrp_repl.nlu.tagging import tag, without_corrections
+from nlrp_repl.nlu.towers import tower
 
 
 @dataclass(frozen=True)
@@ -51,6 +52,16 @@ def extract(doc: Any, lexicon: Lexicon, text: str | None = None, previous_object
         if why is not None:  # a number was given: read it exactly or refuse it, never fall back to a default
             state.fail(why, ["move forward 10 cm"])
             break
+    towered = tower(doc, mentions, lexicon, state) if state.problem is None else None
+    if towered is not None:  # "build a tower of the red, green and blue blocks": its commas list the pieces
+        tree = tree_tokens(doc, mentions)
+        if state.problem is not None:
+            result = ParseResult(
+                text, "not_understood", reason=state.problem, suggestions=tuple(state.suggestions), tree=tree
+            )
+            return Extraction(result)
+        result = ParseResult(text, "command", tuple(towered), explanation=tuple(state.steps), tree=tree)
+        return Extraction(result, last_object=towered[-1].object)
     clauses = split(doc, mentions)
     if len(clauses) > 1:
         state.note(

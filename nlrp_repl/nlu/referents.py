@@ -96,6 +96,36 @@ class Referents(Readings):
             place = None
         return tuple(found), place, direction
 
+    def _place_attributes(
+        self, c: Clause, place: tuple[Mention, str, str | None, Mention | None] | None
+    ) -> tuple[str, ...]:
+        """What describes the place's object, as adjectives before its noun describe the object's.
+
+        "in the pink bowl", "on top of the blue one": the describing words between the relation and the
+        place's noun (with nothing but determiners and adjectives between them and the noun), which the scan
+        set aside as describing the place.
+        """
+        if place is None or place[2] is None:
+            return ()
+        doc, st = self.doc, self.state
+        place_m, relation_m = place[0], place[3]
+        start = relation_m.end if relation_m is not None else c.start
+        found: list[str] = []
+        for m in c.mentions:
+            between = doc[m.end : place_m.start]
+            category = "attributes" if m.has("attributes") else "directions"  # "from the left bowl"
+            if (
+                m.has(category)
+                and m.role in ("", "place-attribute")
+                and start <= m.start
+                and m.end <= place_m.start
+                and all(t.pos_ in ("DET", "ADJ", "ADV") or t.dep_ in ("compound", "amod") for t in between)
+            ):
+                m.role = "attribute"
+                found.append(m.key(category))
+                st.note(m.text, "attribute", f"{m.key(category)}: describes the {place_m.text} (the place)")
+        return tuple(found)
+
     def _resolve_object(self, c: Clause, roles: Roles) -> tuple[str | None, str | None, str | None, int | None] | None:
         """The clause's object (key, words, kind) and joint — "joint 3", "the third joint", "the wrist".
 

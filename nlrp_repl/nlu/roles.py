@@ -219,6 +219,7 @@ class RoleFiller(Referents):
             object_known=obj_key is None or not any(m.unknown for m, _ in objects[:1]),
             place_known=not (place is not None and place[0].unknown),
             place_other=self._place_other if place is not None and place[2] == "Between" else None,
+            place_attributes=self._place_attributes(c, place) if pl_key == (place[1] if place else None) else (),
         )
         sdc, entry = self._reinterpret(sdc, entry, c, ev_m)
         sdc = self._defaults(sdc, entry)

@@ -6,6 +6,7 @@ heading its noun phrase that the lexicon does not know is still an object (`Ment
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Sequence
 from functools import lru_cache
 from typing import Any
@@ -106,6 +107,9 @@ def tag(doc: Any, lexicon: Lexicon) -> list[Mention]:
             key = doc[i].lemma_.lower().capitalize()
             mentions.append(Mention(i, i + 1, (("objects", key),), doc[i].text, unknown=True))
         i += 1
+    for m, nxt in itertools.pairwise(mentions):
+        if m.has("attributes") and m.has("objects") and nxt.start == m.end and nxt.has("objects"):
+            m.readings = tuple(r for r in m.readings if r[0] != "objects")  # "the orange block": a colour, no fruit
     return mentions
 
 

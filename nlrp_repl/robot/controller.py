@@ -18,7 +18,7 @@ import numpy as np
 from nlrp_repl.domain import SDC, Footprint
 from nlrp_repl.errors import Unreachable, listing
 from nlrp_repl.lexicon.model import Lexicon
-from nlrp_repl.robot import carrying, handover, pacing, pushing, reaching, regions, targets
+from nlrp_repl.robot import carrying, containers, handover, pacing, pushing, reaching, regions, stacking, targets
 from nlrp_repl.robot import trajectory as traj
 from nlrp_repl.robot.carrying import fmt_m
 from nlrp_repl.robot.kinematics import PandaKinematics, rotation_top_down
@@ -366,6 +366,7 @@ class Controller:
         its length.
         """
         f = self._located_now.get(key) or self.sight.locate(key)
+        f = stacking.own_extent(self.sim.scene, key, f)  # on a stack, its bottom is not the table
         self.located[key] = self._located_now[key] = f
         z = max(f.top_m - 0.03, (f.top_m + f.bottom_m) / 2, f.bottom_m + 0.012)
         round_ = f.wide_m - f.narrow_m < 0.01
@@ -513,6 +514,8 @@ class Controller:
         box, seen = self._seen_place(container)
         center, half = box.center[:2], box.half_extents()
         contents = [seen[k].center[:2] for k in self._contents(container)]
+        if containers.is_round(box):  # a bowl: the middle first, then rings round it
+            return containers.spots_in_round(box, contents)
         ways = ((1, 1), (1, -1), (-1, 1), (-1, -1), (1, 0), (-1, 0), (0, 1), (0, -1))
         candidates = [center + half * share * np.array(d) for share in (0.4, 0.2) for d in ways] + [center]
         if not contents:
@@ -566,7 +569,7 @@ class Controller:
         if relation in ("In", "On", "Above"):
             if relation == "In" and kind != "container":
                 relation = "On"
-            f, _ = self._seen_place(place)
+            f = stacking.support(self, held, size, place) if kind == "scene" else self._seen_place(place)[0]
             if kind == "container":
                 z = f.bottom_m + CONTAINER_FLOOR_M + lift
                 return [
@@ -648,7 +651,9 @@ class Controller:
         down = self._line(q_above, target, rotation, lowering, ignore=(place or "", *brushed), load_ignore=())
         down.lands = release.support
         segments.append(down)
-        segments.append(Segment("gripper", "letting go", opening_m=OPENING_M, effect="release"))
+        size = self.located.get(held) or self.sim.footprint(held)
+        opening = containers.release_opening_m(max(size.narrow_m, size.wide_m))
+        segments.append(Segment("gripper", "letting go", opening_m=opening, effect="release"))
         assert down.q is not None
         retreat = target + np.array([0.0, 0.0, APPROACH_M])
         segments.append(self._line(down.q[-1], retreat, rotation, "backing away", ignore=(held, place or "", *brushed)))
