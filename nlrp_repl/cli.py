@@ -273,9 +273,9 @@ def cmd_replay(args: argparse.Namespace) -> int:
 
 def cmd_lexicon(args: argparse.Namespace) -> int:
     """`nlrp lexicon list|suggest|teach|forget` (the pieces of `:lexicon`, `:suggest`, `:teach` they share)."""
-    from nlrp_repl.commands import category_entries, suggestion, teaching_sentence
+    from nlrp_repl.commands import category_entries, suggestion
     from nlrp_repl.engine import Session
-    from nlrp_repl.errors import NlrpError, UsageError
+    from nlrp_repl.errors import UsageError
 
     session = Session(args.lexicon_dir)
     lex = session.lexicon
@@ -299,29 +299,11 @@ def cmd_lexicon(args: argparse.Namespace) -> int:
         if (args.action == "teach" and len(args.words) < 2) or not args.words:
             print("usage: nlrp lexicon teach WORD MEANING | nlrp lexicon forget WORD", file=sys.stderr)
             return 2
-        from nlrp_repl.engine.teaching import saved_note
-        from nlrp_repl.lexicon.teach import forget, teach
-
-        # straight to the teaching rules: the word is not parsed as a sentence ("don't" is a word to refuse)
-        word = " ".join(args.words[:-1] if args.action == "teach" else args.words)
-        try:
-            if args.action == "teach":
-                meaning, sentence = args.words[-1], teaching_sentence(args.words)
-                if len(meaning.split()) > 1 and not lex.lookup(meaning):  # a whole command: a procedure
-                    from nlrp_repl.lexicon.procedures import teach_procedure
-                    from nlrp_repl.lexicon.teach import clean_word
-                    from nlrp_repl.nlu.procedures import read_steps
-
-                    steps = read_steps(lex, clean_word(word), meaning)
-                    taught, _ = teach_procedure(session.language.overlay, lex, word, steps, sentence)
-                else:
-                    taught, _ = teach(session.language.overlay, lex, word, meaning, sentence)
-            else:
-                taught, _ = forget(session.language.overlay, lex, word)
-        except NlrpError as exc:
-            print(f"not {'taught' if args.action == 'teach' else 'forgotten'}: {exc}")
+        reply = session.teach(args.words, forgetting=args.action == "forget")  # as :teach and :forget do
+        if reply.status == "not_understood":
+            print(f"not {'taught' if args.action == 'teach' else 'forgotten'}: {reply.reason}")
             return 1
-        print(saved_note(taught))
+        print("\n".join(reply.changes))
         return 0
     return 2
 

@@ -156,11 +156,6 @@ def suggestion(word: str, lexicon: Any) -> tuple[str, list[str]]:
     return f"{word}{what}: {found}", list(words)
 
 
-def teaching_sentence(words: list[str]) -> str:
-    """The sentence `:teach` and `nlrp lexicon teach` stand for: the last word is the meaning ("yank means grab")."""
-    return f"{' '.join(words[:-1])} means {words[-1]}"
-
-
 def core_commands(session: Any, settings: Settings) -> Registry:
     """The registry of a session's console, with every command that needs only the engine."""
     reg = Registry()
@@ -183,11 +178,11 @@ def core_commands(session: Any, settings: Settings) -> Registry:
         "teach", ":teach WORD MEANING", "teach a word the meaning of a known one (like 'yank means grab')", 2, None
     )
     def _teach(args: list[str]) -> CommandResult:
-        return CommandResult(data=session.handle(teaching_sentence(args)))
+        return CommandResult(data=session.teach(args))
 
     @reg.add("forget", ":forget WORD", "forget a taught word", 1, None)
     def _forget(args: list[str]) -> CommandResult:
-        return CommandResult(data=session.handle(f"forget {' '.join(args)}"))
+        return CommandResult(data=session.teach(args, forgetting=True))
 
     @reg.add("suggest", ":suggest WORD", "WordNet synonyms of a word or category not yet known", 1, 1)
     def _suggest(args: list[str]) -> CommandResult:

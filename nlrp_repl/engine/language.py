@@ -5,13 +5,13 @@ Also what "it" refers to (`Antecedent`): the parser reads its lexicon key, groun
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 from nlrp_repl.domain import SDC, ParseResult, Reply
-from nlrp_repl.engine.teaching import apply_teaching
+from nlrp_repl.engine.teaching import Applied, apply_teaching, apply_words
 from nlrp_repl.lexicon import LearnedOverlay, Lexicon, load_lexicon
 from nlrp_repl.nlu import Parser, Understanding
 from nlrp_repl.paths import BASE_LEXICON_DIR, user_dir
@@ -66,7 +66,14 @@ class Language:
 
     def teach(self, text: str, understanding: Understanding) -> tuple[Reply, str | None]:
         """A teaching sentence applied and saved: the reply, and the word that may now be spoken (None: none)."""
-        reply, lexicon, speakable = apply_teaching(self.overlay, self.lexicon, text, understanding)
+        return self._learned(apply_teaching(self.overlay, self.lexicon, text, understanding))
+
+    def teach_words(self, words: Sequence[str], forgetting: bool = False) -> tuple[Reply, str | None]:
+        """`:teach WORD... MEANING` / `:forget WORD...`, straight to the teaching rules (see `teaching.apply_words`)."""
+        return self._learned(apply_words(self.overlay, self.lexicon, words, forgetting))
+
+    def _learned(self, applied: Applied) -> tuple[Reply, str | None]:
+        reply, lexicon, speakable = applied
         if lexicon is not None:
             self._swap(lexicon)  # first: the recogniser learns the word before it is asked about it
         return reply, speakable

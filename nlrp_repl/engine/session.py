@@ -11,6 +11,7 @@ speech (`hearing.Hearing`), snapshots (`snapshots.Snapshots`); the session keeps
 from __future__ import annotations
 
 import threading
+from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
@@ -80,13 +81,23 @@ class Session:
         understanding = self.language.parse(text, self.antecedent.key)
         result = understanding.result
         if result.kind == "teach":
-            reply, speakable = self.language.teach(text, understanding)
-            return replace(reply, changes=(*reply.changes, *self._hearing.speakable_note(speakable)))
+            return self._with_speech_note(*self.language.teach(text, understanding))
         if result.kind == "not_understood":
             return Reply(text, result, "not_understood", result.reason)
         if result.kind == "negated":
             return Reply(text, result, "refused", result.reason)
         return Reply(text, result, "parsed")  # a command to carry out, or a question to answer
+
+    def teach(self, words: Sequence[str], forgetting: bool = False) -> Reply:
+        """`:teach WORD... MEANING` / `:forget WORD...` (and `nlrp lexicon teach|forget`), saved at once.
+
+        The words as given, not read as a sentence (see `teaching.apply_words`).
+        """
+        return self._remember(self._with_speech_note(*self.language.teach_words(words, forgetting)))
+
+    def _with_speech_note(self, reply: Reply, speakable: str | None) -> Reply:
+        """Once speech is in use: the reply to a teaching says whether the word can be said."""
+        return replace(reply, changes=(*reply.changes, *self._hearing.speakable_note(speakable)))
 
     def explain(self, text: str) -> ParseResult:
         """How `text` would be understood, without teaching or doing anything."""
