@@ -161,16 +161,17 @@ def _object(ck: _Checker, i: int, body: dict[str, Any]) -> SceneObject | None:
         ck.fail(f"{where}.shape", f"is {shape!r}; valid: {', '.join(SHAPES)}")
         return None
     size = radius = height = None
+    graspable = not body.get("fixed", False)  # a fixed thing (a plate, a bowl) is put things on, never grasped
     if shape == "box":
         size = ck.vector(f"{where}.size", body.get("size"), 3, positive=True)
-        if min(size[0], size[1]) > MAX_OPENING_M:
+        if graspable and min(size[0], size[1]) > MAX_OPENING_M:
             ck.fail(
                 f"{where}.size", f"{size[0]:.3f} × {size[1]:.3f} m is wider than the 0.08 m gripper opening both ways"
             )
     elif shape == "cylinder":
         radius = ck.number(f"{where}.radius", body.get("radius"))
         height = ck.number(f"{where}.height", body.get("height"))
-        if 2 * radius > MAX_OPENING_M:
+        if graspable and 2 * radius > MAX_OPENING_M:
             ck.fail(f"{where}.radius", f"a {2 * radius:.3f} m diameter is wider than the 0.08 m gripper opening")
     elif not isinstance(body.get("urdf"), str):
         ck.fail(f"{where}.urdf", "a mesh object needs a URDF file name (beside the scene, or from pybullet_data)")

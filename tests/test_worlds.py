@@ -189,3 +189,41 @@ def test_a_stack_that_would_topple_or_a_block_under_another_is_refused_before_an
         blocks.plan(SDC("Place", "task", object="OrangeBlock", place="GreenBlock", relation="On"))
     assert np.allclose(blocks.sim.arm_q(), before) and blocks.holding is None
     assert blocks.plan(SDC("Place", "task", object="OrangeBlock", place="PurpleBlock", relation="On")).segments
+
+
+# -- the kitchen: a cabinet with a drawer -----------------------------------------------------------------
+
+KITCHEN = ("Drawer", "Plate", "Tray", "Mug", "Block", "Bottle", "Book")
+
+
+def test_the_kitchen_has_a_cabinet_whose_drawer_slides_towards_the_robot(base_lexicon: Lexicon) -> None:
+    scene = load_scene("kitchen")
+    assert tuple(o.key for o in scene.objects) == KITCHEN
+    assert scene.object("Mug").of == "Cup"
+    robot = Robot(scene, base_lexicon)
+    try:
+        sim = robot.sim
+        assert sim.object_joints == {"Drawer": {"drawer_slide": 0}}
+        assert sim.joint_travel("Drawer", "drawer_slide") == pytest.approx((0.0, 0.0, 0.18))
+        assert np.allclose(sim.joint_axis("Drawer", "drawer_slide"), [-1.0, 0.0, 0.0])  # out towards the robot
+        world = robot.world()["objects"]
+        assert world["Drawer"]["open"] == 0.0 and "open" not in world["Mug"]
+        assert all(world[k]["next_to"] == [] for k in KITCHEN)
+        sim.set_joint("Drawer", "drawer_slide", 0.09)
+        assert robot.world()["objects"]["Drawer"]["open"] == 0.5
+        with pytest.raises(SceneError, match=r"goes from 0 to 0\.18, not to 0\.5"):
+            sim.set_joint("Drawer", "drawer_slide", 0.5)
+        with pytest.raises(SceneError, match="has no joint 'hinge'; its joints: drawer_slide"):
+            sim.joint_travel("Drawer", "hinge")
+        with pytest.raises(SceneError, match="the Mug has no joint that moves; objects that do: Drawer"):
+            sim.joint_travel("Mug", "drawer_slide")
+    finally:
+        robot.close()
+
+
+def test_only_what_the_hand_may_grasp_must_fit_its_opening(tmp_path: Path) -> None:
+    text = load_scene("kitchen").path.read_text()
+    wide = tmp_path / "wide.toml"
+    wide.write_text(text.replace("radius = 0.09\nheight = 0.015\nfixed = true", "radius = 0.09\nheight = 0.015"))
+    with pytest.raises(SceneError, match=r"objects\[1\] \(Plate\)\.radius: a 0\.180 m diameter is wider"):
+        load_scene(wide)

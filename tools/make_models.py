@@ -117,9 +117,89 @@ def bowl_urdf() -> str:
     )
 
 
+# -- the cabinet with a drawer --------------------------------------------------------------------
+# The cabinet's front faces -x (towards the robot when it stands in front of it); the drawer slides out
+# along -x on the prismatic joint "drawer_slide" (0 closed, TRAVEL_M open); its handle is the link "handle".
+DEPTH_M, WIDTH_M, HEIGHT_M_CAB = 0.25, 0.30, 0.17
+SLAB_M = 0.015
+DRAWER_DEPTH_M, DRAWER_WIDTH_M, DRAWER_HEIGHT_M = 0.22, 0.26, 0.095
+DRAWER_WALL_M = 0.01
+DRAWER_LIFT_M = 0.017
+"""The drawer's bottom above the cabinet's [m] (it rides on the bottom slab)."""
+TRAVEL_M = 0.18
+HANDLE_M = (0.04, 0.02, 0.04)
+"""The handle: a block standing out 4 cm from the drawer's front, 2 cm wide (the fingers close across it)."""
+
+
+def _link_box(xyz: tuple[float, float, float], size: tuple[float, float, float], rgba: str) -> str:
+    x, y, z = (f"{v:.4f}" for v in xyz)
+    sx, sy, sz = (f"{v:.4f}" for v in size)
+    geometry = f'<geometry><box size="{sx} {sy} {sz}"/></geometry>'
+    return (
+        f'    <visual>\n      <origin xyz="{x} {y} {z}"/>\n      {geometry}\n'
+        f'      <material name="{"c" + rgba.replace(" ", "_")}"><color rgba="{rgba}"/></material>\n    </visual>\n'
+        f'    <collision>\n      <origin xyz="{x} {y} {z}"/>\n      {geometry}\n    </collision>\n'
+    )
+
+
+def _inertial(mass: float, xyz: tuple[float, float, float]) -> str:
+    x, y, z = (f"{v:.4f}" for v in xyz)
+    return (
+        f'    <inertial>\n      <origin xyz="{x} {y} {z}"/>\n      <mass value="{mass}"/>\n'
+        '      <inertia ixx="0.002" ixy="0" ixz="0" iyy="0.002" iyz="0" izz="0.002"/>\n    </inertial>\n'
+    )
+
+
+def cabinet_urdf() -> str:
+    """A cabinet (carcass open at the front) with a drawer on a prismatic joint and a block for a handle."""
+    d, w, h, t = DEPTH_M, WIDTH_M, HEIGHT_M_CAB, SLAB_M
+    wood = "0.62 0.45 0.30 1"
+    carcass = "".join(
+        _link_box(xyz, size, wood)
+        for xyz, size in (
+            ((0.0, 0.0, t / 2), (d, w, t)),  # bottom
+            ((0.0, 0.0, h - t / 2), (d, w, t)),  # top
+            ((0.0, w / 2 - t / 2, h / 2), (d, t, h)),  # left side (+y)
+            ((0.0, -w / 2 + t / 2, h / 2), (d, t, h)),  # right side
+            ((d / 2 - t / 2, 0.0, h / 2), (t, w, h)),  # back (+x)
+        )
+    )
+    dd, dw, dh, dt = DRAWER_DEPTH_M, DRAWER_WIDTH_M, DRAWER_HEIGHT_M, DRAWER_WALL_M
+    front_x = -d / 2 + dt / 2  # the drawer's front panel, flush with the carcass front when closed
+    cx = front_x + dd / 2 - dt / 2  # the drawer's middle along x
+    panel = "0.85 0.80 0.70 1"
+    drawer = "".join(
+        _link_box(xyz, size, panel)
+        for xyz, size in (
+            ((cx, 0.0, dt / 2), (dd, dw, dt)),  # floor
+            ((front_x, 0.0, dh / 2), (dt, dw, dh)),  # front panel
+            ((front_x + dd - dt, 0.0, dh / 2), (dt, dw, dh)),  # back
+            ((cx, dw / 2 - dt / 2, dh / 2), (dd, dt, dh)),  # sides
+            ((cx, -dw / 2 + dt / 2, dh / 2), (dd, dt, dh)),
+        )
+    )
+    hx, hy, hz = HANDLE_M
+    handle = _link_box((-hx / 2, 0.0, 0.0), (hx, hy, hz), "0.25 0.25 0.28 1")
+    return (
+        '<?xml version="1.0"?>\n<!-- A cabinet with a sliding drawer, made by tools/make_models.py: the front faces -x;'
+        f" the drawer slides out along -x on 'drawer_slide' (0 to {TRAVEL_M} m); its handle is the link 'handle'. -->\n"
+        '<robot name="cabinet">\n'
+        '  <link name="carcass">\n' + _inertial(5.0, (0.0, 0.0, h / 2)) + carcass + "  </link>\n"
+        '  <link name="drawer">\n' + _inertial(0.5, (cx, 0.0, dh / 2)) + drawer + "  </link>\n"
+        '  <link name="handle">\n' + _inertial(0.05, (-hx / 2, 0.0, 0.0)) + handle + "  </link>\n"
+        '  <joint name="drawer_slide" type="prismatic">\n    <parent link="carcass"/>\n    <child link="drawer"/>\n'
+        f'    <origin xyz="0 0 {t + DRAWER_LIFT_M - t:.4f}"/>\n    <axis xyz="-1 0 0"/>\n'
+        f'    <limit lower="0" upper="{TRAVEL_M}" effort="100" velocity="0.5"/>\n'
+        '    <dynamics damping="2.0" friction="0.5"/>\n  </joint>\n'
+        '  <joint name="handle_mount" type="fixed">\n    <parent link="drawer"/>\n    <child link="handle"/>\n'
+        f'    <origin xyz="{front_x - dt / 2:.4f} 0 {dh * 0.6:.4f}"/>\n  </joint>\n'
+        "</robot>\n"
+    )
+
+
 def main() -> int:
     MODELS.mkdir(parents=True, exist_ok=True)
-    for name, text in (("bowl.obj", bowl_obj()), ("bowl.urdf", bowl_urdf())):
+    for name, text in (("bowl.obj", bowl_obj()), ("bowl.urdf", bowl_urdf()), ("cabinet.urdf", cabinet_urdf())):
         (MODELS / name).write_text(text, encoding="utf-8")
         print(f"wrote {MODELS / name} ({len(text)} bytes)")
     return 0

@@ -49,17 +49,37 @@ def next_to(sim: Sim, rel: dict[str, dict[str, str | None]], holding: str | None
     return out
 
 
+def interior(sim: Sim, key: str) -> ObjectState:
+    """What of a container things go in: the whole of it, or of a cabinet the drawer its slide moves."""
+    state = sim.object_state(key)
+    joints = sim.object_joints.get(key)
+    if not joints:
+        return state
+    lo, hi = sim.link_box(key, sim.joint_link(key, next(iter(joints))))
+    return ObjectState(state.position, state.orientation, (lo[0], lo[1], lo[2]), (hi[0], hi[1], hi[2]))
+
+
+def openings(sim: Sim) -> dict[str, float]:
+    """How far each articulated object is open: its first joint's share of its travel (0 shut, 1 all the way)."""
+    out = {}
+    for key, joints in sim.object_joints.items():
+        position, lower, upper = sim.joint_travel(key, next(iter(joints)))
+        out[key] = round(min(max((position - lower) / (upper - lower), 0.0), 1.0), 2) if upper > lower else 0.0
+    return out
+
+
 def relations(sim: Sim, containers: set[str], holding: str | None) -> dict[str, dict[str, str | None]]:
     """For each object: the container it is in, and what it rests on (another object or the Table)."""
     states = {k: sim.object_state(k) for k in sim.object_keys()}
+    insides = {k: interior(sim, k) for k in containers if k in states}
     out: dict[str, dict[str, str | None]] = {}
     for key, s in states.items():
         inside = on = None
         if key != holding:
-            for other, o in states.items():
+            for other, o in insides.items():
                 if other == key:
                     continue
-                if other in containers and _xy_inside(s, o, 0.005) and s.aabb_min[2] < o.aabb_max[2]:
+                if _xy_inside(s, o, 0.005) and s.aabb_min[2] < o.aabb_max[2]:
                     inside = other
             candidates = [
                 (abs(s.aabb_min[2] - o.aabb_max[2]), other)
@@ -93,11 +113,14 @@ def world_facts(sim: Sim, containers: set[str], holding: str | None) -> dict[str
     position, rotation = sim.tcp_pose()
     rel = relations(sim, containers, holding)
     beside = next_to(sim, rel, holding)
-    objects = {}
+    opened = openings(sim)
+    objects: dict[str, dict[str, Any]] = {}
     for key in sim.object_keys():
         s = sim.object_state(key)
         center = [round((a + b) / 2, 4) for a, b in zip(s.aabb_min, s.aabb_max, strict=True)]
         objects[key] = {"position": center, **rel[key], "next_to": beside[key]}
+        if key in opened:
+            objects[key]["open"] = opened[key]
     return {
         "holding": holding,
         "gripper_opening_m": round(sim.gripper_opening_m(), 4),
