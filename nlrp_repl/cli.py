@@ -331,8 +331,7 @@ def build_parser() -> argparse.ArgumentParser:
     sp = sub.add_parser("parse", help="show how each TEXT is understood (dependency tree and SDCs)")
     common(sp)
     sp.add_argument("--json", action="store_true", help="one JSON object per input, one per line")
-    sp.add_argument("text", nargs="*", metavar="TEXT", help="a command; '-' reads one per line from stdin")
-    sp.add_argument("--audio", nargs="+", metavar="FILE.wav", help="recognise these recordings first, in order")
+    _input_arguments(sp)
     sp.set_defaults(func=cmd_parse)
 
     sp = sub.add_parser("run", help="carry out each TEXT in order in one simulated session")
@@ -342,8 +341,7 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--snapshots", metavar="DIR", help="write camera snapshots (PNG) to DIR after each command")
     sp.add_argument("--perception", **perception)  # type: ignore[arg-type]
     sp.add_argument("--jitter", **jitter)  # type: ignore[arg-type]
-    sp.add_argument("text", nargs="*", metavar="TEXT", help="a command; '-' reads one per line from stdin")
-    sp.add_argument("--audio", nargs="+", metavar="FILE.wav", help="recognise these recordings first, in order")
+    _input_arguments(sp)
     sp.set_defaults(func=cmd_run)
 
     sp = sub.add_parser("listen", help="print what each recording says (no FILE: one utterance from the microphone)")
@@ -351,7 +349,18 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--json", action="store_true", help="one JSON object per recording: text, source, confidence")
     sp.add_argument("files", nargs="*", metavar="FILE.wav")
     sp.set_defaults(func=cmd_listen)
+    _tool_parsers(sub, common, jitter)
+    return p
 
+
+def _input_arguments(sp: argparse.ArgumentParser) -> None:
+    """What `parse` and `run` read: TEXT arguments (or standard input), recordings first."""
+    sp.add_argument("text", nargs="*", metavar="TEXT", help="a command; '-' reads one per line from stdin")
+    sp.add_argument("--audio", nargs="+", metavar="FILE.wav", help="recognise these recordings first, in order")
+
+
+def _tool_parsers(sub: Any, common: Any, jitter: dict[str, Any]) -> None:
+    """The subcommands beside the session's: train-segmenter, replay, lexicon."""
     sp = sub.add_parser("train-segmenter", help="render randomised scenes and train the perception network")
     sp.add_argument(
         "--scenes", nargs="+", metavar="SCENE", help="scenes to randomise (default: those the shipped net saw)"
@@ -371,7 +380,7 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="DIR",
         help="the only folder replayed commands (:svg, :snapshot) may write to (default: a temporary one)",
     )
-    sp.add_argument("--jitter", **jitter)  # type: ignore[arg-type]
+    sp.add_argument("--jitter", **jitter)
     sp.add_argument("files", nargs="+", metavar="FILE")
     sp.set_defaults(func=cmd_replay)
 
@@ -380,7 +389,6 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("action", choices=["list", "suggest", "teach", "forget"])
     sp.add_argument("words", nargs="*")
     sp.set_defaults(func=cmd_lexicon)
-    return p
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -159,6 +159,14 @@ def suggestion(word: str, lexicon: Any) -> tuple[str, list[str]]:
 def core_commands(session: Any, settings: Settings) -> Registry:
     """The registry of a session's console, with every command that needs only the engine."""
     reg = Registry()
+    _word_commands(reg, session)
+    _world_commands(reg, session, settings)
+    _view_commands(reg, session, settings)
+    return reg
+
+
+def _word_commands(reg: Registry, session: Any) -> None:
+    """:help, and the words: :lexicon, :teach, :forget, :suggest."""
 
     @reg.add("help", ":help", "this list")
     def _help(args: list[str]) -> CommandResult:
@@ -189,6 +197,10 @@ def core_commands(session: Any, settings: Settings) -> Registry:
         line, words = suggestion(args[0], session.lexicon)
         hint = f"; teach one with ':teach {words[0]} {args[0]}'" if words else ""
         return CommandResult(lines=(f"{line}{hint}",))
+
+
+def _world_commands(reg: Registry, session: Any, settings: Settings) -> None:
+    """The world: :scene, :objects, :perception, :reset, :undo, :snapshot."""
 
     @reg.add("scene", ":scene [NAME]", "list the scenes, or load one", 0, 1)
     def _scene(args: list[str]) -> CommandResult:
@@ -245,6 +257,10 @@ def core_commands(session: Any, settings: Settings) -> Registry:
         directory = settings.output_path("snapshots", "snapshots") if settings.write_root is not None else None
         return CommandResult(lines=tuple(f"snapshot: {p}" for p in session.take_snapshots(directory)))
 
+
+def _view_commands(reg: Registry, session: Any, settings: Settings) -> None:
+    """What the console shows: :preview, :tree, :set, :svg, :explain; and :quit."""
+
     @reg.add("preview", ":preview on|off", "show a small picture of the bird's-eye view after each command", 1, 1)
     def _preview(args: list[str]) -> CommandResult:
         settings.preview = on_off(args, ":preview")
@@ -287,5 +303,3 @@ def core_commands(session: Any, settings: Settings) -> Registry:
     @reg.add("quit", ":quit", "leave the console (taught words are already saved)")
     def _quit(args: list[str]) -> CommandResult:
         return CommandResult(lines=("bye",), quit=True)
-
-    return reg

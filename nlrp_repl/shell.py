@@ -24,14 +24,13 @@ from prompt_toolkit.key_binding import KeyBindings
 from prompt_toolkit.patch_stdout import StdoutProxy
 from rich.console import Console
 
-from nlrp_repl import views
-from nlrp_repl.commands import CommandResult
+from nlrp_repl import shell_commands, views
 from nlrp_repl.completion import LexiconCompleter, SessionCompletion
 from nlrp_repl.domain import Reply
 from nlrp_repl.engine import Session
 from nlrp_repl.errors import NlrpError
 from nlrp_repl.speech.recognizer import Heard
-from nlrp_repl.transcript import Recorder, replay
+from nlrp_repl.transcript import Recorder
 
 WORLD_COMMANDS = {"scene", "objects", "reset", "undo", "snapshot", "replay"}
 """Commands that touch the simulator, refused while the worker thread is moving the arm."""
@@ -62,7 +61,7 @@ class Shell:
         self.world: dict[str, Any] | None = None
         self.suggested = ""
         """Text put on the next prompt for the user to confirm (speech that was not certain)."""
-        self._register_shell_commands()
+        shell_commands.register(self)
         self.completion = SessionCompletion(session)
         history = FileHistory(str(history_path)) if history_path else InMemoryHistory()
         self.prompt: PromptSession[str] = PromptSession(
@@ -86,15 +85,7 @@ class Shell:
 
     def toolbar(self) -> str:
         """The bottom line: scene, what the hand holds, gripper, motion state, last result."""
-        w = self.world
-        holding = (w["holding"] or "nothing") if w else "nothing"
-        gripper = (
-            ("open" if w["gripper_opening_m"] > 0.07 else "closed" if w["gripper_opening_m"] < 0.01 else "part open")
-            if w
-            else "open"
-        )
-        scene = self.session.workspace.scene_name
-        return f" scene: {scene} │ holding: {holding} │ gripper: {gripper} │ {self.motion} │ last: {self.last}"
+        return views.toolbar_line(self.session.workspace.scene_name, self.world, self.motion, self.last)
 
     @staticmethod
     def _keys() -> KeyBindings:
@@ -286,52 +277,6 @@ class Shell:
         if self.recorder is not None and not text.startswith((":record", ":stop-recording")):
             self.recorder.add(text, None, result, None)
         return not result.quit
-
-    def _register_shell_commands(self) -> None:
-        reg = self.session.registry
-
-        @reg.add("record", ":record FILE", "record this session as a transcript (a test that replays)", 1, 1)
-        def _record(args: list[str]) -> CommandResult:
-            workspace = self.session.workspace
-            self.recorder = Recorder(
-                Path(args[0]).expanduser(), workspace.scene_name, perception=workspace.perception_name
-            )
-            return CommandResult(lines=(f"recording to {args[0]}",))
-
-        @reg.add("stop-recording", ":stop-recording", "stop recording (the transcript is saved after every command)")
-        def _stop(args: list[str]) -> CommandResult:
-            if self.recorder is None:
-                return CommandResult(lines=("not recording",))
-            path, self.recorder = self.recorder.transcript.path, None
-            return CommandResult(lines=(f"saved {path}",))
-
-        @reg.add(
-            "hear", ":hear FILE.wav", "recognise a recording (any rate, any channels) and handle it as if typed", 1, 1
-        )
-        def _hear(args: list[str]) -> CommandResult:
-            from nlrp_repl.speech.audio import read_wav
-
-            return CommandResult(data=self.session.hear(read_wav(Path(args[0]).expanduser())))
-
-        @reg.add("listen", ":listen", "say one command to the microphone (also F2); it ends at a pause")
-        def _listen(args: list[str]) -> CommandResult:
-            from nlrp_repl.speech.audio import record_utterance
-
-            self.session.recognizer  # noqa: B018 - built before listening, so the start of speech is not lost
-            self.console.print("listening... (speak; a pause ends it)", style="dim")
-            meter = views.LevelMeter(self.console.file)
-            try:
-                audio = record_utterance(on_level=meter.show)
-            finally:
-                meter.done()
-            return CommandResult(data=self.session.hear(audio))
-
-        @reg.add("replay", ":replay FILE", "replay a transcript and report any mismatch", 1, 1)
-        def _replay(args: list[str]) -> CommandResult:
-            mismatches = replay(Path(args[0]).expanduser())
-            if not mismatches:
-                return CommandResult(lines=(f"{args[0]}: replays exactly",))
-            return CommandResult(lines=tuple(str(m) for m in mismatches))
 
     def close(self) -> None:
         """Wait for (or stop) the motion, then close the simulator."""

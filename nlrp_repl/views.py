@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
@@ -177,6 +177,14 @@ class LevelMeter:
         """Clear the bar's line."""
         self.file.write("\r" + " " * (self.WIDTH + 12) + "\r")
         self.file.flush()
+
+
+def toolbar_line(scene: str, world: Mapping[str, Any] | None, motion: str, last: str) -> str:
+    """The console's bottom line: scene, what the hand holds, gripper, motion state, last result."""
+    holding = (world["holding"] or "nothing") if world else "nothing"
+    opening = world["gripper_opening_m"] if world else None
+    gripper = "open" if opening is None or opening > 0.07 else "closed" if opening < 0.01 else "part open"
+    return f" scene: {scene} │ holding: {holding} │ gripper: {gripper} │ {motion} │ last: {last}"
 
 
 def status_line(status: str, reason: str | None, changes: Sequence[str], answer: str | None = None) -> Text:
