@@ -204,10 +204,14 @@ def _world_commands(reg: Registry, session: Any, settings: Settings) -> None:
 
     @reg.add("scene", ":scene [NAME]", "list the scenes, or load one", 0, 1)
     def _scene(args: list[str]) -> CommandResult:
-        from nlrp_repl.scene import available
+        from nlrp_repl.scene import descriptions
 
         if not args:
-            return CommandResult(lines=(f"scene: {session.workspace.scene_name}; available: {', '.join(available())}",))
+            current = session.workspace.scene_name
+            listed = tuple(
+                f"{'*' if name == current else ' '} {name:10} {text}" for name, text in descriptions().items()
+            )
+            return CommandResult(lines=(f"scene: {current}; available (load one with :scene NAME):", *listed))
         session.workspace.load_scene(args[0])
         return CommandResult(lines=(f"loaded scene '{args[0]}'",))
 

@@ -99,6 +99,18 @@ def available(directory: Path = SCENES_DIR) -> list[str]:
     return sorted(p.stem for p in directory.glob("*.toml"))
 
 
+def descriptions(directory: Path = SCENES_DIR) -> dict[str, str]:
+    """Each scene's one-line description, by name (read from its file; a file that cannot be read says so)."""
+    out = {}
+    for name in available(directory):
+        try:
+            data = tomllib.loads((directory / f"{name}.toml").read_text(encoding="utf-8"))
+            out[name] = str(data.get("description", "")) or "(no description)"
+        except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
+            out[name] = f"(cannot be read: {exc})"
+    return out
+
+
 class _Checker:
     """Collects every problem of one scene file, each with the key where it is."""
 

@@ -25,11 +25,11 @@ Facts: `status`, `clause` (event and its fields; path as 0.3m / 15deg), `taught`
 apart, for the objects the input names), `tcp: x y z ±tol` [m], `moved: dx dy dz ±tol` [m] (how far the TCP
 went during this input), `joint: N angle ±tol` [deg] (a joint the input names), `yaw: angle ±tol` [deg] (the
 hand's heading, after a turn of the gripper), `gripper: open|closed|partly open` (after opening or closing
-it). What a user cares about after a task-level input is what is held and what is in or on what, so recording
-leaves out `tcp` there; the position is the point of an operational or joint one. An input may end with `[stop
-after 0.5 s]` (stop the motion after that much simulated time, as a user typing `stop` would), or start with
-`(spoken)` (the text came from speech: replay needs no audio). `:restart` starts a new session on the same
-learned words.
+it), `open: OBJECT share ±tol` (how far a drawer is open: 0 shut, 1 all the way). What a user cares about
+after a task-level input is what is held and what is in or on what, so recording leaves out `tcp` there; the
+position is the point of an operational or joint one. An input may end with `[stop after 0.5 s]` (stop the
+motion after that much simulated time, as a user typing `stop` would), or start with `(spoken)` (the text came
+from speech: replay needs no audio). `:restart` starts a new session on the same learned words.
 """
 
 from __future__ import annotations
@@ -52,7 +52,7 @@ _STOP = re.compile(r"\s*\[stop after (\d+(?:\.\d+)?) s\]\s*$")
 _STOP_MARK = "[stop after"
 FACT_KEYS = (
     "status", "clause", "taught", "reason", "answer", "holding", "in", "on", "next_to",
-    "tcp", "moved", "joint", "yaw", "gripper", "output", "error",
+    "tcp", "moved", "joint", "yaw", "gripper", "open", "output", "error",
 )  # fmt: skip
 """The facts a transcript may expect (what `facts` produces)."""
 _NUMBER = r"[+-]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?"
@@ -65,9 +65,15 @@ _NUMERIC_FACTS = {
     "moved": (re.compile(rf"{_NUMBER}\s+{_NUMBER}\s+{_NUMBER}{_TOLERANCE}"), "dx dy dz ±tolerance [m]"),
     "joint": (re.compile(rf"\d+\s+{_NUMBER}{_TOLERANCE}"), "JOINT angle ±tolerance [deg], e.g. 4 -125 ±1"),
     "yaw": (re.compile(rf"{_NUMBER}{_TOLERANCE}"), "angle ±tolerance [deg], e.g. 90 ±1"),
+    "open": (
+        re.compile(rf"\w+\s+{_NUMBER}{_TOLERANCE}"),
+        "OBJECT share ±tolerance (0 shut, 1 open), e.g. Drawer 1 ±0.05",
+    ),
 }
 _SPOKEN = "(spoken) "
 TCP_TOLERANCE_M = 0.01
+OPEN_TOLERANCE = 0.05
+"""How near a drawer's expected opening (a share of its travel) the replay must come."""
 ANGLE_TOLERANCE_DEG = 1.0
 
 
@@ -244,6 +250,9 @@ def facts(
                 out.append(("on", f"{key} {o['on']}"))
         for key in sorted(named & set(world["objects"])):
             out.extend(("next_to", f"{key} {other}") for other in world["objects"][key].get("next_to", []))
+        for key, o in world["objects"].items():
+            if "open" in o:  # an articulated thing: how far it is open
+                out.append(("open", f"{key} {o['open']:.2f} ±{OPEN_TOLERANCE:g}"))
         out.extend(_commanded(reply.parse.clauses if reply is not None else [], world))
         x, y, z = world["tcp"]["position"]
         out.append(("tcp", f"{x:.3f} {y:.3f} {z:.3f} ±{TCP_TOLERANCE_M}"))
@@ -261,15 +270,24 @@ def _commanded(clauses: Sequence[SDC], world: dict[str, Any]) -> list[tuple[str,
             out.append(("joint", f"{c.joint} {world['joints_deg'][c.joint - 1]:.1f} ±{ANGLE_TOLERANCE_DEG:g}"))
         elif c.event == "Rotate":
             out.append(("yaw", f"{math.degrees(world['tcp']['rpy'][2]):.1f} ±{ANGLE_TOLERANCE_DEG:g}"))
-        elif c.event in ("Open", "Close"):
+        elif c.event in ("Open", "Close") and not _about_a_thing(c):
             opening = world["gripper_opening_m"]
             out.append(("gripper", "closed" if opening < 0.002 else "open" if opening > 0.075 else "partly open"))
     return out
 
 
+def _about_a_thing(c: SDC) -> bool:
+    """Whether an Open or Close is of a thing on the table ("open the drawer"), not of the gripper."""
+    return c.object is not None and c.object not in ("Gripper", "Fingers")
+
+
 def recorded(reply: Reply | None, turn_facts: list[tuple[str, str]]) -> list[tuple[str, str]]:
-    """The facts worth writing down: no hand position after a task-level input (grab, put), nor a distance."""
-    task = reply is not None and bool(reply.parse.clauses) and all(c.level == "task" for c in reply.parse.clauses)
+    """The facts worth writing down: no hand position after a task-level input (grab, put), nor a distance.
+
+    Opening or closing a drawer is about the drawer too: what counts is how far it is open.
+    """
+    task = reply is not None and bool(reply.parse.clauses)
+    task = task and all(c.level == "task" or _about_a_thing(c) for c in reply.parse.clauses)  # type: ignore[union-attr]
     return [(k, v) for k, v in turn_facts if k != "moved" and not (task and k == "tcp")]
 
 
@@ -282,6 +300,8 @@ def _matches(key: str, expected: str, actual: list[str]) -> bool:
         return expected in actual or " ".join(reversed(expected.split())) in actual
     if key in ("joint", "yaw"):
         return any(_angle_matches(expected, a, joint=key == "joint") for a in actual)
+    if key == "open":
+        return any(_open_matches(expected, a) for a in actual)
     if key in ("tcp", "moved"):
         want = [float(v) for v in expected.replace("±", " ").split()]
         tol = want[3] if len(want) > 3 else TCP_TOLERANCE_M
@@ -291,6 +311,13 @@ def _matches(key: str, expected: str, actual: list[str]) -> bool:
                 return True
         return False
     return expected in actual
+
+
+def _open_matches(expected: str, actual: str) -> bool:
+    """`OBJECT share ±tol` against `OBJECT share`: the same object, the share within the tolerance."""
+    want, got = expected.replace("±", " ").split(), actual.replace("±", " ").split()
+    tolerance = float(want[2]) if len(want) > 2 else OPEN_TOLERANCE
+    return want[0] == got[0] and abs(float(got[1]) - float(want[1])) <= tolerance
 
 
 def _angle_matches(expected: str, actual: str, joint: bool) -> bool:

@@ -248,9 +248,9 @@ def test_bad_paths_for_transcripts_are_clear_messages(tmp_path: Path) -> None:
         shell, out = make_shell(tmp_path, pipe)
         shell.dispatch(f":replay {tmp_path / 'missing.nlrp'}")
         shell.dispatch(f":record {tmp_path / 'no' / 'such' / 'dir.nlrp'}")
-        shell.dispatch(":scene kitchen")
+        shell.dispatch(":scene attic")
         shell.close()
     text = out.getvalue()
     assert "error: cannot read transcript" in text and "error: cannot write transcript" in text
-    assert "no scene 'kitchen'; available: clutter, heavy, tabletop, two_cups" in text
+    assert "no scene 'attic'; available: blocks, clutter, heavy, kitchen, tabletop, two_cups" in text
     assert "internal error" not in text

@@ -227,3 +227,56 @@ def test_only_what_the_hand_may_grasp_must_fit_its_opening(tmp_path: Path) -> No
     wide.write_text(text.replace("radius = 0.09\nheight = 0.015\nfixed = true", "radius = 0.09\nheight = 0.015"))
     with pytest.raises(SceneError, match=r"objects\[1\] \(Plate\)\.radius: a 0\.180 m diameter is wider"):
         load_scene(wide)
+
+
+@pytest.fixture(scope="module")
+def kitchen(base_lexicon: Lexicon) -> Robot:
+    robot = Robot("kitchen", base_lexicon)
+    yield robot
+    robot.close()
+
+
+def test_a_shut_drawer_takes_nothing_and_gives_nothing_back(kitchen: Robot) -> None:
+    kitchen.restore(kitchen.initial)
+    before = kitchen.sim.arm_q()
+    with pytest.raises(Unreachable, match=r"the Drawer is shut: open it first \('open the drawer'\)"):
+        kitchen.plan(SDC("Place", "task", object="Block", place="Drawer", relation="In"))
+    with pytest.raises(Unreachable, match="the Drawer is shut: open it first"):
+        kitchen.plan(SDC("Grab", "task", object="Mug", place="Drawer", relation="From"))
+    kitchen.sim.set_joint("Drawer", "drawer_slide", 0.03)  # a crack: too little for the mug
+    with pytest.raises(Unreachable, match=r"open 3 cm, with room for 2 cm: too little for the Mug \(it needs 13 cm\)"):
+        kitchen.plan(SDC("Place", "task", object="Mug", place="Drawer", relation="In"))
+    assert np.allclose(kitchen.sim.arm_q(), before) and kitchen.holding is None
+
+
+@pytest.mark.slow
+def test_the_drawer_opens_and_closes_by_its_handle_and_carries_what_is_in_it(kitchen: Robot) -> None:
+    kitchen.restore(kitchen.initial)
+    opened = kitchen.execute(kitchen.plan(SDC("Open", "action", object="Drawer")))
+    assert opened.status == "done", opened.reason
+    assert kitchen.world()["objects"]["Drawer"]["open"] == pytest.approx(1.0, abs=0.05)
+    assert kitchen.plan(SDC("Open", "action", object="Drawer")).summary == "the Drawer is already open"
+    put = kitchen.execute(kitchen.plan(SDC("Place", "task", object="Block", place="Drawer", relation="In")))
+    assert put.status == "done", put.reason
+    assert kitchen.world()["objects"]["Block"]["in"] == "Drawer"
+    shut = kitchen.execute(kitchen.plan(SDC("Close", "action", object="Drawer")))
+    assert shut.status == "done", shut.reason
+    world = kitchen.world()
+    assert world["objects"]["Drawer"]["open"] == pytest.approx(0.0, abs=0.05)
+    assert world["objects"]["Block"]["in"] == "Drawer" and world["holding"] is None
+    assert kitchen.execute(kitchen.plan(SDC("Close", "action", object="Gripper"))).status == "done"  # the gripper
+
+
+def test_the_console_lists_the_scenes_one_a_line(tmp_path: Path) -> None:
+    from nlrp_repl.engine import Session
+
+    session = Session(tmp_path, scene="blocks")
+    try:
+        lines = session.registry.run(":scene").lines
+    finally:
+        session.close()
+    assert lines[0].startswith("scene: blocks; available")
+    listed = {line[2:].split()[0]: line for line in lines[1:]}
+    assert set(listed) == {"blocks", "clutter", "heavy", "kitchen", "tabletop", "two_cups"}
+    assert listed["blocks"].startswith("* ") and "six coloured 4 cm cubes" in listed["blocks"]
+    assert "a cabinet with a drawer" in listed["kitchen"]

@@ -120,15 +120,16 @@ def bowl_urdf() -> str:
 # -- the cabinet with a drawer --------------------------------------------------------------------
 # The cabinet's front faces -x (towards the robot when it stands in front of it); the drawer slides out
 # along -x on the prismatic joint "drawer_slide" (0 closed, TRAVEL_M open); its handle is the link "handle".
-DEPTH_M, WIDTH_M, HEIGHT_M_CAB = 0.25, 0.30, 0.17
+DEPTH_M, WIDTH_M, HEIGHT_M_CAB = 0.25, 0.30, 0.155
 SLAB_M = 0.015
 DRAWER_DEPTH_M, DRAWER_WIDTH_M, DRAWER_HEIGHT_M = 0.22, 0.26, 0.095
 DRAWER_WALL_M = 0.01
 DRAWER_LIFT_M = 0.017
 """The drawer's bottom above the cabinet's [m] (it rides on the bottom slab)."""
 TRAVEL_M = 0.18
-HANDLE_M = (0.04, 0.02, 0.04)
-"""The handle: a block standing out 4 cm from the drawer's front, 2 cm wide (the fingers close across it)."""
+HANDLE_M = (0.07, 0.02, 0.03)
+"""The handle: a bar standing out 7 cm from the drawer's front, 2 cm wide (the fingers close across it near its end,
+the hand clear of the cabinet's front)."""
 
 
 def _link_box(xyz: tuple[float, float, float], size: tuple[float, float, float], rgba: str) -> str:

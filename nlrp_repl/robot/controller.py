@@ -18,7 +18,18 @@ import numpy as np
 from nlrp_repl.domain import SDC, Footprint
 from nlrp_repl.errors import Unreachable, listing
 from nlrp_repl.lexicon.model import Lexicon
-from nlrp_repl.robot import carrying, containers, handover, pacing, pushing, reaching, regions, stacking, targets
+from nlrp_repl.robot import (
+    articulated,
+    carrying,
+    containers,
+    handover,
+    pacing,
+    pushing,
+    reaching,
+    regions,
+    stacking,
+    targets,
+)
 from nlrp_repl.robot import trajectory as traj
 from nlrp_repl.robot.carrying import fmt_m
 from nlrp_repl.robot.kinematics import PandaKinematics, rotation_top_down
@@ -64,6 +75,8 @@ class Release:
     tcp_m: np.ndarray
     words: str
     support: str
+    yaw_rad: float | None = None
+    """The hand's heading there, if the place needs one (a drawer: across its slide); else turns are tried."""
 
 
 def _fmt_amount_m(value: float) -> str:
@@ -112,7 +125,9 @@ class Controller:
                 reaching.reach(self, s) if s.place in self.regions else self._translate(s)
             ),
             ("operational", "Rotate"): lambda s: targets.yaw_to(self, s) if s.absolute else self._rotate(s),
-            ("task", "Grab"): self._grab,
+            ("task", "Grab"): lambda s: (
+                articulated.grab_from(self, s) if articulated.is_articulated(self, s.place) else self._grab(s)
+            ),
             ("task", "Place"): lambda s: regions.place(self, s) if s.place in self.regions else self._place(s),
             ("task", "Move"): lambda s: (
                 carrying.move_by(self, s)
@@ -124,8 +139,12 @@ class Controller:
             ("task", "Give"): lambda s: handover.give(self, s),
             ("task", "Reach"): lambda s: reaching.reach(self, s),
             ("task", "Push"): lambda s: pushing.push(self, s),
-            ("action", "Open"): self._open,
-            ("action", "Close"): self._close,
+            ("action", "Open"): lambda s: (
+                articulated.open_close(self, s, True) if articulated.is_articulated(self, s.object) else self._open(s)
+            ),
+            ("action", "Close"): lambda s: (
+                articulated.open_close(self, s, False) if articulated.is_articulated(self, s.object) else self._close(s)
+            ),
             ("action", "Home"): self._home,
             ("action", "Recover"): self._recover,
         }
@@ -566,6 +585,8 @@ class Controller:
             raise Unreachable(
                 f"cannot put the {held} {self._rel_words(relation)} the {place}; try 'on', 'in' or 'next to'"
             )
+        if articulated.is_articulated(self, place) and relation in ("In", "On", "Above"):
+            return articulated.releases_into(self, held, place, lift)  # a drawer: shut, or open enough?
         if relation in ("In", "On", "Above"):
             if relation == "In" and kind != "container":
                 relation = "On"
@@ -608,7 +629,7 @@ class Controller:
         for brushed in ((), inside) if inside else ((),):
             problem = None
             for release in releases:
-                for turn in PLACE_TURNS_RAD:
+                for turn in PLACE_TURNS_RAD if release.yaw_rad is None else articulated.turns_to(self, release.yaw_rad):
                     try:
                         return self._place_at(held, place, release, turn, brushed)
                     except Unreachable as exc:
@@ -634,7 +655,7 @@ class Controller:
         lowering = f"lowering the {held} {words}"
         # first, cheaply, whether the hand and what it holds fit there at all (most spots that fail, fail there)
         q_there = self._ik(target, rotation, q0, lowering)
-        self._check(q_there[None, :], lowering, ignore=(place or "", *brushed), load_ignore=())
+        self._check(q_there[None, :], lowering, ignore=(*articulated.walls(self, place), *brushed), load_ignore=())
         self._sits_flat(held, q_there, lowering)
         segments: list[Segment] = []
         q = q0
@@ -648,7 +669,9 @@ class Controller:
         above = np.array([target[0], target[1], carry_z])
         q_above = self._ik(above, rotation, q, f"carrying the {held} {words}")
         segments.append(self._joints_to(q, q_above, f"carrying the {held} {words}"))
-        down = self._line(q_above, target, rotation, lowering, ignore=(place or "", *brushed), load_ignore=())
+        down = self._line(
+            q_above, target, rotation, lowering, ignore=(*articulated.walls(self, place), *brushed), load_ignore=()
+        )
         down.lands = release.support
         segments.append(down)
         size = self.located.get(held) or self.sim.footprint(held)

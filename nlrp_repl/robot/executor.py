@@ -184,6 +184,8 @@ class Executor:
                     tcp_z = sim.tcp_pose()[0][2]
                     c.grasp_offset_m = float(tcp_z - sim.object_state(other).aabb_min[2])
                     break
+        elif kind == "touch" and not any(sim.fingers_touching(key)):  # a handle the hand pulls: no load it holds
+            return f"the hand lost the {key}'s handle while {seg.label}"
         elif kind == "release":
             c.holding = None
             for _ in range(int(0.3 * sim.hz)):

@@ -15,7 +15,8 @@ class Segment:
     `goal_rotation`), "gripper" (drive the fingers to `opening_m` with `force_n`).
     `q` is the sampled trajectory (one row per tick), computed and checked at plan time;
     it is recomputed from the current state when a stopped plan resumes.
-    `effect` is applied when the segment completes: "grasp:KEY", "release", "lift:KEY".
+    `effect` is applied when the segment completes: "grasp:KEY", "release", "lift:KEY", "touch:KEY" (the fingers
+    must still touch KEY: a handle the hand pulls).
     A held object that leaves the fingers during a segment that `lands` it where it goes is placed, not lost.
     """
 

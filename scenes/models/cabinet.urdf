@@ -3,7 +3,7 @@
 <robot name="cabinet">
   <link name="carcass">
     <inertial>
-      <origin xyz="0.0000 0.0000 0.0850"/>
+      <origin xyz="0.0000 0.0000 0.0775"/>
       <mass value="5.0"/>
       <inertia ixx="0.002" ixy="0" ixz="0" iyy="0.002" iyz="0" izz="0.002"/>
     </inertial>
@@ -17,40 +17,40 @@
       <geometry><box size="0.2500 0.3000 0.0150"/></geometry>
     </collision>
     <visual>
-      <origin xyz="0.0000 0.0000 0.1625"/>
+      <origin xyz="0.0000 0.0000 0.1475"/>
       <geometry><box size="0.2500 0.3000 0.0150"/></geometry>
       <material name="c0.62_0.45_0.30_1"><color rgba="0.62 0.45 0.30 1"/></material>
     </visual>
     <collision>
-      <origin xyz="0.0000 0.0000 0.1625"/>
+      <origin xyz="0.0000 0.0000 0.1475"/>
       <geometry><box size="0.2500 0.3000 0.0150"/></geometry>
     </collision>
     <visual>
-      <origin xyz="0.0000 0.1425 0.0850"/>
-      <geometry><box size="0.2500 0.0150 0.1700"/></geometry>
+      <origin xyz="0.0000 0.1425 0.0775"/>
+      <geometry><box size="0.2500 0.0150 0.1550"/></geometry>
       <material name="c0.62_0.45_0.30_1"><color rgba="0.62 0.45 0.30 1"/></material>
     </visual>
     <collision>
-      <origin xyz="0.0000 0.1425 0.0850"/>
-      <geometry><box size="0.2500 0.0150 0.1700"/></geometry>
+      <origin xyz="0.0000 0.1425 0.0775"/>
+      <geometry><box size="0.2500 0.0150 0.1550"/></geometry>
     </collision>
     <visual>
-      <origin xyz="0.0000 -0.1425 0.0850"/>
-      <geometry><box size="0.2500 0.0150 0.1700"/></geometry>
+      <origin xyz="0.0000 -0.1425 0.0775"/>
+      <geometry><box size="0.2500 0.0150 0.1550"/></geometry>
       <material name="c0.62_0.45_0.30_1"><color rgba="0.62 0.45 0.30 1"/></material>
     </visual>
     <collision>
-      <origin xyz="0.0000 -0.1425 0.0850"/>
-      <geometry><box size="0.2500 0.0150 0.1700"/></geometry>
+      <origin xyz="0.0000 -0.1425 0.0775"/>
+      <geometry><box size="0.2500 0.0150 0.1550"/></geometry>
     </collision>
     <visual>
-      <origin xyz="0.1175 0.0000 0.0850"/>
-      <geometry><box size="0.0150 0.3000 0.1700"/></geometry>
+      <origin xyz="0.1175 0.0000 0.0775"/>
+      <geometry><box size="0.0150 0.3000 0.1550"/></geometry>
       <material name="c0.62_0.45_0.30_1"><color rgba="0.62 0.45 0.30 1"/></material>
     </visual>
     <collision>
-      <origin xyz="0.1175 0.0000 0.0850"/>
-      <geometry><box size="0.0150 0.3000 0.1700"/></geometry>
+      <origin xyz="0.1175 0.0000 0.0775"/>
+      <geometry><box size="0.0150 0.3000 0.1550"/></geometry>
     </collision>
   </link>
   <link name="drawer">
@@ -107,18 +107,18 @@
   </link>
   <link name="handle">
     <inertial>
-      <origin xyz="-0.0200 0.0000 0.0000"/>
+      <origin xyz="-0.0350 0.0000 0.0000"/>
       <mass value="0.05"/>
       <inertia ixx="0.002" ixy="0" ixz="0" iyy="0.002" iyz="0" izz="0.002"/>
     </inertial>
     <visual>
-      <origin xyz="-0.0200 0.0000 0.0000"/>
-      <geometry><box size="0.0400 0.0200 0.0400"/></geometry>
+      <origin xyz="-0.0350 0.0000 0.0000"/>
+      <geometry><box size="0.0700 0.0200 0.0300"/></geometry>
       <material name="c0.25_0.25_0.28_1"><color rgba="0.25 0.25 0.28 1"/></material>
     </visual>
     <collision>
-      <origin xyz="-0.0200 0.0000 0.0000"/>
-      <geometry><box size="0.0400 0.0200 0.0400"/></geometry>
+      <origin xyz="-0.0350 0.0000 0.0000"/>
+      <geometry><box size="0.0700 0.0200 0.0300"/></geometry>
     </collision>
   </link>
   <joint name="drawer_slide" type="prismatic">
