@@ -16,8 +16,7 @@ def answer_question(reply: Reply, lexicon: Lexicon, robot: Any, eyes: Any) -> Re
 
     question = reply.parse.question
     assert question is not None
-    seen = eyes.candidates(lexicon) if question.topic not in ("chat", "abilities") else []
-    checkpoint = robot.checkpoint()  # looking may move the arm: the world goes back as it was
+    checkpoint = robot.checkpoint()  # first: looking may move the arm, and the world goes back as it was
 
     def can_reach(name: str) -> str | None:
         try:
@@ -29,7 +28,9 @@ def answer_question(reply: Reply, lexicon: Lexicon, robot: Any, eyes: Any) -> Re
     scene = robot.scene
     table = {"center": scene.table_center_xy, "half_extents": (scene.table_size[0] / 2, scene.table_size[1] / 2)}
     try:
+        seen = eyes.candidates(lexicon) if question.topic not in ("chat", "abilities") else []
         text = answer(question, lexicon, seen, robot.world(), eyes.kind_of, can_reach, table)
     finally:
         robot.restore(checkpoint)
+        robot.sim.forget(checkpoint.state_id)
     return replace(reply, status="answered", reason=None, answer=text, world=robot.world())
