@@ -7,7 +7,7 @@ import platform
 import sys
 from datetime import date
 
-SECTIONS = ["language", "lexicon", "robot", "console", "speech", "perception"]
+SECTIONS = ["language", "lexicon", "robot", "worlds", "console", "speech", "perception"]
 
 
 def main(argv: list[str]) -> int:

@@ -5,6 +5,7 @@ from __future__ import annotations
 import statistics
 import tempfile
 import time
+from collections.abc import Callable
 
 import numpy as np
 import pinocchio as pin
@@ -233,5 +234,107 @@ def run(
             f"{ok}/{n} outcomes (aim ≥ {n - n // 40}/{n})",
         )
     )
+    rows.extend(("  failed", f) for f in failures)
+    return rows
+
+
+# -- issue 15's worlds: blocks and bowls, stacking, the drawer ----------------------------------------------
+
+WORLD_SEEDS = range(1, 11)
+BOWL_PUTS = (
+    ("RedBlock", "red", "PinkBowl", "pink"),
+    ("YellowBlock", "yellow", "CyanBowl", "cyan"),
+    ("GreenBlock", "green", "WhiteBowl", "white"),
+)
+
+
+Objects = dict[str, dict[str, object]]
+
+
+def _outcome(
+    session: Session, text: str, good: Callable[[Objects], bool], what: str, where: str, tally: dict[str, list[int]]
+) -> str | None:
+    """Say `text`; count whether it was done and the world is as `good` says; why not, if not."""
+    reply = session.handle(text)
+    ok = reply.status == "done" and good(session.world()["objects"])
+    counts = tally.setdefault(what, [0, 0])
+    counts[0] += int(ok)
+    counts[1] += 1
+    return None if ok else f"{what} ({where}): '{text}': {reply.status} {reply.reason or ''}"
+
+
+def _is_in(key: str, container: str) -> Callable[[Objects], bool]:
+    return lambda o: o[key]["in"] == container
+
+
+def blocks_outcomes(home: str, perception: str, seed: int, tally: dict[str, list[int]], failures: list[str]) -> None:
+    """One jittered blocks scene: a block into each bowl, two stacked, a tower of three (each from the start)."""
+    session = Session(home, scene="blocks", perception=perception, jitter=seed)
+    where = f"blocks, jitter {seed}, {perception}"
+    checks: list[tuple[str, str, Callable[[Objects], bool]]] = [
+        ("block in a bowl", f"put the {colour} block in the {bowl_colour} bowl", _is_in(block, bowl))
+        for block, colour, bowl, bowl_colour in BOWL_PUTS
+    ]
+    checks.append(("stack two", "stack the blue block on the red block", lambda o: o["BlueBlock"]["on"] == "RedBlock"))
+    checks.append(
+        (
+            "stack three",
+            "build a tower of the red, green and blue blocks",
+            lambda o: o["GreenBlock"]["on"] == "RedBlock" and o["BlueBlock"]["on"] == "GreenBlock",
+        )
+    )
+    try:
+        for what, text, good in checks:
+            session.reset()
+            failures.extend(f for f in [_outcome(session, text, good, what, where, tally)] if f)
+    finally:
+        session.close()
+
+
+def _open_share(o: Objects) -> float:
+    return float(o["Drawer"]["open"])  # type: ignore[arg-type]
+
+
+def kitchen_outcomes(home: str, perception: str, seed: int, tally: dict[str, list[int]], failures: list[str]) -> None:
+    """One jittered kitchen: open the drawer, close it; open it and put the block in, then the mug."""
+    session = Session(home, scene="kitchen", perception=perception, jitter=seed)
+    where = f"kitchen, jitter {seed}, {perception}"
+    try:
+        for then in ("close", "put"):
+            session.reset()
+            failure = _outcome(session, "open the drawer", lambda o: _open_share(o) > 0.95, "drawer open", where, tally)
+            if failure:
+                failures.append(failure)
+                continue
+            if then == "close":
+                steps = [("drawer close", "close the drawer", lambda o: _open_share(o) < 0.05)]
+            else:
+                steps = [
+                    ("put in the drawer", "put the block in the drawer", lambda o: o["Block"]["in"] == "Drawer"),
+                    ("put in the drawer", "put the mug in the drawer", lambda o: o["Mug"]["in"] == "Drawer"),
+                ]
+            for what, text, good in steps:
+                failures.extend(f for f in [_outcome(session, text, good, what, where, tally)] if f)
+    finally:
+        session.close()
+
+
+def worlds(perception: str = "oracle", seeds: range = WORLD_SEEDS) -> list[tuple[str, str]]:
+    """Issue 15's outcomes over jittered seeds, from one perception backend ("oracle" or "net")."""
+    tally: dict[str, list[int]] = {}
+    failures: list[str] = []
+    t = time.perf_counter()
+    with tempfile.TemporaryDirectory() as home:
+        for seed in seeds:
+            blocks_outcomes(home, perception, seed, tally, failures)
+            kitchen_outcomes(home, perception, seed, tally, failures)
+    wall = time.perf_counter() - t
+    aims = {"block in a bowl": 0.98, "stack two": 0.95, "stack three": 0.90}
+    rows = []
+    for what, (ok, n) in tally.items():
+        aim = aims.get(what, 0.95)
+        mark = "" if ok >= aim * n else " (missed)"
+        rows.append((f"{what}, {perception}, {len(seeds)} jittered seeds", f"{ok}/{n}{mark} (aim ≥ {aim:.0%})"))
+    rows.append((f"worlds benchmark wall time ({perception})", f"{wall:.0f} s"))
     rows.extend(("  failed", f) for f in failures)
     return rows

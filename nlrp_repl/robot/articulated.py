@@ -44,6 +44,8 @@ CLEARANCE_M = 0.06
 HAND_HALF_M = 0.04
 """Half the hand's thickness across its fingers' closing [m]: letting go deep in a drawer, it keeps this far from
 the cabinet's front."""
+WALL_ROOM_M = 0.015
+"""What is let go near the drawer's front keeps this far from it [m] (held a little off, or swinging)."""
 FINGER_REACH_M = 0.05
 """How far beyond what they hold the fingers reach, open to let go [m]."""
 PULL_SPEED = 0.5
@@ -176,9 +178,9 @@ def releases_into(ctrl: Controller, held: str, key: str, lift_m: float) -> list[
     half = max(size.narrow_m, size.wide_m) / 2
     # along the slide: as deep in as the hand clears the cabinet's front, as far out as the drawer's front
     # allows, and between; across it, the middle, and each side if the fingers keep clear of its walls
-    deep, out = end - max(half, HAND_HALF_M) - 0.005, start + half + 0.005
+    deep, out = end - max(half, HAND_HALF_M) - 0.005, start + half + WALL_ROOM_M
     if axis[along] > 0:
-        deep, out = start + max(half, HAND_HALF_M) + 0.005, end - half - 0.005
+        deep, out = start + max(half, HAND_HALF_M) + 0.005, end - half - WALL_ROOM_M
     middle_across = (lo[across] + hi[across]) / 2
     room = (hi[across] - lo[across]) / 2 - 0.012 - half - FINGER_REACH_M
     spots = []
