@@ -90,6 +90,12 @@ def test_any_line_with_a_stop_word_is_a_stop(base_lexicon, line: str) -> None:
 @pytest.mark.parametrize("line", ["move up 2 cm", "grab the cup", "put it in the box"])
 def test_other_lines_are_not(base_lexicon, line: str) -> None:
     assert not base_lexicon.rules.contains_stop(line)
+    assert not base_lexicon.rules.holds_stop(line)
+
+
+@pytest.mark.parametrize("line", ["stand, still", "hold now on", "please stop moving", "halt!"])
+def test_a_stop_phrase_split_by_padding_or_punctuation_still_stops_the_moving_arm(base_lexicon, line: str) -> None:
+    assert base_lexicon.rules.holds_stop(line)
 
 
 @pytest.mark.slow

@@ -128,3 +128,15 @@ def test_damaged_overlay_is_a_warning_naming_file_and_line(lexicon_dir: Path) ->
     assert lexicon.lookup("grab")  # the base lexicon still loads
     s = Session(lexicon_dir)
     assert s.language.warnings and s.understand("grab the cup").parse.clauses[0].event == "Grab"
+
+
+def test_teach_and_forget_commands_take_the_words_as_given(lexicon_dir: Path) -> None:
+    s = Session(lexicon_dir)
+    refused = s.teach(["don't", "grab"])  # a word to refuse by its rule, not a sentence read as a negation
+    assert refused.status == "not_understood" and "the negation" in (refused.reason or "")
+    taught = s.teach(["tidy", "move left 5 cm then go home"])  # a whole command as the meaning: a procedure
+    assert taught.status == "taught" and taught.text == "tidy means move left 5 cm then go home"
+    assert [c.event for c in s.understand("tidy").parse.clauses] == ["Move", "Home"]
+    forgotten = s.teach(["tidy"], forgetting=True)
+    assert forgotten.status == "forgotten" and s.understand("tidy").status == "not_understood"
+    assert [r.status for r in s.history] == ["not_understood", "taught", "forgotten"]  # kept, as typed lines are
