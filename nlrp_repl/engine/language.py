@@ -64,7 +64,7 @@ class Language:
         """Whether `text` reads as something (a command, a question, a teaching), without keeping it."""
         return self.parser.parse(text, it).result.kind != "not_understood"
 
-    def teach(self, text: str, understanding: Understanding) -> tuple[Reply, str | None]:
+    def teach_sentence(self, text: str, understanding: Understanding) -> tuple[Reply, str | None]:
         """A teaching sentence applied and saved: the reply, and the word that may now be spoken (None: none)."""
         return self._learned(apply_teaching(self.overlay, self.lexicon, text, understanding))
 

@@ -61,7 +61,7 @@ class Session:
         self.snapshots = Snapshots(snapshots)
         self.clarifier = Clarifier(self.language, self.antecedent, self.workspace)
         self._runner = Runner(self.clarifier, self.workspace.undo)
-        self._hearing = Hearing(self.language, self.antecedent)
+        self._hearing = Hearing(self.language, self.antecedent, self.workspace.present)
         self.history: list[Reply] = []
         self._lock = threading.Lock()
         from nlrp_repl.commands import Settings, core_commands
@@ -81,7 +81,7 @@ class Session:
         understanding = self.language.parse(text, self.antecedent.key)
         result = understanding.result
         if result.kind == "teach":
-            return self._with_speech_note(*self.language.teach(text, understanding))
+            return self._with_speech_note(*self.language.teach_sentence(text, understanding))
         if result.kind == "not_understood":
             return Reply(text, result, "not_understood", result.reason)
         if result.kind == "negated":
