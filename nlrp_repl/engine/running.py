@@ -38,6 +38,10 @@ class Runner:
         self.procedure_rest: list[SDC] = []
         """The steps of a taught procedure after the one that was stopped: "resume" carries them out."""
 
+    def drop_rest(self) -> None:
+        """Forget the steps a stopped procedure has left (the world was reset or undone: nothing to resume)."""
+        self.procedure_rest = []
+
     def run(self, robot: Any, reply: Reply, start: int = 0, stop_cleared: bool = False) -> Reply:
         """The command carried out from clause `start`: its grounded clauses, status, reason, changes, motion time.
 

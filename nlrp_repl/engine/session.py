@@ -210,14 +210,14 @@ class Session:
 
     def reset(self) -> None:
         """Put the world back as it was when the scene was loaded."""
-        self._runner.procedure_rest = []
+        self._runner.drop_rest()
         self.workspace.reset()
 
     def undo(self) -> bool:
         """Restore the world before the last command that moved anything; False if there is none."""
         if not self.workspace.undo:
             return False
-        self._runner.procedure_rest = []  # the stopped procedure is undone, not to be resumed
+        self._runner.drop_rest()  # the stopped procedure is undone, not to be resumed
         self.robot.restore(self.workspace.undo.pop())
         return True
 
