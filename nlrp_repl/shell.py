@@ -72,7 +72,7 @@ class Shell:
             bottom_toolbar=self.toolbar,
             input=input,
             output=output,
-            editing_mode=EditingMode.VI if session.settings.editing_mode == "vi" else EditingMode.EMACS,
+            editing_mode=self._mode(),
             key_bindings=self._keys(),
         )
 
