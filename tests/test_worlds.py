@@ -243,6 +243,8 @@ def test_a_shut_drawer_takes_nothing_and_gives_nothing_back(kitchen: Robot) -> N
         kitchen.plan(SDC("Place", "task", object="Block", place="Drawer", relation="In"))
     with pytest.raises(Unreachable, match="the Drawer is shut: open it first"):
         kitchen.plan(SDC("Grab", "task", object="Mug", place="Drawer", relation="From"))
+    with pytest.raises(Unreachable, match="say 'open the drawer' or 'close the drawer'"):
+        kitchen.plan(SDC("Push", "task", object="Drawer"))  # "push the drawer"
     kitchen.sim.set_joint("Drawer", "drawer_slide", 0.03)  # a crack: too little for the mug
     with pytest.raises(Unreachable, match=r"open 3 cm, with room for 2 cm: too little for the Mug \(it needs 13 cm\)"):
         kitchen.plan(SDC("Place", "task", object="Mug", place="Drawer", relation="In"))

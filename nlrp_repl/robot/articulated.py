@@ -205,6 +205,12 @@ def turns_to(ctrl: Controller, yaw_rad: float) -> tuple[float]:
     return (turn,)
 
 
+def refuse_push(sdc: SDC) -> Plan:
+    """A drawer is opened and closed by its handle, not pushed about: say how."""
+    key = (sdc.object or "drawer").lower()
+    raise Unreachable(f"the {sdc.object} moves only along its slide: say 'open the {key}' or 'close the {key}'")
+
+
 def grab_from(ctrl: Controller, sdc: SDC) -> Plan:
     """A grab "out of the drawer": refused while the drawer is shut, else the usual grab."""
     key = sdc.place

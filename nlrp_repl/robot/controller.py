@@ -138,7 +138,9 @@ class Controller:
             ),
             ("task", "Give"): lambda s: handover.give(self, s),
             ("task", "Reach"): lambda s: reaching.reach(self, s),
-            ("task", "Push"): lambda s: pushing.push(self, s),
+            ("task", "Push"): lambda s: (
+                articulated.refuse_push(s) if articulated.is_articulated(self, s.object) else pushing.push(self, s)
+            ),
             ("action", "Open"): lambda s: (
                 articulated.open_close(self, s, True) if articulated.is_articulated(self, s.object) else self._open(s)
             ),
