@@ -1,15 +1,18 @@
-"""Lexicon scale: loading and teaching with many taught words (linear, not quadratic)."""
+"""Lexicon speed: the base files validated, and loading and teaching with many taught words (linear, not quadratic)."""
 
 from __future__ import annotations
 
 import json
+import statistics
 import tempfile
 import time
 from pathlib import Path
 
 from nlrp_repl.lexicon import LearnedOverlay, load_lexicon
+from nlrp_repl.lexicon.schema import load_base
 from nlrp_repl.lexicon.store import FILENAME, FORMAT
 from nlrp_repl.lexicon.teach import teach
+from nlrp_repl.paths import BASE_LEXICON_DIR
 
 LETTERS = "abcdefghijklmnopqrstuvwxyz"
 
@@ -57,9 +60,22 @@ def measure(n: int) -> tuple[float, float, float]:
     return load_s, times[0], max(times[1:])
 
 
+def base_load_ms(repeats: int = 20) -> float:
+    """Milliseconds to read and validate the base lexicon's files (the declared models), the median of `repeats`."""
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        load_base(BASE_LEXICON_DIR)
+        times.append(time.perf_counter() - start)
+    return statistics.median(times) * 1000
+
+
 def run() -> list[tuple[str, str]]:
-    """The figures: load and teach times at 5 k, 20 k and 50 k taught words (aim at 50 k: < 1 s, < 0.2 s)."""
-    rows = []
+    """The figures: the base files validated; load and teach times at 5 k, 20 k and 50 k taught words.
+
+    Aim at 50 k: < 1 s to load, < 0.2 s to teach.
+    """
+    rows = [("base lexicon files: read and validate", f"{base_load_ms():.1f} ms")]
     for n in (5_000, 20_000, 50_000):
         load_s, first_s, next_s = measure(n)
         rows.append(
