@@ -1,40 +1,59 @@
-"""Speech figures: word error and real-time factor with the command grammar beside the full language model
-on the same espeak-ng audio, and the share of spoken commands whose SDC equals the typed one's.
+"""Speech figures, per voice: word error, the share of spoken commands whose SDC equals the typed one's,
+the real-time factor of what runs, and the stop words (every spoken stop heard as a stop, no false stop).
 
-The commands are tests/data/spoken.txt, said in order in one session (teaching included), and the
-same lines typed in another; `evaluate` is shared with the tests.
+The commands are tests/data/speech-commands.txt (118 lines: every event, numbers and units, compounds,
+teaching, taught words and procedures, questions, prohibitions, stop words), said in order in one
+session per voice (teaching included), and the same lines typed in another.  Voices: espeak-ng (two
+accents, three speeds) and flite's four (kal16, slt, rms, awb), and two of them with noise at 20 and
+10 dB SNR.  `evaluate` is shared with the tests.  `python -m benchmarks.speech VOICE...` runs some voices.
 """
 
 from __future__ import annotations
 
+import sys
 import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
 from nlrp_repl.engine import Session
 from nlrp_repl.speech.audio import read_wav
-from nlrp_repl.speech.recognizer import GRAMMAR, Heard
-from nlrp_repl.speech.synth import say
+from nlrp_repl.speech.recognizer import Heard
+from nlrp_repl.speech.synth import Voice, say, with_noise
 
-COMMANDS_FILE = Path(__file__).resolve().parent.parent / "tests" / "data" / "spoken.txt"
+DATA = Path(__file__).resolve().parent.parent / "tests" / "data"
+COMMANDS_FILE = DATA / "speech-commands.txt"
+VOICES = [
+    ("espeak:en-us:150", None),
+    ("espeak:en-us:190", None),
+    ("espeak:en-us:120", None),
+    ("espeak:en-gb-x-rp:160", None),
+    ("flite:kal16", None),
+    ("flite:slt", None),
+    ("flite:rms", None),
+    ("flite:awb", None),
+    ("espeak:en-us:150", 20.0),
+    ("flite:slt", 20.0),
+    ("espeak:en-us:150", 10.0),
+    ("flite:slt", 10.0),
+]
+"""Each voice, and the SNR of the noise added to it [dB] (None: clean)."""
 
 
-def spoken_commands() -> list[str]:
+def spoken_commands(path: Path = COMMANDS_FILE) -> list[str]:
     """The benchmark's commands, in order."""
-    lines = COMMANDS_FILE.read_text(encoding="utf-8").splitlines()
+    lines = path.read_text(encoding="utf-8").splitlines()
     return [line.strip() for line in lines if line.strip() and not line.startswith("#")]
 
 
 @dataclass(frozen=True)
 class Result:
-    """One command: what was said, what each search heard (and how fast), and whether the SDCs agree."""
+    """One command: what was said, what was heard (and how fast), whether the SDCs agree, and its stops."""
 
     said: str
     heard: Heard
-    lm_text: str
-    grammar_s: float
-    lm_s: float
     same_sdc: bool
+    said_stop: bool
+    heard_stop: bool
 
 
 def word_errors(ref: str, hyp: str) -> int:
@@ -48,6 +67,20 @@ def word_errors(ref: str, hyp: str) -> int:
     return row[len(h)]
 
 
+SPELLINGS = {"metre": "meter", "metres": "meters", "centre": "center", "colour": "color", "grey": "gray"}
+"""British spellings and their American twins: the same spoken word (centimetres = centimeters)."""
+
+
+def normalised(text: str) -> str:
+    """A text as the recogniser writes words: lower case, no punctuation, "don't" kept whole, American spelling."""
+    words = "".join(c for c in text.lower() if c.isalnum() or c in " '").split()
+    out = []
+    for w in words:
+        stem = next((b for b in SPELLINGS if w.endswith(b)), None)
+        out.append(w[: -len(stem)] + SPELLINGS[stem] if stem else w)
+    return " ".join(out)
+
+
 def meaning(session: Session, text: str) -> dict[str, object]:
     """What the session makes of a text (teaching applied), without the text itself."""
     out = session.understand(text).parse.to_json()
@@ -58,45 +91,90 @@ def meaning(session: Session, text: str) -> dict[str, object]:
     return out
 
 
-def evaluate(commands: list[str], workdir: Path) -> list[Result]:
-    """Say each command, recognise it, and compare the meaning with the typed command's (in order)."""
+def is_stop(session: Session, text: str) -> bool:
+    """Whether a line stops a moving arm: a stop on its own, or a stop word anywhere in it."""
+    return session.lexicon.rules.holds_stop(text)
+
+
+def evaluate(
+    commands: list[str], workdir: Path, voice: str = "espeak:en-us:150", snr: float | None = None
+) -> list[Result]:
+    """Say each command in one voice, recognise it, and compare the meaning with the typed command's (in order)."""
+    v = Voice.parse(voice)
     typed, spoken = Session(workdir / "typed"), Session(workdir / "spoken")
-    recognizer = spoken.recognizer
     results = []
     for n, said in enumerate(commands):
-        audio = read_wav(say(said, workdir / f"{n:02d}.wav"))
+        audio = read_wav(say(said, workdir / f"{n:03d}.wav", v))
+        if snr is not None:
+            audio = with_noise(audio, snr, seed=n)
         heard = spoken.hear(audio)
-        grammar = recognizer.decode(audio, GRAMMAR)
-        lm = recognizer.decode(audio, recognizer.lm_search)
         same = meaning(spoken, heard.text) == meaning(typed, said)
-        results.append(Result(said, heard, lm.text, grammar.seconds, lm.seconds, same))
+        results.append(Result(said, heard, same, is_stop(typed, said), is_stop(spoken, heard.text)))
     return results
 
 
-def run() -> list[tuple[str, str]]:
-    commands = spoken_commands()
-    with tempfile.TemporaryDirectory(prefix="nlrp-speech-") as tmp:
-        results = evaluate(commands, Path(tmp))
-    words = sum(len(r.said.split()) for r in results)
+@dataclass(frozen=True)
+class Figures:
+    """One voice's figures."""
+
+    wer: float
+    same: int
+    rtf: float
+    fallback: int
+    stops_heard: int
+    stops_said: int
+    false_stops: int
+    misses: list[str]
+
+
+def figures(results: list[Result]) -> Figures:
+    """WER, SDC-as-typed, RTF (decoding only), fallbacks and stop figures of one voice's results."""
+    words = sum(len(normalised(r.said).split()) for r in results)
+    errors = sum(word_errors(normalised(r.said), normalised(r.heard.text)) for r in results)
     audio_s = sum(r.heard.seconds for r in results)
-    wer_grammar = sum(word_errors(r.said, r.heard.text) for r in results) / words
-    wer_lm = sum(word_errors(r.said, r.lm_text) for r in results) / words
-    rtf_grammar = sum(r.grammar_s for r in results) / audio_s
-    rtf_lm = sum(r.lm_s for r in results) / audio_s
-    rtf_both = sum(r.heard.decode_s for r in results) / audio_s
-    same = sum(r.same_sdc for r in results)
-    misses = [f"'{r.said}' -> '{r.heard.text}'" for r in results if not r.same_sdc]
-    return [
-        ("spoken commands (espeak-ng en-us, 150 wpm)", f"{len(results)}, {words} words, {audio_s:.1f} s of audio"),
-        ("WER, command grammar (aim <= 8 %)", f"{100 * wer_grammar:.1f} %"),
-        ("WER, full language model alone", f"{100 * wer_lm:.1f} %  ({wer_lm / max(wer_grammar, 1e-9):.1f}x)"),
-        ("RTF, command grammar search (aim <= 0.05)", f"{rtf_grammar:.3f}"),
-        ("RTF, language model search", f"{rtf_lm:.3f}"),
-        ("RTF, both (what the console runs)", f"{rtf_both:.3f}"),
+    return Figures(
+        wer=errors / words,
+        same=sum(r.same_sdc for r in results),
+        rtf=sum(r.heard.decode_s for r in results) / audio_s,
+        fallback=sum(r.heard.source != "grammar" for r in results),
+        stops_heard=sum(r.said_stop and r.heard_stop for r in results),
+        stops_said=sum(r.said_stop for r in results),
+        false_stops=sum(r.heard_stop and not r.said_stop for r in results),
+        misses=[f"'{r.said}' -> '{r.heard.text}'" for r in results if not r.same_sdc],
+    )
+
+
+def run(voices: list[tuple[str, float | None]] = VOICES) -> list[tuple[str, str]]:
+    commands = spoken_commands()
+    rows: list[tuple[str, str]] = [("commands", f"{len(commands)} ({COMMANDS_FILE.name}), in {len(voices)} voices")]
+    total: list[Result] = []
+    for voice, snr in voices:
+        with tempfile.TemporaryDirectory(prefix="nlrp-speech-") as tmp:
+            results = evaluate(commands, Path(tmp), voice, snr)
+        total.extend(results)
+        f = figures(results)
+        label = voice + (f" +noise {snr:g} dB" if snr is not None else "")
+        rows.append(
+            (
+                label,
+                f"WER {100 * f.wer:.1f} %, SDC {f.same}/{len(results)} = {100 * f.same / len(results):.0f} %, "
+                f"RTF {f.rtf:.3f}, full LM used {f.fallback}, stops {f.stops_heard}/{f.stops_said}, "
+                f"false stops {f.false_stops}",
+            )
+        )
+        rows.append(("  misses", "; ".join(f.misses) or "none"))
+    f = figures(total)
+    rows.append(
         (
-            "heard by the grammar / by the LM",
-            f"{sum(r.heard.certain for r in results)} / {sum(not r.heard.certain for r in results)}",
-        ),
-        ("SDC from speech = SDC typed (aim >= 90 %)", f"{same}/{len(results)} = {100 * same / len(results):.0f} %"),
-        ("  misses", "; ".join(misses) or "none"),
-    ]
+            "all voices (aims: WER <= 8 %, SDC >= 90 %, RTF <= 0.05, every stop, no false stop)",
+            f"WER {100 * f.wer:.1f} %, SDC {f.same}/{len(total)} = {100 * f.same / len(total):.1f} %, RTF {f.rtf:.3f}, "
+            f"stops {f.stops_heard}/{f.stops_said}, false stops {f.false_stops}",
+        )
+    )
+    return rows
+
+
+if __name__ == "__main__":
+    chosen = [(a.split("@")[0], float(a.split("@")[1]) if "@" in a else None) for a in sys.argv[1:]]
+    for label, value in run(chosen or VOICES):
+        print(f"{label:42} {value}")

@@ -182,9 +182,9 @@ def test_procedures_complete_and_are_speakable(session: Session) -> None:
     from nlrp_repl.speech.grammar import sentences
 
     assert {"wiggle", "stash"} <= set(completion_words(session.lexicon, [], []))
-    said = sentences(session.lexicon, n=50)
-    assert "wiggle" in said and "wiggle twice" in said
-    assert any(s.startswith("stash ") and "means" not in s for s in said)
+    said = sentences(session.lexicon, n=2000)
+    assert any(s.split()[0] == "wiggle" and "means" not in s for s in said)  # "wiggle", "wiggle twice" ...
+    assert any(s.startswith("stash the ") and "means" not in s for s in said)  # it takes an object
 
 
 def test_nlrp_parse_and_lexicon_list_from_the_shell(tmp_path: Path) -> None:
@@ -337,9 +337,9 @@ def test_a_procedure_can_be_spoken_once_taught(tmp_path: Path) -> None:
     if not espeak_available():
         pytest.skip("espeak-ng makes the test speech: run ./dev start")
     session = Session(tmp_path / "lex")
-    before = session.recognizer.grammar.sentences
+    assert "\tstash the\t" not in session.recognizer.grammar.arpa  # a teachable word: "stash means ..." only
     assert session.understand(STASH).status == "taught"
-    assert session.recognizer.grammar.sentences > before  # regenerated, with sentences that use the procedure
+    assert "\tstash the\t" in session.recognizer.grammar.arpa  # regenerated, with lines that use the procedure
     heard = session.hear(read_wav(say("stash the bottle", tmp_path / "stash.wav")))
     assert heard.text == "stash the bottle" and heard.certain
     clauses = session.understand(heard.text).parse.clauses

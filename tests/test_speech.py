@@ -14,9 +14,11 @@ import pytest
 from nlrp_repl.errors import SpeechError
 from nlrp_repl.lexicon import LearnedOverlay
 from nlrp_repl.lexicon.teach import teach
+from nlrp_repl.nlu import Parser
 from nlrp_repl.speech import audio
-from nlrp_repl.speech.grammar import build, sentences, trigram_arpa
+from nlrp_repl.speech.grammar import build, parse_pattern, sentences, trigram_arpa
 from nlrp_repl.speech.pronounce import letter_rules, pronounce
+from nlrp_repl.speech.synth import Voice, with_noise
 
 
 def write_wav(path: Path, samples: np.ndarray, rate: int, width: int = 2) -> None:
@@ -89,6 +91,41 @@ def test_grammar_covers_the_lexicon_and_taught_words(tmp_path: Path, base_lexico
     after = build(taught)
     assert "zorblax" in after.words
     assert any(s.startswith("zorblax ") for s in sentences(taught, n=200))
+
+
+def test_lines_drawn_from_the_skeletons_are_commands_the_parser_understands(base_lexicon) -> None:
+    parser = Parser(base_lexicon)
+    lines = sentences(base_lexicon, n=300, seed=3)
+    kinds = [parser.parse(line, "Cup").result.kind for line in lines]  # "it" is the cup
+    understood = sum(k != "not_understood" for k in kinds)
+    # the skeletons are the command model: what it expects to hear should be what the language core reads
+    # (277 of 300 on 2026-12-17; what it refuses are rare mixes: "point towards between me", "grab there")
+    assert understood >= 0.85 * len(lines), [ln for ln, k in zip(lines, kinds, strict=True) if k == "not_understood"]
+    assert {"command", "teach", "question", "negated"} <= set(kinds)
+
+
+def test_speech_patterns_name_what_is_wrong() -> None:
+    assert parse_pattern("2* {Grab} [the] (cup | <thing>)") == (
+        2.0,
+        [("class", "Grab"), ("opt", ["the"]), ("alt", [["cup"], [("rule", "thing")]])],
+    )
+    with pytest.raises(SpeechError, match=r"'\[' is never closed"):
+        parse_pattern("{Grab} [the cup")
+    with pytest.raises(SpeechError, match="unexpected '5'"):
+        parse_pattern("move 5% up")
+
+
+def test_voices_and_noise_for_test_speech() -> None:
+    assert Voice.parse("espeak:en-us:180") == Voice("espeak", "en-us", 180)
+    assert str(Voice.parse("flite:slt")) == "flite:slt"
+    for bad, why in [("slt", "engine:name"), ("say:en", "engine:name"), ("espeak:en-us:fast", "words per minute")]:
+        with pytest.raises(SpeechError, match=why):
+            Voice.parse(bad)
+    speech = (8000 * np.sin(np.arange(16000) / 5.0)).astype(np.int16)
+    noisy = with_noise(speech, 10.0, seed=1)
+    snr = 10 * np.log10(np.mean(speech.astype(float) ** 2) / np.mean((noisy.astype(float) - speech) ** 2))
+    assert snr == pytest.approx(10.0, abs=0.5)
+    assert np.array_equal(noisy, with_noise(speech, 10.0, seed=1))  # seeded: the same file decodes the same way
 
 
 def test_the_trigram_model_is_a_valid_backoff_model() -> None:

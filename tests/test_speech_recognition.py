@@ -14,11 +14,11 @@ from prompt_toolkit.input import create_pipe_input
 from prompt_toolkit.output import DummyOutput
 from rich.console import Console
 
-from benchmarks.speech import evaluate, spoken_commands
+from benchmarks.speech import DATA, evaluate, is_stop, spoken_commands
 from nlrp_repl.engine import Session
 from nlrp_repl.shell import Shell
 from nlrp_repl.speech.audio import read_wav
-from nlrp_repl.speech.synth import espeak_available, say
+from nlrp_repl.speech.synth import Voice, espeak_available, say
 from nlrp_repl.transcript import parse, replay
 
 pytestmark = [
@@ -41,13 +41,14 @@ def nlrp(*args: str) -> subprocess.CompletedProcess[str]:
 
 
 def test_forty_spoken_commands_mostly_mean_what_was_typed(tmp_path: Path) -> None:
-    commands = spoken_commands()
+    commands = spoken_commands(DATA / "spoken.txt")
     assert len(commands) >= 40
-    results = evaluate(commands, tmp_path)
+    results = evaluate(commands, tmp_path, "flite:slt")
     same = sum(r.same_sdc for r in results)
-    # measured 31/40 (78 %) on espeak-ng; the aim is 90 % (see README): fail on a real regression
-    assert same >= 0.6 * len(results), [(r.said, r.heard.text) for r in results if not r.same_sdc]
+    # the benchmark's figures per voice are in the README (the aim is 90 %): fail on a real regression
+    assert same >= 0.7 * len(results), [(r.said, r.heard.text) for r in results if not r.same_sdc]
     assert all(r.heard.text for r in results)
+    assert sum(r.heard.source == "grammar" for r in results) >= 0.9 * len(results)  # decoded once, as a rule
 
 
 def test_parse_audio_prints_the_typed_json_plus_what_was_heard(tmp_path: Path, spoken: dict[str, Path]) -> None:
@@ -137,3 +138,15 @@ def test_uncertain_speech_waits_on_the_prompt_for_a_yes(tmp_path: Path) -> None:
         pipe.send_text("\r\x04")  # Enter accepts the suggested text
         shell.run()
     assert "not sure" in out.getvalue() and "TCP moved 0.020 m up" in out.getvalue()
+
+
+@pytest.mark.parametrize("voice", ["flite:slt", "flite:kal16"])
+def test_spoken_stops_are_heard_as_stops_and_nothing_else_is(tmp_path: Path, voice: str) -> None:
+    session = Session(tmp_path / "lex")
+    said = {"stop": True, "halt": True, "freeze": True, "please stop": True, "stop the arm": True}
+    said |= {"move up ten centimetres": False, "pick up the cup": False, "open the gripper": False, "go home": False}
+    heard = {}
+    for n, text in enumerate(said):
+        h = session.hear(read_wav(say(text, tmp_path / f"{n}.wav", Voice.parse(voice))))
+        heard[text] = (h.text, is_stop(session, h.text))
+    assert {t: s for t, (_, s) in heard.items()} == said, heard

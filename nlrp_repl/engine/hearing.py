@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import threading
+from collections.abc import Callable
 from dataclasses import replace
 from typing import Any
 
@@ -13,9 +14,11 @@ from nlrp_repl.lexicon import Lexicon
 class Hearing:
     """The speech recogniser of one session, and the texts it hears that the parser understands."""
 
-    def __init__(self, language: Language, antecedent: Antecedent) -> None:
+    def __init__(self, language: Language, antecedent: Antecedent, present: Callable[[], tuple[str, ...]]) -> None:
         self.language = language
         self.antecedent = antecedent
+        self.present = present
+        """The lexicon keys of the scene's objects: the command model expects these more than other objects."""
         self._recognizer: Any = None
         self._lock = threading.RLock()
 
@@ -26,28 +29,32 @@ class Hearing:
             if self._recognizer is None:
                 from nlrp_repl.speech import Recognizer
 
-                self._recognizer = Recognizer(self.language.lexicon)
+                self._recognizer = Recognizer(self.language.lexicon, present=self.present())
                 self.language.listeners.append(self._lexicon_changed)
             return self._recognizer
 
     def _lexicon_changed(self, lexicon: Lexicon) -> None:
         with self._lock:
-            self._recognizer.update(lexicon)
+            self._recognizer.update(lexicon, self.present())
 
     def hear(self, audio: Any) -> Any:
         """The text of one utterance (16 kHz mono int16): a `speech.Heard`; nothing is understood or done.
 
-        The recogniser proposes, the language core disposes: of the command grammar's best texts, the
-        first that the parser understands is taken ("go go" is no command; "go go home" is).
+        The recogniser proposes, the language core disposes: of the command model's best texts, the
+        first that the parser understands is taken ("go go" is no command; "go go home" is).  When
+        none is (or no path fits), the utterance is decoded again with the full language model, and
+        that text comes back marked less certain.
         """
         recognizer = self.recognizer
         with self._lock:
+            if recognizer.present != self.present():  # another scene: expect its objects
+                recognizer.update(self.language.lexicon, self.present())
             heard = recognizer.recognize(audio)
-        if heard.certain:
-            for option in (heard.text, *heard.alternatives):
-                if self.language.understands(option, self.antecedent.key):
-                    return replace(heard, text=option)
-        return heard
+        for option in (heard.text, *heard.alternatives) if heard.certain else ():
+            if self.language.understands(option, self.antecedent.key):
+                return replace(heard, text=option)
+        with self._lock:
+            return recognizer.free(audio, heard)
 
     def speakable_note(self, word: str | None) -> tuple[str, ...]:
         """Once speech is in use: whether a taught word can be said, and how its pronunciation was found."""

@@ -61,7 +61,7 @@ class Session:
         self.snapshots = Snapshots(snapshots)
         self.clarifier = Clarifier(self.language, self.antecedent, self.workspace)
         self._runner = Runner(self.clarifier, self.workspace.undo)
-        self._hearing = Hearing(self.language, self.antecedent)
+        self._hearing = Hearing(self.language, self.antecedent, self.workspace.present)
         self.history: list[Reply] = []
         self._lock = threading.Lock()
         from nlrp_repl.commands import Settings, core_commands

@@ -85,6 +85,12 @@ class Workspace:
         self.robot.restore(self.robot.initial)
         self.undo.forget_all(self.robot.sim)
 
+    def present(self) -> tuple[str, ...]:
+        """The lexicon keys of the objects the scene file puts on the table (what a person is likely to name)."""
+        from nlrp_repl.scene import load_scene
+
+        return tuple(dict.fromkeys(o.of for o in load_scene(self.scene_name).objects))
+
     def kind_of(self, name: str) -> str:
         """The lexicon key of a scene object ("RedCup" is a "Cup"); other names are their own."""
         return self._eyes.kind_of(name) if self._built is not None else name

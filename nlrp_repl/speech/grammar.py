@@ -1,17 +1,24 @@
-"""The recogniser's command grammar, generated from one lexicon snapshot (regenerated after teaching).
+"""The recogniser's command model, generated from one lexicon snapshot (regenerated after teaching).
 
-The grammar is the language core's templates — events with their objects, places, paths (numbers
-as people say them, and units), compounds joined by split words, teaching ("yank means grab") and
-forgetting — expanded into sentences and compiled into a closed-vocabulary trigram model (ARPA).
+Sentence skeletons (lexicon/speech.toml `[rules]` and `[sentences]`) over classes of the lexicon's
+words — an event's words, objects, directions, relations, units, numbers as people say them, taught
+words and procedures — say what a command sounds like.  A line is  [filler] [manner] clause [manner]
+with clauses joined by split words, or one sentence of `[sentences]` (teaching, questions); a
+prohibition word may lead a clause ("don't open the gripper").  Lines drawn from the skeletons (each
+alternative, class member and optional part by its probability) train a closed-vocabulary trigram
+model (ARPA) that pocketsphinx searches.
 
-Why not JSGF: compiled to a finite-state grammar by pocketsphinx, the full lexicon's JSGF (hundreds
-of phrases in chains of optional parts) makes its null-transition closure blow up, and decoding one
-utterance did not finish in minutes.  A trigram over the same sentences keeps the vocabulary and
-word order just as closed, and decodes in a fraction of real time.
+Why not a finite-state grammar: built straight from these skeletons (no JSGF, null arcs removed), the
+whole lexicon's grammar held 78 000 arcs, and pocketsphinx's FSG search, which builds a lexicon tree
+per state with cross-word contexts, took 30-60 s to decode 2 s of speech (and JSGF blew up in its
+null-transition closure before that).  The n-gram search shares one lexicon tree among all words and
+decodes in a fraction of real time; the trigram keeps the vocabulary closed and the skeletons' word
+order, and a class grows the model by its words, not by the places it is used in.
 """
 
 from __future__ import annotations
 
+import itertools
 import math
 import random
 import re
@@ -19,20 +26,35 @@ import tomllib
 from collections import Counter, defaultdict
 from collections.abc import Iterable
 from dataclasses import dataclass
+from typing import Any
 
+from nlrp_repl.errors import SpeechError
 from nlrp_repl.lexicon.model import Entry, Lexicon
 from nlrp_repl.lexicon.procedures import takes_object
 from nlrp_repl.numberwords import TENS, UNITS
 from nlrp_repl.paths import BASE_LEXICON_DIR
 
 _SPOKEN = re.compile(r"^[a-z][a-z' ]*$")
-SENTENCES = 30000
+_TOKEN = re.compile(r"\d+\*|\[|\]|\(|\)|\||<\w+>|\{\w+\}|[a-z']+|\S")
+SKIP = 0.5
+"""The probability of leaving out an optional part."""
+COMPOUND = 0.25
+"""The probability that another clause follows one."""
+SENTENCE_SHARE = 0.15
+"""The share of the sentences of `[sentences]` (teaching, questions) beside commands."""
+PRESENT = 8.0
+"""How much more often a person names an object the scene holds than one it does not."""
+FILLER, MANNER, PROHIBITION = 0.15, 0.08, 0.04
+"""The probabilities of a filler before a clause, of a manner word before or after one, of a prohibition."""
+
+SENTENCES = 12000
+"""Lines drawn to train the trigram."""
 DISCOUNT = 0.5
 
 
 @dataclass(frozen=True)
 class Grammar:
-    """The generated sentences' trigram model (ARPA text) and its vocabulary."""
+    """The command model: the trigram model's ARPA text, its vocabulary, and how many lines trained it."""
 
     arpa: str
     words: frozenset[str]
@@ -49,174 +71,250 @@ def speakable(phrases: Iterable[str]) -> list[str]:
     return out
 
 
-def speech_settings() -> dict[str, list[str]]:
-    """lexicon/speech.toml: teachable words and spoken fillers."""
+def speech_settings() -> dict[str, Any]:
+    """lexicon/speech.toml: teachable words, spoken fillers and the command model's rules and sentences."""
     with (BASE_LEXICON_DIR / "speech.toml").open("rb") as fp:
-        data = tomllib.load(fp)
-    return {"teachable": list(data.get("teachable", [])), "fillers": list(data.get("fillers", []))}
+        return tomllib.load(fp)
 
 
-def spoken_number(rng: random.Random, low: int = 1, high: int = 99) -> str:
-    """A number as people say it: "thirty", "twenty five", "minus fifteen", "one point five", "half a"."""
-    n = rng.randint(low, high)
-    units = {v: k for k, v in UNITS.items() if k != "oh"}
-    tens = {v: k for k, v in TENS.items() if k != "fourty"}
-
-    def say(k: int) -> str:
-        if k < 20:
-            return units[k]
-        if k % 10 == 0:
-            return tens[k]
-        return f"{tens[k // 10 * 10]} {units[k % 10]}"
-
-    words = say(n) if n < 100 else f"one hundred and {say(n - 100)}" if n > 100 else "one hundred"
-    kind = rng.random()
-    if kind < 0.08:
-        return f"{units[rng.randint(1, 9)]} point {units[rng.randint(0, 9)]}"
-    if kind < 0.12:
-        return rng.choice(["half a", "a quarter of a", "a", "one and a half", "two and a half"])
-    return words
+def number_words(table: dict[str, int], *left_out: str) -> list[str]:
+    """A number-word table's words in the order of their values ("zero" ... "nineteen"; "twenty" ... "ninety")."""
+    return [w for w, _ in sorted(table.items(), key=lambda kv: kv[1]) if w not in left_out]
 
 
-Words = list[list[str]]
-"""A category's entries, each its speakable words with the common one first."""
+Members = list[tuple[str, float]]
+"""A class: its phrases and their probabilities (summing to 1)."""
 
 
-class _Templates:
-    """Sentence templates over the lexicon's categories."""
+def _members(entries: Iterable[list[str]], first: Iterable[str] = (), weights: Iterable[float] = ()) -> Members:
+    """A class's words and their probabilities, from its entries' words.
 
-    def __init__(self, lexicon: Lexicon, related: Iterable[str], rng: random.Random) -> None:
-        settings = speech_settings()
-        self.rng = rng
-        objects = lexicon.category("objects")
-        events = lexicon.category("events")
-
-        def entries(values: Iterable[Entry]) -> Words:
-            return [ws for ws in (speakable(e.words) for e in values) if ws]
-
-        def of_kind(*kinds: str) -> Words:
-            return entries(e for e in objects.values() if e.get("kind") in kinds)
-
-        units = lexicon.category("units")
-        self.by_event = {key: speakable(e.words) for key, e in events.items()}
-        self.things = of_kind("scene", "container")
-        self.places = of_kind("scene", "container", "surface")
-        self.parts = of_kind("robot")
-        self.joints = [[w for w in ws if w not in ("joint", "axis", "motor", "servo")] for ws in of_kind("joint")]
-        self.joints = [ws for ws in self.joints if ws]
-        self.directions = entries(lexicon.category("directions").values())
-        self.attributes = entries(lexicon.category("attributes").values())
-        self.relations = entries(lexicon.category("relations").values())
-        self.lengths = entries(e for e in units.values() if e.get("quantity") == "length")
-        self.angles = entries(e for e in units.values() if e.get("quantity") == "angle")
-        self.vague = [speakable(lexicon.vague.get("words", []))]
-        self.split = [speakable([*lexicon.triggers.split, *lexicon.triggers.reverse])]
-        self.learn = [speakable(lexicon.triggers.learn)]
-        self.fillers = [speakable(settings["fillers"])]
-        self.anaphora = [speakable(lexicon.triggers.anaphora)]
-        self.known = speakable(lexicon.all_words())
-        self.new = speakable([*settings["teachable"], *(lw.word for lw in lexicon.learned), *related])
-
-    def pick(self, words: Words) -> str:
-        """An entry at random, then one of its words, the first (common) ones far more often."""
-        options = self.rng.choice(words) if words else []
-        if not options:
-            return ""
-        weights = [1.0 / (i + 1) for i in range(len(options))]
-        return self.rng.choices(options, weights)[0]
-
-    def event(self, *keys: str) -> str:
-        return self.pick([self.by_event[k] for k in keys if self.by_event.get(k)])
-
-    def det(self) -> str:
-        return self.rng.choices(["the", "a", "that", "this", "my", "your"], [12, 2, 1, 1, 1, 1])[0]
-
-    def thing(self) -> str:
-        r = self.rng.random()
-        if r < 0.15:
-            return self.pick(self.anaphora)
-        if r < 0.3:  # "the red cup", "the other one"
-            return f"the {self.pick(self.attributes)} {self.pick(self.things) if self.rng.random() < 0.7 else 'one'}"
-        if r < 0.35:  # "the cup on the left"
-            return f"the {self.pick(self.things)} on the {self.rng.choice(['left', 'right'])}"
-        return f"{self.det()} {self.pick(self.things)}"
-
-    def length(self) -> str:
-        if self.rng.random() < 0.15:
-            return self.pick(self.vague)
-        return f"{spoken_number(self.rng)} {self.pick(self.lengths)}"
-
-    def angle(self) -> str:
-        sign = "minus " if self.rng.random() < 0.2 else ""
-        return f"{sign}{spoken_number(self.rng, 1, 180)} {self.pick(self.angles)}"
-
-    def clause(self) -> str:
-        r = self.rng.random()
-        by = "by " if self.rng.random() < 0.4 else ""
-        if r < 0.16:
-            return f"{self.event('Grab')} {self.thing()}"
-        if r < 0.32:
-            where = f"{self.pick(self.relations)} {self.det()} {self.pick(self.places)}"
-            return f"{self.event('Place', 'Move')} {self.thing()} {where}"
-        if r < 0.48:
-            part = f"the {self.pick(self.parts)} " if self.rng.random() < 0.3 else ""
-            if self.rng.random() < 0.5:
-                return f"{self.event('Move')} {part}{self.pick(self.directions)} {by}{self.length()}"
-            return f"{self.event('Move')} {part}{by}{self.length()} {self.pick(self.directions)}"
-        if r < 0.62:
-            joint = (
-                f"joint {spoken_number(self.rng, 1, 7)}" if self.rng.random() < 0.6 else f"the {self.pick(self.joints)}"
-            )
-            return f"{self.event('Move', 'Rotate')} {joint} {by}{self.angle()}"
-        if r < 0.68:
-            return f"{self.event('Rotate')} the {self.pick(self.parts)} {self.pick(self.directions)} {by}{self.angle()}"
-        if r < 0.74:
-            return f"{self.pick(self.directions)} {self.length()}"
-        if r < 0.8:
-            return f"{self.event('Move', 'Place')} {self.thing()} {self.pick(self.directions)}"
-        if r < 0.88:
-            return f"{self.event('Open', 'Close')} the {self.pick(self.parts)}"
-        return self.event("Stop", "Start", "Recover", "Home", "Open", "Close")
-
-    def sentence(self) -> str:
-        r = self.rng.random()
-        if r < 0.06:
-            return f"{self.rng.choice(self.new)} {self.pick(self.learn)} {self.rng.choice(self.known)}"
-        if r < 0.08:
-            return f"forget {self.rng.choice(self.new)}"
-        parts = [self.clause()]
-        while self.rng.random() < 0.3 and len(parts) < 4:
-            parts.append(f"{self.pick(self.split)} {self.clause()}")
-        text = " ".join(parts)
-        if self.rng.random() < 0.2:
-            text = f"{self.pick(self.fillers)} {text}"
-        return " ".join(text.split())
+    Entries are equally likely (or as `weights` says); within one, its common (first) words far more
+    likely than the rest.  Phrases in `first` (taught words) weigh as an entry's first word.
+    """
+    taught = set(first)
+    out: dict[str, float] = {}
+    groups = list(entries)
+    given = list(weights)
+    for ws, weight in zip(groups, given + [1.0] * (len(groups) - len(given)), strict=True):
+        share = [1.0 if w in taught else 1.0 / (i + 1) for i, w in enumerate(ws)]
+        for w, s in zip(ws, share, strict=True):
+            out[w] = out.get(w, 0.0) + weight * s / sum(share)
+    total = sum(out.values()) or 1.0
+    return [(w, p / total) for w, p in out.items()]
 
 
-def sentences(lexicon: Lexicon, related: Iterable[str] = (), n: int = SENTENCES, seed: int = 0) -> list[str]:
-    """Commands generated from the lexicon's templates (reproducible from the seed)."""
-    templates = _Templates(lexicon, related, random.Random(seed))
-    out = [templates.sentence() for _ in range(n)]
-    # every word of every category, and every teachable word, at least once, so each one is speakable
-    out.extend(templates.known)
-    out.extend(f"{w} means grab" for w in templates.new)
-    for word, lw in lexicon.procedures.items():  # a taught procedure is said like a verb: alone, repeated, on a thing
-        used = [f"{word} {templates.thing()}" for _ in range(5)] if takes_object(lw.steps) else [word, f"{word} twice"]
-        out.extend([*used, f"{used[0]} slowly", f"{templates.clause()} then {used[-1]}", f"forget {word}"])
+def classes(lexicon: Lexicon, related: Iterable[str] = (), present: Iterable[str] = ()) -> dict[str, Members]:
+    """Every `{class}` the patterns may name, from one lexicon snapshot.
+
+    The objects `present` (lexicon keys of what the scene holds) are PRESENT times as likely as others.
+    """
+    settings = speech_settings()
+    taught = {w for lw in lexicon.learned for w in speakable([lw.word])}
+
+    def entries(values: Iterable[Entry]) -> list[list[str]]:
+        return [speakable(e.words) for e in values]
+
+    def of_kind(*kinds: str) -> list[list[str]]:
+        return entries(e for e in lexicon.category("objects").values() if e.get("kind") in kinds)
+
+    here = set(present)
+    objects = [e for e in lexicon.category("objects").values() if e.get("kind") in ("scene", "container", "surface")]
+
+    units = lexicon.category("units").values()
+    t = lexicon.triggers
+    generic = {"joint", "axis", "motor", "servo"}
+    procedures = lexicon.procedures
+    out = {
+        "object": _members(entries(objects), taught, [PRESENT if e.key in here else 1.0 for e in objects]),
+        "part": _members(of_kind("robot"), taught),
+        "joint": _members([[w for w in ws if w not in generic] for ws in of_kind("joint")]),
+        "direction": _members(entries(lexicon.category("directions").values()), taught),
+        "relation": _members(entries(lexicon.category("relations").values()), taught),
+        "region": _members(entries(lexicon.category("regions").values()), taught),
+        "attribute": _members(entries(lexicon.category("attributes").values()), taught),
+        "length_unit": _members(entries(u for u in units if u.get("quantity") == "length")),
+        "angle_unit": _members(entries(u for u in units if u.get("quantity") == "angle")),
+        "vague": _members([speakable(lexicon.vague.get("words", []))]),
+        "stop": _members([[w] for w in speakable([*t.stop, *lexicon.category("events")["Stop"].words])]),
+        "anaphora": _members([[w] for w in speakable(t.anaphora)]),
+        "all": _members([speakable(t.all)]),
+        "split": _members([[w] for w in speakable([*t.split, *t.reverse])]),
+        "learn": _members([speakable(t.learn)]),
+        "filler": _members([[w] for w in speakable([*settings.get("fillers", []), *t.filler])]),
+        "manner": _members([speakable(t.slow), speakable(t.fast)]),
+        "negation": _members([speakable(["don't", "do not", "never", "please don't", "please do not"])]),
+        "unit": _members([[w] for w in number_words(UNITS, "oh")]),
+        "tens": _members([[w] for w in number_words(TENS, "fourty")]),
+        "digit": _members([[w] for w in number_words(UNITS, "oh")[:10]]),
+        "new": _members([[w] for w in speakable([*settings.get("teachable", []), *taught, *related])]),
+        "known": _members([[w] for w in speakable(lexicon.all_words())]),
+        "procedure": _members([[w] for w in speakable(procedures)]),
+        "procedure_object": _members(
+            [[w] for w in speakable(w for w, lw in procedures.items() if takes_object(lw.steps))]
+        ),
+    }
+    for key, entry in lexicon.category("events").items():
+        out[key] = _members([speakable(entry.words)], taught)
     return out
 
 
-def trigram_arpa(corpus: Iterable[str]) -> tuple[str, frozenset[str]]:
-    """A backoff trigram model (absolute discounting) in ARPA format, and its vocabulary."""
-    counts: list[Counter[tuple[str, ...]]] = [Counter(), Counter(), Counter()]
+Pattern = list[Any]
+"""A parsed pattern: words, ("class", name), ("rule", name), ("opt", Pattern) and ("alt", [Pattern])."""
+
+
+def parse_pattern(text: str) -> tuple[float, Pattern]:
+    """A pattern's weight and its parsed form; SpeechError naming the pattern when it is malformed."""
+    tokens = _TOKEN.findall(text)
+    weight = 1.0
+    if tokens and tokens[0].endswith("*"):
+        weight = float(tokens.pop(0)[:-1])
+    pos = 0
+
+    def sequence(closers: str) -> list[Pattern]:
+        nonlocal pos
+        branches: list[Pattern] = [[]]
+        while pos < len(tokens) and tokens[pos] not in closers:
+            tok = tokens[pos]
+            pos += 1
+            if tok == "|":
+                branches.append([])
+            elif tok in "[(":
+                inner = sequence("])")
+                if pos >= len(tokens) or tokens[pos] != ("]" if tok == "[" else ")"):
+                    raise SpeechError(f"speech pattern {text!r}: '{tok}' is never closed")
+                pos += 1
+                alt = inner[0] if len(inner) == 1 else [("alt", inner)]
+                branches[-1].append(("opt", alt) if tok == "[" else ("alt", inner))
+            elif tok[0] == "<":
+                branches[-1].append(("rule", tok[1:-1]))
+            elif tok[0] == "{":
+                branches[-1].append(("class", tok[1:-1]))
+            elif re.fullmatch(r"[a-z']+", tok):
+                branches[-1].append(tok)
+            else:
+                valid = "words, {class}, <rule>, [ ], ( | )"
+                raise SpeechError(f"speech pattern {text!r}: unexpected {tok!r} (valid: {valid})")
+        return branches
+
+    top = sequence("")
+    if pos != len(tokens):
+        raise SpeechError(f"speech pattern {text!r}: unmatched '{tokens[pos]}'")
+    return weight, top[0] if len(top) == 1 else [("alt", top)]
+
+
+class _Sampler:
+    """Draws lines from the skeletons: each alternative, class member and optional part by its probability."""
+
+    def __init__(self, rules: dict[str, list[tuple[float, Pattern]]], members: dict[str, Members], rng: random.Random):
+        self.rules = rules
+        self.members = members
+        self.rng = rng
+        self.picks = {
+            n: ([m for m, _ in ms], list(itertools.accumulate(p for _, p in ms)))
+            for n, ms in members.items()
+        }
+        for name, weighted in rules.items():
+            for _, pattern in weighted:
+                self._check(pattern, name)
+
+    def _check(self, pattern: Pattern, where: str) -> None:
+        for item in pattern:
+            if isinstance(item, str):
+                continue
+            kind, what = item
+            if kind == "class" and what not in self.members:
+                valid = ", ".join(sorted(self.members))
+                raise SpeechError(f"speech rule <{where}>: no class {{{what}}}; valid: {valid}")
+            if kind == "rule" and what not in self.rules:
+                raise SpeechError(f"speech rule <{where}>: no rule <{what}>; valid: {', '.join(sorted(self.rules))}")
+            for branch in [what] if kind == "opt" else what if kind == "alt" else []:
+                self._check(branch, where)
+
+    def sequence(self, pattern: Pattern, out: list[str], depth: int = 0) -> bool:
+        """Appends one draw of a pattern's words to `out`; False if it led to an empty class (no procedures yet)."""
+        if depth > 12:
+            raise SpeechError("speech rules refer to each other without end")
+        for item in pattern:
+            if isinstance(item, str):
+                out.append(item)
+                continue
+            kind, what = item
+            if kind == "class":
+                words, cumulative = self.picks[what]
+                if not words:
+                    return False
+                out.extend(self.rng.choices(words, cum_weights=cumulative)[0].split())
+            elif kind == "rule":
+                if not self.choice(self.rules[what], out, depth + 1):
+                    return False
+            elif kind == "opt":
+                if self.rng.random() >= SKIP and not self.sequence(what, out, depth + 1):
+                    return False
+            elif not self.sequence(self.rng.choice(what), out, depth + 1):
+                return False
+        return True
+
+    def choice(self, weighted: list[tuple[float, Pattern]], out: list[str], depth: int = 0) -> bool:
+        pattern = self.rng.choices([p for _, p in weighted], [w for w, _ in weighted])[0]
+        return self.sequence(pattern, out, depth)
+
+    def line(self) -> str:
+        """One spoken line: a sentence, or clauses (each with its filler and manner words) joined by split words."""
+        while True:
+            out: list[str] = []
+            if self._line(out):
+                return " ".join(out)
+
+    def _line(self, out: list[str]) -> bool:
+        r = self.rng.random()
+        if r < SENTENCE_SHARE:
+            return self.choice(self.rules["sentence"], out)
+        if r < SENTENCE_SHARE + PROHIBITION:
+            self.sequence([("class", "negation")], out)
+        while True:
+            for cls, p in (("filler", FILLER), ("manner", MANNER)):
+                if self.rng.random() < p:
+                    self.sequence([("class", cls)], out)
+            if not self.choice(self.rules["clause"], out):
+                return False
+            if self.rng.random() < MANNER:
+                self.sequence([("class", "manner")], out)
+            if self.rng.random() >= COMPOUND or len(out) > 30:
+                return True
+            self.sequence([("class", "split")], out)
+
+
+def sentences(
+    lexicon: Lexicon, related: Iterable[str] = (), n: int = SENTENCES, seed: int = 0, present: Iterable[str] = ()
+) -> list[str]:
+    """Lines drawn from the skeletons (reproducible from the seed).
+
+    SpeechError when a pattern of lexicon/speech.toml is malformed or names a rule or class that does not exist.
+    """
+    settings = speech_settings()
+    rules = {name: [parse_pattern(p) for p in patterns] for name, patterns in settings["rules"].items()}
+    rules["sentence"] = [parse_pattern(p) for p in settings["sentences"]["patterns"]]
+    members = classes(lexicon, related, present)
+    sampler = _Sampler(rules, members, random.Random(seed))
+    return [sampler.line() for _ in range(n)]
+
+
+def trigram_arpa(corpus: Iterable[str], vocabulary: Iterable[str] = ()) -> tuple[str, frozenset[str]]:
+    """A backoff trigram model (absolute discounting) in ARPA format, and its vocabulary.
+
+    The words of `vocabulary` the corpus lacks are in the model as unigrams only (speakable, but never
+    expected after anything in particular, nor at the start of a line).
+    """
+    unigrams: Counter[str] = Counter({w: 0 for phrase in vocabulary for w in phrase.split()})
+    bigrams: Counter[tuple[str, ...]] = Counter()
+    trigrams: Counter[tuple[str, ...]] = Counter()
     for s in corpus:
         words = ["<s>", *s.split(), "</s>"]
-        for n in (1, 2, 3):
-            for i in range(len(words) - n + 1):
-                gram = tuple(words[i : i + n])
-                if n == 1 and gram == ("<s>",):
-                    continue
-                counts[n - 1][gram] += 1
+        unigrams.update(words[1:])
+        bigrams.update(itertools.pairwise(words))
+        trigrams.update(zip(words, words[1:], words[2:], strict=False))
+    counts: list[Counter[tuple[str, ...]]] = [Counter({(w,): c for w, c in unigrams.items()}), bigrams, trigrams]
     vocab = sorted({g[0] for g in counts[0]} | {"<s>"})
     total = sum(counts[0].values())
     probs: list[dict[tuple[str, ...], float]] = [{}, {}, {}]
@@ -256,8 +354,14 @@ def trigram_arpa(corpus: Iterable[str]) -> tuple[str, frozenset[str]]:
     return "\n".join(lines) + "\n", frozenset(w for w in vocab if w not in ("<s>", "</s>"))
 
 
-def build(lexicon: Lexicon, related: Iterable[str] = ()) -> Grammar:
-    """The command model for a lexicon snapshot; `related` adds teachable words (e.g. WordNet synonyms)."""
-    corpus = sentences(lexicon, related)
-    arpa, words = trigram_arpa(corpus)
+
+def build(lexicon: Lexicon, related: Iterable[str] = (), present: Iterable[str] = ()) -> Grammar:
+    """The command model for a lexicon snapshot.
+
+    `related` adds teachable words (e.g. WordNet synonyms); `present` is the lexicon keys of the scene's
+    objects (expected more often than other objects).
+    """
+    present = tuple(present)
+    corpus = sentences(lexicon, related, present=present)
+    arpa, words = trigram_arpa(corpus, (w for m in classes(lexicon, related, present).values() for w, _ in m))
     return Grammar(arpa, words, len(corpus))

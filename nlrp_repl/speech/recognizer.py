@@ -1,9 +1,10 @@
-"""The offline recogniser: pocketsphinx with the lexicon's grammar first, its full language model as fallback.
+"""The offline recogniser: pocketsphinx with the lexicon's command model first, its full language model as fallback.
 
-One decoder holds two searches: the command grammar (see `grammar`; regenerated the moment a word
-is taught or forgotten) and the US English language model shipped in the pocketsphinx wheel.  Every utterance
-is decoded with both; the grammar's words are taken unless the acoustic evidence says the
-utterance lies outside it, and then the language model's text is returned, marked less certain.
+One decoder holds two searches: the command model (a finite-state grammar, see `grammar`; regenerated
+the moment a word is taught or forgotten) and the US English language model shipped in the pocketsphinx
+wheel.  An utterance is decoded once, with the command model; only when its result is doubtful (no
+path through the grammar, or none of its best texts understood by the language core: see
+`engine.hearing`) is it decoded again with the language model, whose text is marked less certain.
 """
 
 from __future__ import annotations
@@ -25,18 +26,22 @@ from nlrp_repl.speech.audio import RATE
 from nlrp_repl.speech.pronounce import pronounce
 
 GRAMMAR = "nlrp_grammar"
-LANGUAGE_WEIGHT = 8.0
-"""Trust in the word model over the acoustics (pocketsphinx's default is 6.5).
-Of 8, 12 and 20, 8 heard the most benchmark commands right."""
-OUT_OF_GRAMMAR_SCORE_PER_FRAME = 40.0
-"""A grammar path scoring this much worse per frame than the free language model is taken as wrong."""
+SEARCH: dict[str, Any] = {"lw": 8.0, "wip": 0.05, "fwdflat": False}
+"""pocketsphinx's search settings: trust in the word model over the acoustics (its default 6.5), a word
+insertion penalty (its default 0.65 let short words creep in: "put that up to the box"; 0.05 cut the
+benchmark's word errors by a tenth), and one pass over the lexicon tree (the flat second pass took half
+as long again and heard no more).  Halving the frame rate (ds=2) was faster but lost espeak's words."""
 N_BEST = 10
-"""Alternatives kept from the command grammar's search (the session takes the first it understands)."""
+"""Alternatives kept from the command model's search (the session takes the first it understands)."""
 DITHER_RMS = 8.0
 """Noise (16-bit units) added before decoding.  Synthesised or edited audio holds runs of exact zeros
 between words; their log energy is minus infinity to the feature extractor, which then labels the
 following words silence ("open the gripper" was heard as "open").  A microphone never gives exact
 zeros; the noise is 50 dB below speech and seeded, so a file always decodes the same way."""
+PAD_S = 0.1
+"""Silence put before and after an utterance [s].  The acoustic model expects a breath of silence before
+the first word; espeak-ng starts speaking 13 ms into its files, and its first words were lost ("stop"
+heard as "drop it", "grab the cup" as "robot up").  A recording cut close to the voice is no different."""
 
 
 @dataclass(frozen=True)
@@ -49,11 +54,17 @@ class Decoding:
     seconds: float
     alternatives: tuple[str, ...] = ()
     """The next best texts of the search, best first (for the command grammar)."""
+    posterior: float = 0.0
+    """pocketsphinx's posterior probability of the text (from its word lattice)."""
 
 
 @dataclass(frozen=True)
 class Heard:
-    """What the recogniser heard: the text, which search produced it, and how sure it is (0-1)."""
+    """What the recogniser heard: the text, which search produced it, and how sure it is (0-1).
+
+    The confidence is the posterior of the command model's text, or 0.3 for the full language model's
+    (which is never acted on unconfirmed).
+    """
 
     text: str
     source: str
@@ -76,19 +87,21 @@ class Heard:
 class Recognizer:
     """Speech to text for one lexicon snapshot; `update` swaps in the grammar of a new snapshot."""
 
-    def __init__(self, lexicon: Lexicon, related: Iterable[str] = ()) -> None:
+    def __init__(self, lexicon: Lexicon, related: Iterable[str] = (), present: Iterable[str] = ()) -> None:
         from pocketsphinx import Decoder
 
-        self.decoder = Decoder(loglevel="FATAL", lw=LANGUAGE_WEIGHT)
+        self.decoder = Decoder(loglevel="FATAL", **SEARCH)
         self.lm_search = self.decoder.current_search()
         self.approximate: dict[str, str] = {}
         """Words whose pronunciation came from a fallback, and which one."""
         self.related = list(related)
-        self.update(lexicon)
+        self.update(lexicon, tuple(present))
 
-    def update(self, lexicon: Lexicon) -> None:
-        """Regenerate the grammar (and pronunciations) from a lexicon snapshot."""
-        g = grammar.build(lexicon, self.related)
+    def update(self, lexicon: Lexicon, present: tuple[str, ...] = ()) -> None:
+        """Regenerate the command model (and pronunciations) from a lexicon snapshot and the objects present."""
+        t = time.perf_counter()
+        g = grammar.build(lexicon, self.related, present)
+        self.present = present
         for word in sorted(g.words):
             if self.decoder.lookup_word(word) is None:
                 phones, how = pronounce(word, self.decoder.lookup_word)
@@ -100,6 +113,7 @@ class Recognizer:
             path.write_text(g.arpa, encoding="ascii")
             self.decoder.add_lm_file(GRAMMAR, str(path))
         self.grammar = g
+        self.build_s = time.perf_counter() - t
 
     def speakable(self, word: str) -> tuple[bool, str]:
         """Whether a taught word can be spoken, and how its pronunciation was found."""
@@ -125,24 +139,28 @@ class Recognizer:
         if search == GRAMMAR:
             nbest = (" ".join(h.hypstr.split()) for h in itertools.islice(d.nbest(), N_BEST))
             others = tuple(o for o in dict.fromkeys(nbest) if o and o != text)
-        return Decoding(text, float(hyp.best_score), frames, time.perf_counter() - t, others)
+        return Decoding(text, float(hyp.best_score), frames, time.perf_counter() - t, others, float(d.get_prob()))
 
     def recognize(self, audio: np.ndarray) -> Heard:
-        """The text of one utterance (16 kHz mono int16)."""
+        """The command model's text of one utterance (16 kHz mono int16), with its next best texts.
+
+        Empty (and not `certain`) when no path through the command model fits; then `free` is the
+        language model's reading.
+        """
         g = self.decode(audio, GRAMMAR)
-        lm = self.decode(audio, self.lm_search)
         seconds = audio.size / RATE
-        gap = (lm.score - g.score) / g.frames if g.text else math.inf
-        if g.text and gap < OUT_OF_GRAMMAR_SCORE_PER_FRAME:
-            lm_words = set(lm.text.split())
-            words = g.text.split()
-            overlap = sum(w in lm_words for w in words) / len(words)
-            confidence = max(0.5, min(1.0, 0.6 + 0.4 * overlap))
-            return Heard(g.text, "grammar", confidence, seconds, g.seconds + lm.seconds, g.alternatives)
-        return Heard(lm.text, "language_model", 0.3 if lm.text else 0.0, seconds, g.seconds + lm.seconds)
+        return Heard(g.text, "grammar", g.posterior if g.text else 0.0, seconds, g.seconds, g.alternatives)
+
+    def free(self, audio: np.ndarray, earlier: Heard | None = None) -> Heard:
+        """The full language model's text of one utterance, marked less certain (after a doubtful `recognize`)."""
+        lm = self.decode(audio, self.lm_search)
+        spent = earlier.decode_s if earlier else 0.0
+        return Heard(lm.text, "language_model", 0.3 if lm.text else 0.0, audio.size / RATE, spent + lm.seconds)
 
 
 def dithered(audio: np.ndarray) -> np.ndarray:
-    """The audio with DITHER_RMS of seeded noise added (see DITHER_RMS)."""
+    """The audio between PAD_S of silence, with DITHER_RMS of seeded noise added (see both)."""
+    pad = np.zeros(round(PAD_S * RATE), dtype=audio.dtype)
+    audio = np.concatenate([pad, audio, pad])
     noise = np.random.default_rng(0).normal(0.0, DITHER_RMS, audio.size)
     return np.clip(audio.astype(np.float64) + noise, -32768, 32767).astype(np.int16)
