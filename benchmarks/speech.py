@@ -144,9 +144,22 @@ def figures(results: list[Result]) -> Figures:
     )
 
 
+def build_times() -> tuple[float, float]:
+    """Seconds to build the command model for the shipped lexicon, and to regenerate it after teaching a word."""
+    with tempfile.TemporaryDirectory(prefix="nlrp-speech-") as tmp:
+        session = Session(Path(tmp))
+        first = session.recognizer.build_s
+        session.understand("yank means grab")
+        return first, session.recognizer.build_s
+
+
 def run(voices: list[tuple[str, float | None]] = VOICES) -> list[tuple[str, str]]:
     commands = spoken_commands()
-    rows: list[tuple[str, str]] = [("commands", f"{len(commands)} ({COMMANDS_FILE.name}), in {len(voices)} voices")]
+    first, again = build_times()
+    rows: list[tuple[str, str]] = [
+        ("command model: built / after teaching (aim < 2 s)", f"{first:.2f} s / {again:.2f} s"),
+        ("commands", f"{len(commands)} ({COMMANDS_FILE.name}), in {len(voices)} voices"),
+    ]
     total: list[Result] = []
     for voice, snr in voices:
         with tempfile.TemporaryDirectory(prefix="nlrp-speech-") as tmp:

@@ -137,7 +137,7 @@ class Recognizer:
         text = hyp.hypstr.strip()
         others: tuple[str, ...] = ()
         if search == GRAMMAR:
-            nbest = (" ".join(h.hypstr.split()) for h in itertools.islice(d.nbest(), N_BEST))
+            nbest = (" ".join(h.hypstr.split()) for h in itertools.islice(d.nbest(), N_BEST) if h is not None)
             others = tuple(o for o in dict.fromkeys(nbest) if o and o != text)
         return Decoding(text, float(hyp.best_score), frames, time.perf_counter() - t, others, float(d.get_prob()))
 
