@@ -1,4 +1,4 @@
-"""More worlds (issue 15): the blocks scene — its files, the words for it, bowls and stacks."""
+"""More worlds (issue 15): the blocks scene and the kitchen — files, words, bowls, stacks, the drawer."""
 
 from __future__ import annotations
 
@@ -267,6 +267,10 @@ def test_the_drawer_opens_and_closes_by_its_handle_and_carries_what_is_in_it(kit
     assert world["objects"]["Drawer"]["open"] == pytest.approx(0.0, abs=0.05)
     assert world["objects"]["Block"]["in"] == "Drawer" and world["holding"] is None
     assert kitchen.execute(kitchen.plan(SDC("Close", "action", object="Gripper"))).status == "done"  # the gripper
+    opened_again = kitchen.execute(kitchen.plan(SDC("Open", "action", object="Drawer")))
+    assert opened_again.status == "done", opened_again.reason
+    kitchen.restore(kitchen.initial)  # undo and reset put the drawer back too
+    assert kitchen.world()["objects"]["Drawer"]["open"] == 0.0
 
 
 def test_the_console_lists_the_scenes_one_a_line(tmp_path: Path) -> None:
