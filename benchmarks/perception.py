@@ -2,8 +2,8 @@
 localisation error from mask + depth, inference time (the ONNX file in OpenCV beside the torch checkpoint),
 grasp success with each backend, and what the default install brings (no torch).
 
-The scenes come from a seed neither training nor validation used (see SEED).
-`python -m benchmarks.perception inference install` prints only those rows.
+Each scene the net was trained on is measured (its card's list), from seeds neither training nor validation used
+(see SEED).  `python -m benchmarks.perception iou inference install` prints only those rows.
 """
 
 from __future__ import annotations
@@ -20,33 +20,41 @@ import numpy as np
 
 from benchmarks.robot import pick_and_place
 from nlrp_repl.engine import Session
+from nlrp_repl.grounding import colour_name
+from nlrp_repl.lexicon import load_lexicon
 from nlrp_repl.perception import Perception
 from nlrp_repl.perception.dataset import Randomiser, iou_per_class
 from nlrp_repl.perception.locate import heights, on_the_table
-from nlrp_repl.perception.segmenters import CHECKPOINT, NetSegmenter
+from nlrp_repl.perception.segmenters import CHECKPOINT, ROBOT_CLASS, NetSegmenter
 from nlrp_repl.scene import load_scene
 
 SCENES = 100
 HAND_SCENES = 40
 SEED = 5000
-"""Randomiser seed of the benchmark scenes: training used seed 0, validation seed 1000 (1 × 1000)."""
+"""Randomiser seed of the benchmark scenes (scene i: SEED + 10 i, its hand camera + 1): training used seeds
+0 + i, validation 1000 + i."""
 GRASP_TRIALS = 20
 INFERENCE_IMAGES = 40
 """Images (bird's-eye and hand camera, alternating) each runtime segments, the same for both."""
 REPO = Path(__file__).resolve().parent.parent
 
 
-def segmentation_figures(n: int = SCENES, seed: int = SEED, hand_share: float = 0.0) -> dict[str, object]:
+def segmentation_figures(
+    scene: str = "tabletop", n: int = SCENES, seed: int = SEED, hand_share: float = 0.0, net: NetSegmenter | None = None
+) -> dict[str, object]:
     """IoU per class (the net's labels, and after the depth's correction), localisation errors [mm]
-    (all sightings, and those not cut off or partly hidden) and inference times [ms] over n fresh scenes."""
-    randomiser = Randomiser(load_scene("tabletop"), seed, hand_share=hand_share)
-    net = NetSegmenter()
-    if net.classes != randomiser.classes:
-        raise SystemExit(f"the checkpoint's classes {net.classes} are not the scene's {randomiser.classes}")
+    (all sightings, and those not cut off or partly hidden), inference times [ms] over n fresh scenes, and
+    how often grounding names the colour of an object whose name says it ("RedBlock": Red) from the net's mask."""
+    net = net or NetSegmenter()
+    spec = load_scene(scene)
+    randomiser = Randomiser(spec, seed, classes=net.classes, hand_share=hand_share)
+    of = {o.key: o.of for o in spec.objects}
+    lexicon, _ = load_lexicon(None)
     backends = {"net": Perception(net), "oracle": Perception(randomiser.oracle)}
     predicted, corrected, truth, infer_ms = [], [], [], []
     errors: dict[str, list[float]] = {"net": [], "oracle": [], "net whole": [], "oracle whole": []}
     found = {"net": 0, "oracle": 0}
+    colours = [0, 0]
     objects = 0
     try:
         for example in randomiser.examples(n):
@@ -56,31 +64,40 @@ def segmentation_figures(n: int = SCENES, seed: int = SEED, hand_share: float = 
             predicted.append(labels)
             corrected.append(on_the_table(example.frame, labels, net.classes))
             truth.append(example.labels)
-            visible = [k for k in randomiser.keys if (example.labels == randomiser.classes.index(k)).sum() >= 40]
+            bodies = example.frame.segmentation
+            visible = [k for k in randomiser.keys if (bodies == randomiser.sim.bodies[k]).sum() >= 40]
             objects += len(visible)
             for name, perception in backends.items():
                 seen = perception.look(example.frame)
                 for key in visible:
-                    mine = seen.of(key)
+                    true = randomiser.sim.footprint(key).center[:2]
+                    mine = sorted(seen.of(of[key]), key=lambda d: float(np.linalg.norm(d.center[:2] - true)))
                     if not mine:
                         continue
                     found[name] += 1
-                    true = randomiser.sim.footprint(key).center[:2]
                     error = float(np.linalg.norm(mine[0].center[:2] - true)) * 1000
                     errors[name].append(error)
                     if mine[0].graspable:
                         errors[f"{name} whole"].append(error)
+                    said = key.removesuffix(of[key])
+                    if name == "net" and key != of[key] and said in lexicon.category("attributes"):
+                        colours[1] += 1
+                        colours[0] += colour_name(example.frame.rgb[mine[0].pixels].mean(axis=0), lexicon) == said
     finally:
         randomiser.close()
-    classes = net.classes
+    kinds = {"background", ROBOT_CLASS, *of.values()}
+    shown = [i for i, c in enumerate(net.classes) if c in kinds]
+    iou = iou_per_class(np.stack(predicted), np.stack(truth), len(net.classes))
+    iou_corrected = iou_per_class(np.stack(corrected), np.stack(truth), len(net.classes))
     return {
-        "classes": classes,
-        "iou": iou_per_class(np.stack(predicted), np.stack(truth), len(classes)),
-        "iou_corrected": iou_per_class(np.stack(corrected), np.stack(truth), len(classes)),
+        "classes": [net.classes[i] for i in shown],
+        "iou": [iou[i] for i in shown],
+        "iou_corrected": [iou_corrected[i] for i in shown],
         "infer_ms": infer_ms,
         "errors": errors,
         "found": found,
         "objects": objects,
+        "colours": tuple(colours),
     }
 
 
@@ -175,29 +192,44 @@ def install_rows() -> list[tuple[str, str]]:
     ]
 
 
-def run() -> list[tuple[str, str]]:
+def iou_rows(model: Path | None = None, scenes: int = SCENES, hand_scenes: int = HAND_SCENES) -> list[tuple[str, str]]:
+    """Per scene the net was trained on: IoU per class, bird's-eye and hand camera, localisation, colours named."""
     rows = []
     ms: list[float] = []
-    for view, n, share in (("bird's-eye", SCENES, 0.0), ("hand camera at the viewing pose", HAND_SCENES, 1.0)):
-        seg = segmentation_figures(n, SEED + int(share), share)
-        rows.append((f"{view}: scenes (fresh seeds, never trained on)", f"{n}, {seg['objects']} visible objects"))
-        classes: list[str] = seg["classes"]  # type: ignore[assignment]
-        for name, raw, fixed in zip(classes, seg["iou"], seg["iou_corrected"], strict=True):  # type: ignore[call-overload]
-            rows.append((f"{view}: IoU {name} (aim >= 0.90; oracle 1.00)", f"{raw:.3f} net, {fixed:.3f} with depth"))
-        errors: dict[str, list[float]] = seg["errors"]  # type: ignore[assignment]
-        found: dict[str, int] = seg["found"]  # type: ignore[assignment]
-        for name in ("net", "oracle"):
-            e, whole = errors[name], errors[f"{name} whole"]
-            rows.append(
-                (
-                    f"{view}: localisation error, {name} masks (aim <= 5 mm)",
-                    f"median {statistics.median(e):.1f} mm, p95 {np.percentile(e, 95):.1f} mm; "
-                    f"found {found[name]}/{seg['objects']}; seen whole: median {statistics.median(whole):.1f} mm "
-                    f"({len(whole)})",
+    net = NetSegmenter(model) if model else NetSegmenter()
+    for i, scene in enumerate(net.card.get("scenes", ["tabletop"])):
+        views = (("bird's-eye", scenes, 0.0), ("hand camera at the viewing pose", hand_scenes, 1.0))
+        for view, n, share in views:
+            seg = segmentation_figures(scene, n, SEED + 10 * i + int(share), share, net)
+            where = f"{scene}, {view}"
+            rows.append((f"{where}: scenes (fresh seeds, never trained on)", f"{n}, {seg['objects']} visible objects"))
+            classes: list[str] = seg["classes"]  # type: ignore[assignment]
+            for name, raw, fixed in zip(classes, seg["iou"], seg["iou_corrected"], strict=True):  # type: ignore[call-overload]
+                rows.append((f"{where}: IoU {name} (aim >= 0.90)", f"{raw:.3f} net, {fixed:.3f} with depth"))
+            errors: dict[str, list[float]] = seg["errors"]  # type: ignore[assignment]
+            found: dict[str, int] = seg["found"]  # type: ignore[assignment]
+            for name in ("net", "oracle"):
+                e, whole = errors[name], errors[f"{name} whole"]
+                rows.append(
+                    (
+                        f"{where}: localisation error, {name} masks (aim <= 5 mm)",
+                        f"median {statistics.median(e):.1f} mm, p95 {np.percentile(e, 95):.1f} mm; "
+                        f"found {found[name]}/{seg['objects']}; seen whole: median {statistics.median(whole):.1f} mm "
+                        f"({len(whole)})",
+                    )
                 )
-            )
-        ms += seg["infer_ms"]  # type: ignore[arg-type]
+            right, named = seg["colours"]  # type: ignore[misc]
+            if named:
+                rows.append(
+                    (f"{where}: colour named from the net's mask", f"{right}/{named} = {100 * right / named:.1f} %")
+                )
+            ms += seg["infer_ms"]  # type: ignore[arg-type]
     rows.append(("net inference in the IoU runs, 320x240", f"median {statistics.median(ms):.1f} ms, max {max(ms):.1f}"))
+    return rows
+
+
+def run() -> list[tuple[str, str]]:
+    rows = iou_rows()
     rows += inference_rows()
     rows += install_rows()
     grasps = grasp_figures()
@@ -215,7 +247,7 @@ def run() -> list[tuple[str, str]]:
 
 
 if __name__ == "__main__":
-    PARTS = {"inference": inference_rows, "install": install_rows, "all": run}
+    PARTS = {"iou": iou_rows, "inference": inference_rows, "install": install_rows, "all": run}
     for part in sys.argv[1:] or ["all"]:
         for label, value in PARTS[part]():
             print(f"  {label:42} {value}")

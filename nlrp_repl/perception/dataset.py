@@ -2,9 +2,12 @@
 
 Labels come from pybullet's segmentation buffer, mapped to lexicon object keys.
 
-Randomised per image: where each object stands and its yaw, its colour (within its own range), the
+Randomised per image: where each object stands and its yaw, how far each of its joints is moved (a drawer
+shut or open), its colour (within its own range), the
 table's colour, the light (direction, colour, ambient/diffuse/specular, shadows), distractor shapes
-(labelled background), the arm's pose, and the bird's-eye camera's position and aim.  A share of the
+(labelled background; half of them in the colour of one of the scene's objects, so that colour alone never
+tells an object: a brown box the teddy bear's size is not the teddy bear, a red ball is not the red block),
+the arm's pose, and the bird's-eye camera's position and aim.  A share of the
 images is taken with the hand camera from near the viewing pose, where the robot looks from when the
 bird's-eye view is not enough.
 """
@@ -25,7 +28,14 @@ from nlrp_repl.scene import Scene
 
 COLOUR_JITTER = 0.12
 """How far each colour channel may stray from the object's own colour."""
-DISTRACTORS = 3
+DISTRACTORS = 5
+"""Distractor shapes made per randomiser; each image shows some of them."""
+LOOKALIKE_SHARE = 0.5
+"""The share of distractors coloured like one of the scene's objects (the rest: any colour)."""
+LOOKALIKE_JITTER = 0.15
+BLOCK_LIKE_M = (0.028, 0.056)
+"""A distractor box with every edge in this range [m] would be a block (a 4 cm cube, `scenes/blocks.toml`)
+in all but name: none is made."""
 AREA = ((0.22, 0.78), (-0.5, 0.5))
 """Where objects are put (x, y ranges in the base frame [m])."""
 HAND_SHARE = 0.25
@@ -69,7 +79,10 @@ class Randomiser:
     def _distractor(self) -> int:
         p = self.sim.p
         if self.rng.random() < 0.5:
-            shape = p.createVisualShape(p.GEOM_BOX, halfExtents=list(self.rng.uniform(0.01, 0.04, 3)))
+            half = self.rng.uniform(0.01, 0.04, 3)
+            while all(BLOCK_LIKE_M[0] <= 2 * h <= BLOCK_LIKE_M[1] for h in half):
+                half = self.rng.uniform(0.01, 0.04, 3)
+            shape = p.createVisualShape(p.GEOM_BOX, halfExtents=list(half))
         else:
             shape = p.createVisualShape(p.GEOM_SPHERE, radius=float(self.rng.uniform(0.01, 0.03)))
         return int(p.createMultiBody(baseMass=0, baseVisualShapeIndex=shape, basePosition=[0, 0, -1]))
@@ -82,14 +95,26 @@ class Randomiser:
                 if all(math.dist(xy, s) > 0.14 for s in spots):
                     break
             spots.append(xy)
+            for joint in self.sim.object_joints.get(key, {}):  # a drawer anywhere from shut to open
+                _, lower, upper = self.sim.joint_travel(key, joint)
+                self.sim.set_joint(key, joint, float(self.rng.uniform(lower, upper)))
             self.sim.move_object(key, xy, float(self.rng.uniform(-180, 180)))
         p = self.sim.p
         for body in self.distractors:
             xy = (float(self.rng.uniform(0.0, 0.9)), float(self.rng.uniform(-0.7, 0.7)))
             if self.rng.random() < 0.3 or any(math.dist(xy, s) < 0.08 for s in spots):
                 xy = (5.0, 5.0)  # out of sight this time
-            p.resetBasePositionAndOrientation(body, [xy[0], xy[1], 0.03], p.getQuaternionFromEuler([0, 0, 0]))
-            p.changeVisualShape(body, -1, rgbaColor=[*self.rng.uniform(0, 1, 3), 1.0])
+            yaw = float(self.rng.uniform(-math.pi, math.pi))
+            p.resetBasePositionAndOrientation(body, [xy[0], xy[1], 0.03], p.getQuaternionFromEuler([0, 0, yaw]))
+            p.changeVisualShape(body, -1, rgbaColor=[*self._distractor_colour(), 1.0])
+
+    def _distractor_colour(self) -> np.ndarray:
+        """Any colour, or (LOOKALIKE_SHARE) one of the scene's objects' colours, a little off."""
+        if self.scene.objects and self.rng.random() < LOOKALIKE_SHARE:
+            like = self.scene.objects[int(self.rng.integers(len(self.scene.objects)))]
+            jitter = self.rng.uniform(-LOOKALIKE_JITTER, LOOKALIKE_JITTER, 3)
+            return np.clip(np.array(like.colour[:3]) + jitter, 0, 1)
+        return self.rng.uniform(0, 1, 3)
 
     def _colours(self) -> None:
         p = self.sim.p

@@ -21,13 +21,17 @@ from nlrp_repl.errors import NlrpError
 from nlrp_repl.perception import runtime
 from nlrp_repl.perception.runtime import INPUTS, takes_heights
 
-__all__ = ["INPUTS", "WIDTHS", "UNet", "export_onnx", "load", "predict", "save", "takes_heights", "to_input"]
+__all__ = ["FINE", "INPUTS", "WIDTHS", "UNet", "export_onnx", "load", "predict", "save", "takes_heights", "to_input"]
 
 ONNX_OPSET = 17
 """The ONNX operator set the export targets (OpenCV's DNN module reads it)."""
 WIDTHS = (16, 32, 48, 64)
-"""Channels at 1/2, 1/4, 1/8 and 1/16 of the image size (a strided stem halves it first: 4× less work,
-and the class scores are upsampled back to full size)."""
+"""Channels at 1/2, 1/4, 1/8 and 1/16 of the image size (a strided stem halves it first: 4× less work)."""
+FINE = 8
+"""Channels of the full-size stage: the half-size features, upsampled, meet features of the image itself
+before the class scores.  Without it (0, the nets before 2026-12-17) the scores were upsampled from half
+size, and a small object's outline could not be drawn: a perfect half-size mask of the teddy bear
+(~100 pixels from the bird's-eye camera), upsampled, has an IoU of 0.875."""
 
 
 def _block(c_in: int, c_out: int) -> nn.Sequential:
@@ -41,29 +45,36 @@ def _block(c_in: int, c_out: int) -> nn.Sequential:
     )
 
 
-class UNet(nn.Module):
-    """A strided stem, an encoder of four blocks with max-pooling, a decoder with bilinear upsampling and skips.
+def _conv(c_in: int, c_out: int, stride: int = 1) -> nn.Sequential:
+    return nn.Sequential(
+        nn.Conv2d(c_in, c_out, 3, stride=stride, padding=1, bias=False), nn.BatchNorm2d(c_out), nn.ReLU(inplace=True)
+    )
 
+
+class UNet(nn.Module):
+    """A small U-Net: a strided stem, four encoder blocks, a decoder with skips, and a full-size stage.
+
+    The encoder max-pools, the decoder upsamples bilinearly; the full-size stage (fine > 0) draws the outlines.
     Its input: the colour image, and (in_channels 4) each pixel's height above the table from the depth.
     """
 
-    def __init__(self, n_classes: int, widths: tuple[int, ...] = WIDTHS, in_channels: int = 4) -> None:
+    def __init__(
+        self, n_classes: int, widths: tuple[int, ...] = WIDTHS, in_channels: int = 4, fine: int = FINE
+    ) -> None:
         super().__init__()
-        self.stem = nn.Sequential(
-            nn.Conv2d(in_channels, widths[0], 3, stride=2, padding=1, bias=False),
-            nn.BatchNorm2d(widths[0]),
-            nn.ReLU(inplace=True),
-        )
+        self.stem = _conv(in_channels, widths[0], stride=2)
         self.down = nn.ModuleList()
         c = widths[0]
         for w in widths:
             self.down.append(_block(c, w))
             c = w
         self.up = nn.ModuleList(_block(widths[i + 1] + widths[i], widths[i]) for i in reversed(range(len(widths) - 1)))
-        self.head = nn.Conv2d(widths[0], n_classes, 1)
+        self.fine = _conv(in_channels, fine) if fine else None
+        self.refine = _conv(widths[0] + fine, fine) if fine else None
+        self.head = nn.Conv2d(fine or widths[0], n_classes, 1)
 
     def forward(self, image: torch.Tensor) -> torch.Tensor:
-        """Class scores (N×classes×H×W) for images (N×3×H×W)."""
+        """Class scores (N×classes×H×W) for images (N×C×H×W)."""
         x = self.stem(image)
         skips = []
         for i, block in enumerate(self.down):
@@ -72,7 +83,10 @@ class UNet(nn.Module):
         for block, skip in zip(self.up, reversed(skips[:-1]), strict=True):
             x = nn.functional.interpolate(x, size=skip.shape[-2:], mode="bilinear", align_corners=False)
             x = block(torch.cat([x, skip], dim=1))
-        return nn.functional.interpolate(self.head(x), size=image.shape[-2:], mode="bilinear", align_corners=False)
+        if self.fine is None or self.refine is None:
+            return nn.functional.interpolate(self.head(x), size=image.shape[-2:], mode="bilinear", align_corners=False)
+        x = nn.functional.interpolate(x, size=image.shape[-2:], mode="bilinear", align_corners=False)
+        return self.head(self.refine(torch.cat([x, self.fine(image)], dim=1)))
 
 
 def to_input(rgb: np.ndarray, height: np.ndarray | None = None) -> torch.Tensor:
@@ -114,7 +128,7 @@ def load(path: Path) -> tuple[UNet, dict[str, Any]]:
     try:
         data = torch.load(path, map_location="cpu", weights_only=True)
         card = data["card"]
-        model = UNet(len(card["classes"]), tuple(card["widths"]), 4 if takes_heights(card) else 3)
+        model = UNet(len(card["classes"]), tuple(card["widths"]), 4 if takes_heights(card) else 3, card.get("fine", 0))
         model.load_state_dict({k: v.float() if v.is_floating_point() else v for k, v in data["state"].items()})
     except (RuntimeError, KeyError, TypeError, EOFError, pickle.UnpicklingError) as exc:
         first = str(exc).splitlines()[0][:80] if str(exc) else type(exc).__name__
