@@ -217,6 +217,9 @@ def test_the_kitchen_has_a_cabinet_whose_drawer_slides_towards_the_robot(base_le
             sim.joint_travel("Drawer", "hinge")
         with pytest.raises(SceneError, match="the Mug has no joint that moves; objects that do: Drawer"):
             sim.joint_travel("Mug", "drawer_slide")
+        assert sim.hits_on_links("Drawer", {"handle"}) == []  # the arm at home touches no part of the cabinet
+        with pytest.raises(SceneError, match="the Drawer has no link knob; its links: base, drawer, handle"):
+            sim.hits_on_links("Drawer", {"knob"})
     finally:
         robot.close()
 

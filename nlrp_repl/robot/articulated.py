@@ -48,6 +48,8 @@ WALL_ROOM_M = 0.015
 """What is let go near the drawer's front keeps this far from it [m] (held a little off, or swinging)."""
 FINGER_REACH_M = 0.05
 """How far beyond what they hold the fingers reach, open to let go [m]."""
+CHECK_EVERY = 6
+"""The arm's configuration is checked against the cabinet every this many ticks of a motion."""
 PULL_SPEED = 0.5
 """The share of the normal pace a drawer is pulled or pushed at (the fingers hold it by friction)."""
 
@@ -124,7 +126,27 @@ def open_close(ctrl: Controller, sdc: SDC, opening: bool) -> Plan:
     segments.append(Segment("gripper", "letting go of the handle", opening_m=min(0.08, width + HANDLE_ROOM_M)))
     back = handle + move + np.array([0.0, 0.0, APPROACH_M])
     segments.append(ctrl._line(pull.q[-1], back, rotation, "backing away", ignore=(key, *riding)))
+    moving = {HANDLE_LINK, sim.joint_link(key, joint)}  # what the pull moves along with the hand
+    for segment in segments:  # the lines leave the cabinet out of their checks: all of it but the handle, here
+        if segment.q is not None:
+            _clear_of(ctrl, key, segment.q, segment.label, moving if segment is pull else {HANDLE_LINK})
     return Plan(segments, f"the {key} {'opened' if opening else 'closed'} ({_cm(abs(target - position))})")
+
+
+def _clear_of(ctrl: Controller, key: str, q: np.ndarray, what: str, allowed: set[str]) -> None:
+    """Unreachable if the arm, along `q`, would touch the cabinet but for the `allowed` links (each few ticks)."""
+    sim = ctrl.sim
+    state = sim.save()
+    try:
+        for i in [*range(0, len(q), CHECK_EVERY), len(q) - 1]:
+            sim.pose_arm(q[i])
+            hits = sim.hits_on_links(key, allowed)
+            if hits:
+                link, part = hits[0]
+                raise Unreachable(f"{what} would hit the {key}'s {part} (with {link}); nothing moved")
+    finally:
+        sim.restore(state)
+        sim.forget(state)
 
 
 def _contents(ctrl: Controller, key: str) -> dict[str, Footprint]:

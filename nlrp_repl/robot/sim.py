@@ -395,6 +395,25 @@ class Sim:
                 hits.append((links.get(pt[3], str(pt[3])), names.get(body, key)))
         return hits
 
+    def hits_on_links(self, key: str, allowed: set[str], margin_m: float = 0.0) -> list[tuple[str, str]]:
+        """(robot link, object link) pairs of the robot closer than margin to an articulated object's links.
+
+        The links in `allowed` (a handle the hand takes) do not count.
+        """
+        body, _ = self._articulated(key)
+        links = self.object_links[key]
+        unknown = allowed - set(links)
+        if unknown:
+            raise SceneError(f"the {key} has no link {', '.join(sorted(unknown))}; its links: {', '.join(links)}")
+        names = {v: k for k, v in links.items()}
+        robot_links = {v: k for k, v in self.links.items()}
+        self.p.performCollisionDetection()
+        return [
+            (robot_links.get(pt[3], str(pt[3])), names.get(pt[4], str(pt[4])))
+            for pt in self.p.getClosestPoints(self.robot, body, margin_m)
+            if names.get(pt[4]) not in allowed
+        ]
+
     def shift_object(self, key: str, offset: np.ndarray) -> None:
         """Move an object by an offset [m] at once, with no physics (for checks between save and restore)."""
         body = self.bodies[key]
