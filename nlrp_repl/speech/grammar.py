@@ -115,20 +115,19 @@ def classes(lexicon: Lexicon, related: Iterable[str] = (), present: Iterable[str
     def entries(values: Iterable[Entry]) -> list[list[str]]:
         return [speakable(e.words) for e in values]
 
-    def of_kind(*kinds: str) -> list[list[str]]:
-        return entries(e for e in lexicon.category("objects").values() if e.get("kind") in kinds)
+    def of_kind(*kinds: str) -> list[Entry]:
+        return [e for e in lexicon.category("objects").values() if e.get("kind") in kinds]
 
     here = set(present)
-    objects = [e for e in lexicon.category("objects").values() if e.get("kind") in ("scene", "container", "surface")]
-
+    things = of_kind("scene", "container", "surface")
     units = lexicon.category("units").values()
     t = lexicon.triggers
     generic = {"joint", "axis", "motor", "servo"}
     procedures = lexicon.procedures
     out = {
-        "object": _members(entries(objects), taught, [PRESENT if e.key in here else 1.0 for e in objects]),
-        "part": _members(of_kind("robot"), taught),
-        "joint": _members([[w for w in ws if w not in generic] for ws in of_kind("joint")]),
+        "object": _members(entries(things), taught, [PRESENT if e.key in here else 1.0 for e in things]),
+        "part": _members(entries(of_kind("robot")), taught),
+        "joint": _members([[w for w in ws if w not in generic] for ws in entries(of_kind("joint"))]),
         "direction": _members(entries(lexicon.category("directions").values()), taught),
         "relation": _members(entries(lexicon.category("relations").values()), taught),
         "region": _members(entries(lexicon.category("regions").values()), taught),
