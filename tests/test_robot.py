@@ -306,7 +306,7 @@ def test_scene_errors_name_file_key_and_choices(tmp_path: Path) -> None:
     message = str(err.value)
     assert "bad.toml: objects[0] (Bottle).shape: is 'blob'; valid: box, cylinder, mesh" in message
     assert "objects[0] (Bottle).color: unknown key" in message and "colour" in message
-    with pytest.raises(SceneError, match="available: blocks, clutter, heavy, (kitchen, )?tabletop, two_cups"):
+    with pytest.raises(SceneError, match="available: blocks, clutter, heavy, kitchen, tabletop, two_cups"):
         load_scene("attic")
     wide = tmp_path / "wide.toml"
     wide.write_text(text.replace("radius = 0.03", "radius = 0.06"))
