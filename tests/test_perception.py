@@ -22,8 +22,10 @@ from nlrp_repl.perception import Perception
 from nlrp_repl.perception.dataset import Randomiser
 from nlrp_repl.perception.locate import heights
 from nlrp_repl.perception.runtime import best_of
-from nlrp_repl.perception.segmenters import CHECKPOINT, MODEL, NetSegmenter
-from nlrp_repl.scene import load_scene
+from nlrp_repl.perception.segmenters import CHECKPOINT, MODEL, NetSegmenter, OracleSegmenter
+from nlrp_repl.robot.cameras import render
+from nlrp_repl.robot.sim import Sim
+from nlrp_repl.scene import available, load_scene
 
 SCENE_OBJECTS = ("TeddyBear", "Bottle", "Cup", "Book", "Scissors", "Box")
 
@@ -59,12 +61,61 @@ def test_a_rendered_scene_gives_the_objects_at_their_places(randomiser: Randomis
 
 
 def test_the_shipped_model_is_small_and_has_its_card() -> None:
-    assert MODEL.stat().st_size <= 10 * 1024 * 1024 and CHECKPOINT.stat().st_size <= 10 * 1024 * 1024
+    assert MODEL.stat().st_size <= 2 * 1024 * 1024 and CHECKPOINT.stat().st_size <= 1024 * 1024
     card = NetSegmenter().card
     assert set(SCENE_OBJECTS) <= set(card["classes"]) and card["seed"] == 0 and card["inputs"] == "rgb+height"
     assert all(0.0 <= v <= 1.0 for v in card["iou"].values()) and len(card["class_weights"]) == len(card["classes"])
     text = MODEL.with_suffix(".md").read_text(encoding="utf-8")
     assert text.startswith("# Segmenter card") and "segmenter.onnx" in text
+
+
+NOT_TRAINED_ON = {"blocks", "kitchen"}
+"""Scenes newer than the shipped net (issue 15: it is to be trained again on every scene); strict, so that a
+net that knows them makes these fail until they are taken off the list."""
+
+
+@pytest.mark.parametrize(
+    "scene",
+    [
+        pytest.param(s, marks=pytest.mark.xfail(strict=True, reason="the shipped net predates the scene"))
+        if s in NOT_TRAINED_ON
+        else s
+        for s in available()
+    ],
+)
+def test_the_net_knows_every_kind_of_every_scene_and_finds_them_as_laid_out(scene: str, base_lexicon) -> None:
+    """One class list across all scenes (a scene whose kinds the net lacks needs it trained again); each object
+    the bird's-eye camera sees whole is found where it is, and one named for its colour ("RedBlock") is seen
+    in that colour, as grounding reads it from the mask's pixels ("the red block")."""
+    from nlrp_repl.grounding import colour_name
+
+    spec = load_scene(scene)
+    net = NetSegmenter()
+    kind = {o.key: o.of for o in spec.objects}
+    assert set(kind.values()) <= set(net.classes), f"the net lacks kinds of scene {scene}: nlrp train-segmenter"
+    colours = base_lexicon.category("attributes")
+    sim = Sim(spec)
+    try:
+        frame = render(sim, spec.cameras["bird"])
+        oracle = OracleSegmenter({k: sim.bodies[k] for k in sim.object_keys()}, sim.robot, kind)
+        whole = Perception(oracle).look(frame).detections
+        seen = Perception(net).look(frame)
+        checked = []
+        for key in sim.object_keys():
+            true = sim.footprint(key).center[:2]
+            if not any(
+                d.graspable and d.key == kind[key] and np.linalg.norm(d.center[:2] - true) < 0.01 for d in whole
+            ):
+                continue  # the arm hides it, or it is cut off
+            mine = min(seen.of(kind[key]), key=lambda d: float(np.linalg.norm(d.center[:2] - true)), default=None)
+            assert mine is not None and np.linalg.norm(mine.center[:2] - true) < 0.02, (key, mine, true)
+            said = key.removesuffix(kind[key])
+            if key != kind[key] and said in colours:
+                assert colour_name(frame.rgb[mine.pixels].mean(axis=0), base_lexicon) == said, key
+            checked.append(key)
+        assert len(checked) >= 3, checked
+    finally:
+        sim.close()
 
 
 def test_the_prior_correction_takes_the_class_weights_back_out() -> None:
@@ -109,10 +160,11 @@ def test_a_missing_or_foreign_model_is_a_clear_message(tmp_path: Path) -> None:
         NetSegmenter(junk)
     model = tmp_path / "model.onnx"
     model.write_bytes(MODEL.read_bytes())
+    n = len(card["classes"])
     fewer = {**card, "classes": card["classes"][:-1], "class_weights": None}
     cases = [
-        (fewer, "gives 8 class scores, its card names 7"),
-        ({**card, "class_weights": [1.0, 0.0]}, "class_weights are not 8 positive numbers"),
+        (fewer, f"gives {n} class scores, its card names {n - 1}"),
+        ({**card, "class_weights": [1.0, 0.0]}, f"class_weights are not {n} positive numbers"),
         ([1, 2], "lists no classes"),
     ]
     for bad, why in cases:
@@ -263,6 +315,23 @@ def test_training_data_shares_one_class_list_across_scenes_and_views() -> None:
         hand.close()
 
 
+def test_training_sees_every_scene_that_looks_different_and_small_objects_as_often_as_big_ones() -> None:
+    pytest.importorskip("torch", reason="the train extra (torch) is not installed")
+    from nlrp_repl.perception.train import OBJECT_CROPS, TRAINING_SCENES, Rendered, crops, looks
+
+    assert TRAINING_SCENES[0] == "tabletop" and "heavy" not in TRAINING_SCENES  # it looks like the tabletop
+    assert all(any(looks(load_scene(s)) == looks(load_scene(t)) for t in TRAINING_SCENES) for s in available())
+    labels = np.zeros((4, 240, 320), dtype=np.uint8)
+    labels[:, 230:238, 310:318] = 2  # a 4 cm block from the bird's-eye camera, in a corner: 64 pixels of 76 800
+    labels[:, :, :40] = 1  # and some of the arm
+    data = Rendered(np.zeros((4, 240, 320, 3), np.uint8), np.zeros((4, 240, 320), np.float16), labels, ["a", "b", "c"])
+    rng = np.random.default_rng(0)
+    _, _, seen = crops(data, rng.integers(0, 4, 400), rng)
+    with_block = float(np.mean([(crop == 2).any() for crop in seen]))
+    # a crop anywhere holds some of it 0.4 % of the time; a crop centred on an object class, on the block half the time
+    assert seen.dtype == np.int64 and seen.shape == (400, 96, 128) and with_block > OBJECT_CROPS / 3, with_block
+
+
 @pytest.mark.slow
 def test_training_is_reproducible_from_its_seed(tmp_path: Path) -> None:
     torch = pytest.importorskip("torch", reason="the train extra (torch) is not installed")
@@ -300,7 +369,9 @@ def test_train_segmenter_command_prints_the_iou_table(tmp_path: Path) -> None:
     assert "per-class IoU" in done.stdout and "TeddyBear" in done.stdout
     assert out.exists() and out.with_suffix(".md").exists()
     trained = NetSegmenter(out.with_suffix(".onnx"))  # the ONNX file and its card, written at the end
-    assert trained.classes == ["background", "_robot", *SCENE_OBJECTS] and trained.card["epochs"] == 1
+    kinds = {o.of for scene in available() for o in load_scene(scene).objects}  # by default, every scene's
+    assert trained.classes[:8] == ["background", "_robot", *SCENE_OBJECTS] and kinds <= set(trained.classes)
+    assert trained.card["epochs"] == 1
     scene = Randomiser(load_scene("tabletop"), seed=9)
     try:
         assert trained.segment(scene.example().frame)[0].shape == (240, 320)

@@ -211,6 +211,8 @@ def train(
             schedule.step()
             step("train", 1)
     model.eval()
+    # the checkpoint keeps half precision: measure and export those weights, so that ONNX and torch agree
+    model.load_state_dict({k: v.half().float() if v.is_floating_point() else v for k, v in model.state_dict().items()})
     strength, ious = prior_strength(model, check, prior_factor)
     prior_factor = [round(f**strength, 5) for f in prior_factor]
     card = {
