@@ -338,7 +338,7 @@ def test_training_is_reproducible_from_its_seed(tmp_path: Path) -> None:
     from nlrp_repl.perception.train import train
 
     cards = [train(images=8, epochs=1, seed=3, out=tmp_path / f"{n}.pt", validation=2) for n in (1, 2)]
-    assert cards[0]["iou"] == cards[1]["iou"]
+    assert json.dumps(cards[0]["iou"]) == json.dumps(cards[1]["iou"])  # NaN where 2 images lack a class
     a, b = (torch.load(tmp_path / f"{n}.pt", weights_only=True)["state"] for n in (1, 2))
     assert all(torch.equal(a[k], b[k]) for k in a)
 
