@@ -268,7 +268,8 @@ def _is_in(key: str, container: str) -> Callable[[Objects], bool]:
 
 
 def blocks_outcomes(home: str, perception: str, seed: int, tally: dict[str, list[int]], failures: list[str]) -> None:
-    """One jittered blocks scene: a block into each bowl, two stacked, a tower of three (each from the start)."""
+    """One jittered blocks scene: a block into each bowl, two stacked, a tower of three, all six into the white
+    bowl (each from the start)."""
     session = Session(home, scene="blocks", perception=perception, jitter=seed)
     where = f"blocks, jitter {seed}, {perception}"
     checks: list[tuple[str, str, Callable[[Objects], bool]]] = [
@@ -281,6 +282,14 @@ def blocks_outcomes(home: str, perception: str, seed: int, tally: dict[str, list
             "stack three",
             "build a tower of the red, green and blue blocks",
             lambda o: o["GreenBlock"]["on"] == "RedBlock" and o["BlueBlock"]["on"] == "GreenBlock",
+        )
+    )
+    blocks = ("RedBlock", "GreenBlock", "BlueBlock", "YellowBlock", "OrangeBlock", "PurpleBlock")
+    checks.append(
+        (
+            "all six blocks in the white bowl",
+            "put all the blocks in the white bowl",
+            lambda o: all(o[k]["in"] == "WhiteBowl" for k in blocks),
         )
     )
     try:
