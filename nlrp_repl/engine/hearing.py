@@ -47,8 +47,9 @@ class Hearing:
         """
         recognizer = self.recognizer
         with self._lock:
-            if recognizer.present != self.present():  # another scene: expect its objects
-                recognizer.update(self.language.lexicon, self.present())
+            present = self.present()
+            if recognizer.present != present:  # another scene: expect its objects
+                recognizer.update(self.language.lexicon, present)
             heard = recognizer.recognize(audio)
         for option in (heard.text, *heard.alternatives) if heard.certain else ():
             if self.language.understands(option, self.antecedent.key):

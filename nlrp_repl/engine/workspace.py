@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import threading
 from collections.abc import Callable
 from typing import Any
@@ -87,9 +88,7 @@ class Workspace:
 
     def present(self) -> tuple[str, ...]:
         """The lexicon keys of the objects the scene file puts on the table (what a person is likely to name)."""
-        from nlrp_repl.scene import load_scene
-
-        return tuple(dict.fromkeys(o.of for o in load_scene(self.scene_name).objects))
+        return _scene_kinds(self.scene_name)
 
     def kind_of(self, name: str) -> str:
         """The lexicon key of a scene object ("RedCup" is a "Cup"); other names are their own."""
@@ -105,3 +104,11 @@ class Workspace:
         if self._built is not None:
             self._built.close()
             self._built = None
+
+
+@functools.lru_cache(maxsize=16)
+def _scene_kinds(scene_name: str) -> tuple[str, ...]:
+    """The lexicon keys of a scene file's objects, read once per scene (asked at every utterance heard)."""
+    from nlrp_repl.scene import load_scene
+
+    return tuple(dict.fromkeys(o.of for o in load_scene(scene_name).objects))

@@ -104,12 +104,14 @@ def _members(entries: Iterable[list[str]], first: Iterable[str] = (), weights: I
     return [(w, p / total) for w, p in out.items()]
 
 
-def classes(lexicon: Lexicon, related: Iterable[str] = (), present: Iterable[str] = ()) -> dict[str, Members]:
-    """Every `{class}` the patterns may name, from one lexicon snapshot.
+def classes(
+    lexicon: Lexicon, related: Iterable[str] = (), present: Iterable[str] = (), settings: dict[str, Any] | None = None
+) -> dict[str, Members]:
+    """Every `{class}` the patterns may name, from one lexicon snapshot (and speech.toml's `settings`).
 
     The objects `present` (lexicon keys of what the scene holds) are PRESENT times as likely as others.
     """
-    settings = speech_settings()
+    settings = settings if settings is not None else speech_settings()
     taught = {w for lw in lexicon.learned for w in speakable([lw.word])}
 
     def entries(values: Iterable[Entry]) -> list[list[str]]:
@@ -292,9 +294,12 @@ def sentences(
     SpeechError when a pattern of lexicon/speech.toml is malformed or names a rule or class that does not exist.
     """
     settings = speech_settings()
+    return _draw(settings, classes(lexicon, related, present, settings), n, seed)
+
+
+def _draw(settings: dict[str, Any], members: dict[str, Members], n: int, seed: int) -> list[str]:
     rules = {name: [parse_pattern(p) for p in patterns] for name, patterns in settings["rules"].items()}
     rules["sentence"] = [parse_pattern(p) for p in settings["sentences"]["patterns"]]
-    members = classes(lexicon, related, present)
     sampler = _Sampler(rules, members, random.Random(seed))
     return [sampler.line() for _ in range(n)]
 
@@ -360,7 +365,8 @@ def build(lexicon: Lexicon, related: Iterable[str] = (), present: Iterable[str] 
     `related` adds teachable words (e.g. WordNet synonyms); `present` is the lexicon keys of the scene's
     objects (expected more often than other objects).
     """
-    present = tuple(present)
-    corpus = sentences(lexicon, related, present=present)
-    arpa, words = trigram_arpa(corpus, (w for m in classes(lexicon, related, present).values() for w, _ in m))
+    settings = speech_settings()
+    members = classes(lexicon, related, present, settings)
+    corpus = _draw(settings, members, SENTENCES, 0)
+    arpa, words = trigram_arpa(corpus, (w for m in members.values() for w, _ in m))
     return Grammar(arpa, words, len(corpus))
