@@ -22,6 +22,7 @@ import numpy as np
 from nlrp_repl.domain import SDC, Footprint
 from nlrp_repl.errors import Unreachable
 from nlrp_repl.robot import pacing
+from nlrp_repl.robot.carrying import fmt_m
 from nlrp_repl.robot.kinematics import rotation_top_down
 from nlrp_repl.robot.plan import Plan, Segment
 
@@ -77,10 +78,6 @@ def _travel(ctrl: Controller, key: str) -> tuple[str, float, float, float]:
     return joint, position, lower, upper
 
 
-def _cm(value_m: float) -> str:
-    return f"{value_m * 100:.0f} cm"
-
-
 def open_close(ctrl: Controller, sdc: SDC, opening: bool) -> Plan:
     """Open (pull to the end of its travel) or close (push all the way back) the drawer `sdc.object`."""
     key = sdc.object
@@ -130,7 +127,7 @@ def open_close(ctrl: Controller, sdc: SDC, opening: bool) -> Plan:
     for segment in segments:  # the lines leave the cabinet out of their checks: all of it but the handle, here
         if segment.q is not None:
             _clear_of(ctrl, key, segment.q, segment.label, moving if segment is pull else {HANDLE_LINK})
-    return Plan(segments, f"the {key} {'opened' if opening else 'closed'} ({_cm(abs(target - position))})")
+    return Plan(segments, f"the {key} {'opened' if opening else 'closed'} ({fmt_m(abs(target - position))})")
 
 
 def _clear_of(ctrl: Controller, key: str, q: np.ndarray, what: str, allowed: set[str]) -> None:
@@ -167,8 +164,8 @@ def _contents_fit(ctrl: Controller, key: str) -> None:
     for name, f in _contents(ctrl, key).items():
         if f.top_m > cabinet.aabb_max[2] - 0.02:
             raise Unreachable(
-                f"the {name} in the {key} stands {_cm(f.top_m)} high: too tall to close the {key} over it"
-                f" (it takes things up to {_cm(cabinet.aabb_max[2] - 0.02)}); take it out first"
+                f"the {name} in the {key} stands {fmt_m(f.top_m)} high: too tall to close the {key} over it"
+                f" (it takes things up to {fmt_m(cabinet.aabb_max[2] - 0.02)}); take it out first"
             )
 
 
@@ -193,8 +190,8 @@ def releases_into(ctrl: Controller, held: str, key: str, lift_m: float) -> list[
     needed = max(size.narrow_m, size.wide_m) + CLEARANCE_M
     if end - start < needed:
         raise Unreachable(
-            f"the {key} is open {_cm(position - lower)}, with room for {_cm(max(end - start, 0.0))}: too little for"
-            f" the {held} (it needs {_cm(needed)}); open it wider first; nothing moved"
+            f"the {key} is open {fmt_m(position - lower)}, with room for {fmt_m(max(end - start, 0.0))}: too little for"
+            f" the {held} (it needs {fmt_m(needed)}); open it wider first; nothing moved"
         )
     across = 1 - along
     half = max(size.narrow_m, size.wide_m) / 2

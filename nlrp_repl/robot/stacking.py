@@ -15,7 +15,8 @@ import numpy as np
 
 from nlrp_repl.domain import Footprint
 from nlrp_repl.errors import Unreachable
-from nlrp_repl.scene import Scene
+from nlrp_repl.robot.carrying import fmt_m
+from nlrp_repl.scene import Scene, SceneObject
 
 if TYPE_CHECKING:
     from nlrp_repl.robot.controller import Controller
@@ -30,13 +31,14 @@ COVERED_M = 0.03
 """A seen thing whose middle is this near the place's, and higher, stands on it [m]."""
 
 
-def _cm(value_m: float) -> str:
-    return f"{value_m * 100:.0f} cm"
+def _declared(scene: Scene, key: str) -> SceneObject | None:
+    """The scene file's object `key`, or None for something it does not declare."""
+    return next((o for o in scene.objects if o.key == key), None)
 
 
 def declared_height_m(scene: Scene, key: str) -> float | None:
     """How tall the scene file says an object is (a box's or a cylinder's height) [m]; None for a mesh."""
-    obj = next((o for o in scene.objects if o.key == key), None)
+    obj = _declared(scene, key)
     if obj is None:
         return None
     if obj.shape == "box" and obj.size is not None:
@@ -46,7 +48,7 @@ def declared_height_m(scene: Scene, key: str) -> float | None:
 
 def narrowest_m(scene: Scene, key: str, seen: Footprint) -> float:
     """How narrow an object is: as the scene file says (a stack seen from above looks wider), else as seen [m]."""
-    obj = next((o for o in scene.objects if o.key == key), None)
+    obj = _declared(scene, key)
     if obj is not None and obj.shape == "box" and obj.size is not None:
         return min(obj.size[0], obj.size[1])
     if obj is not None and obj.shape == "cylinder" and obj.radius_m is not None:
@@ -97,19 +99,19 @@ def support(ctrl: Controller, held: str, held_size: Footprint, place: str) -> Fo
     top, _ = ctrl._seen_place(place)
     if top.narrow_m < MIN_TOP_M:
         raise Unreachable(
-            f"the {place}'s top is only {_cm(top.narrow_m)} across: the {held} would fall off it; nothing moved"
+            f"the {place}'s top is only {fmt_m(top.narrow_m)} across: the {held} would fall off it; nothing moved"
         )
     wide = max(held_size.narrow_m, held_size.wide_m)
     if wide > MAX_OVERHANG * top.narrow_m:
         raise Unreachable(
-            f"the {held} ({_cm(wide)} wide) would topple off the {place} ({_cm(top.narrow_m)} across); put it on"
+            f"the {held} ({fmt_m(wide)} wide) would topple off the {place} ({fmt_m(top.narrow_m)} across); put it on"
             " something wider or on the table; nothing moved"
         )
     height = top.top_m + (held_size.top_m - held_size.bottom_m)
     base = min(narrowest_m(ctrl.sim.scene, place, top), narrowest_m(ctrl.sim.scene, held, held_size))
     if height > MAX_HEIGHT_TO_WIDTH * base:
         raise Unreachable(
-            f"a stack {_cm(height)} high on a {_cm(base)} base would topple (at most"
-            f" {_cm(MAX_HEIGHT_TO_WIDTH * base)}); put the {held} somewhere else; nothing moved"
+            f"a stack {fmt_m(height)} high on a {fmt_m(base)} base would topple (at most"
+            f" {fmt_m(MAX_HEIGHT_TO_WIDTH * base)}); put the {held} somewhere else; nothing moved"
         )
     return top
