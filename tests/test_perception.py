@@ -23,6 +23,7 @@ from nlrp_repl.perception.dataset import Randomiser
 from nlrp_repl.perception.locate import heights
 from nlrp_repl.perception.runtime import best_of
 from nlrp_repl.perception.segmenters import CHECKPOINT, MODEL, NetSegmenter, OracleSegmenter
+from nlrp_repl.robot import placing
 from nlrp_repl.robot.cameras import render
 from nlrp_repl.robot.sim import Sim
 from nlrp_repl.scene import available, load_scene
@@ -215,12 +216,12 @@ def test_places_come_from_what_the_cameras_see(tmp_path: Path) -> None:
         # what the plan does follows what is seen: a box seen 4 cm further left is put into 4 cm further left
         # (at one of the spots the controller offers in the box as seen, none of those in the box as it is)
         shifted = dataclasses.replace(seen["Box"], center=seen["Box"].center + np.array([0.0, 0.04, 0.0]))
-        spots_as_is = controller._spots_inside("Box")
+        spots_as_is = placing.spots_inside(controller, "Box")
         controller.sight = SimpleNamespace(locate=eyes.locate, survey=lambda place=None: {**seen, "Box": shifted})
         reply = session.handle("put the cup in the box")
         assert reply.status == "done", reply.reason
         cup = session.robot.sim.footprint("Cup").center[:2]
-        spots_as_seen = controller._spots_inside("Box")
+        spots_as_seen = placing.spots_inside(controller, "Box")
         off_seen = min(float(np.linalg.norm(cup - p)) for p in spots_as_seen)
         off_as_is = min(float(np.linalg.norm(cup - p)) for p in spots_as_is)
         assert off_seen < 0.01 and off_as_is > off_seen + 0.003, (off_seen, off_as_is)

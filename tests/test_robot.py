@@ -339,18 +339,18 @@ def test_an_implied_grab_reports_both_changes(fresh: Session) -> None:
 
 def test_a_place_refused_after_its_implied_grab_leaves_the_world_unchanged(fresh: Session, monkeypatch) -> None:
     from nlrp_repl.errors import Unreachable
+    from nlrp_repl.robot import placing
 
-    controller = fresh.robot.controller
-    original = controller.release_targets
+    original = placing.release_targets
     calls = {"n": 0}
 
-    def second_call_refuses(sdc, held):  # the precheck passes; the full check after the grab does not
+    def second_call_refuses(ctrl, sdc, held):  # the precheck passes; the full check after the grab does not
         calls["n"] += 1
         if calls["n"] > 1:
             raise Unreachable("the box moved out of reach")
-        return original(sdc, held)
+        return original(ctrl, sdc, held)
 
-    monkeypatch.setattr(controller, "release_targets", second_call_refuses)
+    monkeypatch.setattr(placing, "release_targets", second_call_refuses)
     before = fresh.world()
     reply = fresh.handle("put the cup in the box")
     assert reply.status == "refused" and reply.reason == "the box moved out of reach; nothing was done"
@@ -437,10 +437,10 @@ def test_an_object_lowered_into_a_box_beside_a_tall_one_is_put_there_not_slipped
 
 
 def test_a_round_object_is_offered_every_yaw_then_off_its_middle(fresh: Session) -> None:
-    from nlrp_repl.robot.controller import SIDE_SHIFT_M
+    from nlrp_repl.robot.grasping import SIDE_SHIFT_M, grasp_poses
 
     controller = fresh.robot.controller
-    poses = controller.grasp_poses("Cup")
+    poses = grasp_poses(controller, "Cup")
     seen = controller.located["Cup"]
     centred, beside = poses[:6], poses[6:]
     assert len(poses) == 18 and len({round(p.yaw_rad, 3) for p in centred}) == 6
@@ -451,3 +451,38 @@ def test_a_round_object_is_offered_every_yaw_then_off_its_middle(fresh: Session)
         assert np.linalg.norm(offset) == pytest.approx(SIDE_SHIFT_M) and abs(offset @ closing) < 1e-6
     reply = fresh.handle("grab the cup")
     assert reply.status == "done" and fresh.world()["holding"] == "Cup"
+
+
+def test_the_hand_changes_only_through_its_methods_and_a_supposed_load_is_undone() -> None:
+    from nlrp_repl.robot.hand import Grip, Hand
+
+    hand = Hand()
+    assert hand.holding is None and hand.grip == Grip()
+    hand.grasped("Cup", 0.05)
+    assert (hand.holding, hand.grasp_offset_m) == ("Cup", 0.05)
+    saved = hand.grip
+    with pytest.raises(RuntimeError), hand.supposing("Book", 0.02):  # a planner that refuses mid-way
+        assert (hand.holding, hand.grasp_offset_m) == ("Book", 0.02)
+        raise RuntimeError
+    assert hand.grip == saved
+    hand.released()
+    assert hand.grip == Grip()
+    hand.restored(saved)
+    assert hand.holding == "Cup"
+    with pytest.raises(AttributeError):
+        hand.holding = "Book"  # type: ignore[misc]  # read-only: one owner
+
+
+def test_a_grab_holds_the_object_as_its_plan_said_and_undo_gives_the_hand_back(fresh: Session) -> None:
+    from nlrp_repl.robot import grasping
+
+    robot = fresh.robot
+    plan = robot.plan(SDC("Grab", "task", object="Bottle"))
+    offset = grasping.grasp_offset_of(plan)
+    assert robot.hand.holding is None  # planning changes nothing
+    assert robot.execute(plan).status == "done"
+    assert robot.hand.grip.holding == "Bottle" and robot.hand.grasp_offset_m == pytest.approx(offset)
+    before = robot.checkpoint()
+    assert fresh.handle("put it on the table").status == "done" and robot.holding is None
+    robot.restore(before)
+    assert robot.holding == "Bottle" and robot.hand.grasp_offset_m == pytest.approx(offset)

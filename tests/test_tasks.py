@@ -294,9 +294,9 @@ def test_put_the_cup_in_the_centre_of_the_table(world: Robot) -> None:
 def test_a_region_spot_is_kept_within_reach_and_clear_of_objects(world: Robot) -> None:
     c = world.controller
     for region in c.regions:
-        xy = regions.spot(c, region, 0.035, c._seen())
+        xy = regions.spot(c, region, 0.035, c.surveyed())
         assert regions.NEAR_M - 1e-6 <= math.hypot(*xy) <= regions.FAR_M + 1e-6, region
-        assert not any(f.holds(xy, 0.035) for f in c._seen().values()), region
+        assert not any(f.holds(xy, 0.035) for f in c.surveyed().values()), region
     near = regions.spot(c, "TableBack", 0.035, {})
     assert near[0] > 0  # in front of the base, not behind it
 

@@ -13,6 +13,7 @@ from nlrp_repl.lexicon.model import Lexicon
 from nlrp_repl.robot.cameras import Frame, render, write_png
 from nlrp_repl.robot.controller import Controller
 from nlrp_repl.robot.executor import Executor, Outcome
+from nlrp_repl.robot.hand import Grip, Hand
 from nlrp_repl.robot.jitter import jittered
 from nlrp_repl.robot.kinematics import PandaKinematics
 from nlrp_repl.robot.plan import Plan, Segment
@@ -29,8 +30,7 @@ class Checkpoint:
     """A saved world (physics state and what the hand holds), for undo, reset and recover."""
 
     state_id: int
-    holding: str | None
-    grasp_offset_m: float
+    grip: Grip
     remaining: list[Segment] = field(default_factory=list)
 
 
@@ -52,8 +52,10 @@ class Robot:
         self.sim = Sim(self.scene)
         try:
             self.kin = PandaKinematics(self.sim.urdf_path, self.scene.robot["tcp_link"], self.sim.arm_joint_names)
-            self.controller = Controller(self.sim, self.kin, lexicon)
-            self.executor = Executor(self.sim, self.controller)
+            self.hand = Hand()
+            """What the hand holds: the executor tells it, a checkpoint restores it, everyone else reads it."""
+            self.controller = Controller(self.sim, self.kin, lexicon, self.hand)
+            self.executor = Executor(self.sim, self.controller, self.hand)
         except BaseException:
             self.sim.close()
             raise
@@ -66,7 +68,7 @@ class Robot:
     @property
     def holding(self) -> str | None:
         """The lexicon key of the object in the hand, if any."""
-        return self.controller.holding
+        return self.hand.holding
 
     def plan(self, sdc: SDC) -> Plan:
         """A checked plan (Unreachable if refused; nothing moves)."""
@@ -134,8 +136,7 @@ class Robot:
             self._hold()
             outcome.status, outcome.remaining, outcome.done = "failed", [], []
             outcome.reason = (
-                f"the safety check after the command found {'; '.join(problems)}: the arm is stopped"
-                " (say 'recover')"
+                f"the safety check after the command found {'; '.join(problems)}: the arm is stopped (say 'recover')"
             )
         if outcome.status == "stopped":
             self.remaining = outcome.remaining
@@ -171,18 +172,17 @@ class Robot:
 
     def checkpoint(self) -> Checkpoint:
         """Save the world now."""
-        c = self.controller
-        return Checkpoint(self.sim.save(), c.holding, c.grasp_offset_m, list(self.remaining))
+        return Checkpoint(self.sim.save(), self.hand.grip, list(self.remaining))
 
     def restore(self, cp: Checkpoint) -> None:
         """Put the world back as it was at a checkpoint (the arm held where it is restored)."""
         self.sim.restore(cp.state_id)
-        self.controller.holding, self.controller.grasp_offset_m = cp.holding, cp.grasp_offset_m
+        self.hand.restored(cp.grip)
         self.remaining = list(cp.remaining)
         self.error = None
         self.executor.target_q = self.sim.arm_q()
         self.sim.command_arm(self.executor.target_q)
-        self.sim.set_gripper(0.0 if cp.holding else self.sim.gripper_opening_m())
+        self.sim.set_gripper(0.0 if cp.grip.holding else self.sim.gripper_opening_m())
 
     def close(self) -> None:
         """Free the simulator."""

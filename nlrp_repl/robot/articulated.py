@@ -21,13 +21,13 @@ import numpy as np
 
 from nlrp_repl.domain import SDC, Footprint
 from nlrp_repl.errors import Unreachable
-from nlrp_repl.robot import pacing
-from nlrp_repl.robot.carrying import fmt_m
+from nlrp_repl.robot import containers, grasping, motion, pacing
 from nlrp_repl.robot.kinematics import rotation_top_down
-from nlrp_repl.robot.plan import Plan, Segment
+from nlrp_repl.robot.motion import fmt_m
+from nlrp_repl.robot.plan import Plan, Release, Segment
 
 if TYPE_CHECKING:
-    from nlrp_repl.robot.controller import Controller, Release
+    from nlrp_repl.robot.controller import Controller
 
 HANDLE_LINK = "handle"
 APPROACH_M = 0.10
@@ -78,6 +78,14 @@ def _travel(ctrl: Controller, key: str) -> tuple[str, float, float, float]:
     return joint, position, lower, upper
 
 
+def _open_travel(ctrl: Controller, key: str) -> tuple[str, float, float, float]:
+    """The drawer's travel (as `_travel`), refused while it is shut: nothing goes in or comes out of it then."""
+    joint, position, lower, upper = _travel(ctrl, key)
+    if position - lower < SHUT_M:
+        raise Unreachable(f"the {key} is shut: open it first ('open the {key.lower()}'); nothing moved")
+    return joint, position, lower, upper
+
+
 def open_close(ctrl: Controller, sdc: SDC, opening: bool) -> Plan:
     """Open (pull to the end of its travel) or close (push all the way back) the drawer `sdc.object`."""
     key = sdc.object
@@ -108,21 +116,21 @@ def open_close(ctrl: Controller, sdc: SDC, opening: bool) -> Plan:
     what = "opening" if opening else "closing"
     q0 = sim.arm_q()
     above = handle + np.array([0.0, 0.0, APPROACH_M])
-    q_above = ctrl._ik(above, rotation, q0, f"the approach above the {key}'s handle")
-    segments = [ctrl._joints_to(q0, q_above, f"moving above the {key}'s handle")]
+    q_above = motion.ik(ctrl, above, rotation, q0, f"the approach above the {key}'s handle")
+    segments = [motion.joints_to(ctrl, q0, q_above, f"moving above the {key}'s handle")]
     segments.append(Segment("gripper", "opening", opening_m=min(0.08, width + HANDLE_ROOM_M)))
-    down = ctrl._line(q_above, handle, rotation, f"reaching down to the {key}'s handle", ignore=(key,))
+    down = motion.line(ctrl, q_above, handle, rotation, f"reaching down to the {key}'s handle", ignore=(key,))
     segments.append(down)
     segments.append(Segment("gripper", "closing on the handle", opening_m=0.0, effect=f"touch:{key}"))
     assert down.q is not None
     riding = tuple(_contents(ctrl, key))  # they move with the drawer, not into the hand
-    pull = ctrl._line(down.q[-1], handle + move, rotation, f"{what} the {key}", ignore=(key, *riding))
+    pull = motion.line(ctrl, down.q[-1], handle + move, rotation, f"{what} the {key}", ignore=(key, *riding))
     assert pull.q is not None
     pull.q, pull.effect = pacing.retimed(pull.q, PULL_SPEED), f"touch:{key}"
     segments.append(pull)
     segments.append(Segment("gripper", "letting go of the handle", opening_m=min(0.08, width + HANDLE_ROOM_M)))
     back = handle + move + np.array([0.0, 0.0, APPROACH_M])
-    segments.append(ctrl._line(pull.q[-1], back, rotation, "backing away", ignore=(key, *riding)))
+    segments.append(motion.line(ctrl, pull.q[-1], back, rotation, "backing away", ignore=(key, *riding)))
     moving = {HANDLE_LINK, sim.joint_link(key, joint)}  # what the pull moves along with the hand
     for segment in segments:  # the lines leave the cabinet out of their checks: all of it but the handle, here
         if segment.q is not None:
@@ -153,7 +161,7 @@ def _contents(ctrl: Controller, key: str) -> dict[str, Footprint]:
     lo, hi = ctrl.sim.link_box(key, ctrl.sim.joint_link(key, joint))
     return {
         name: f
-        for name, f in ctrl._seen().items()
+        for name, f in ctrl.surveyed().items()
         if name != key and lo[0] <= f.center[0] <= hi[0] and lo[1] <= f.center[1] <= hi[1]
     }
 
@@ -171,11 +179,7 @@ def _contents_fit(ctrl: Controller, key: str) -> None:
 
 def releases_into(ctrl: Controller, held: str, key: str, lift_m: float) -> list[Release]:
     """Where to let go of the held thing in the drawer: the open part's middle, then beside it."""
-    from nlrp_repl.robot.controller import Release
-
-    joint, position, lower, _ = _travel(ctrl, key)
-    if position - lower < SHUT_M:
-        raise Unreachable(f"the {key} is shut: open it first ('open the {key.lower()}'); nothing moved")
+    joint, position, lower, _ = _open_travel(ctrl, key)
     sim = ctrl.sim
     axis = sim.joint_axis(key, joint)
     along = int(np.argmax(np.abs(axis[:2])))
@@ -186,7 +190,7 @@ def releases_into(ctrl: Controller, held: str, key: str, lift_m: float) -> list[
         start, end = lo[along] + 0.012, cabinet.aabb_min[along]
     else:
         start, end = cabinet.aabb_max[along], hi[along] - 0.012
-    size = ctrl.located.get(held) or sim.footprint(held)
+    size = ctrl.size_of(held)
     needed = max(size.narrow_m, size.wide_m) + CLEARANCE_M
     if end - start < needed:
         raise Unreachable(
@@ -208,10 +212,9 @@ def releases_into(ctrl: Controller, held: str, key: str, lift_m: float) -> list[
             spot = np.zeros(3)
             spot[along], spot[across], spot[2] = a, middle_across + offset, lo[2] + FLOOR_M + lift_m
             spots.append(spot)
-    ctrl._seen(key)  # making sure of the drawer
+    ctrl.surveyed(key)  # making sure of the drawer
     inside = [f.center[:2] for f in _contents(ctrl, key).values()]
-    if inside:  # as far as can be from what is in it already
-        spots.sort(key=lambda p: -round(min(float(np.linalg.norm(p[:2] - c)) for c in inside), 3))
+    spots = containers.farthest_first(spots, inside)  # as far as can be from what is in it already
     heading = 0.0 if along == 0 else -math.pi / 2  # the fingers close across the slide, the hand clear of the front
     return [Release(spot, f"into the {key}", key, heading) for spot in spots]
 
@@ -232,9 +235,6 @@ def refuse_push(sdc: SDC) -> Plan:
 
 def grab_from(ctrl: Controller, sdc: SDC) -> Plan:
     """A grab "out of the drawer": refused while the drawer is shut, else the usual grab."""
-    key = sdc.place
-    assert key is not None
-    _, position, lower, _ = _travel(ctrl, key)
-    if position - lower < SHUT_M:
-        raise Unreachable(f"the {key} is shut: open it first ('open the {key.lower()}'); nothing moved")
-    return ctrl._grab(sdc)
+    assert sdc.place is not None
+    _open_travel(ctrl, sdc.place)
+    return grasping.grab(ctrl, sdc)

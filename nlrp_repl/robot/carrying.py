@@ -8,9 +8,8 @@ or taken by another object is refused with what is in the way.
 
 from __future__ import annotations
 
-import contextlib
 import math
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
@@ -19,13 +18,12 @@ import numpy as np
 from nlrp_repl.domain import SDC, Footprint
 from nlrp_repl.errors import Unreachable, listing
 from nlrp_repl.lexicon.model import Lexicon
+from nlrp_repl.robot import grasping, motion
 from nlrp_repl.robot.plan import Plan, Segment
 
 if TYPE_CHECKING:
     from nlrp_repl.robot.controller import Controller
 
-APPROACH_M = 0.12
-"""Height of the approach above a release point [m] (as for places)."""
 RELEASE_ABOVE_M = 0.012
 """The object's bottom this far above the table when the fingers open [m]."""
 CLEARANCE_M = 0.1
@@ -52,11 +50,6 @@ def default_length_m(lexicon: Lexicon, event: str) -> float:
     return DEFAULT_LENGTH_M
 
 
-def fmt_m(value: float) -> str:
-    """A length as a user reads it: '5 cm', '1.20 m'."""
-    return f"{value * 100:.0f} cm" if abs(value) < 1 else f"{value:.2f} m"
-
-
 @dataclass
 class InHand:
     """The object to carry, once taken: the segments that take it, the arm's configuration after them."""
@@ -70,24 +63,13 @@ class InHand:
     """Where the object stood (or hangs) when the plan began."""
 
 
-@contextlib.contextmanager
-def holding_for_planning(ctrl: Controller, key: str, grasp_offset_m: float) -> Iterator[None]:
-    """Plan as if the object were in the hand already (it is not checked as an obstacle; it is not a place)."""
-    saved = ctrl.holding, ctrl.grasp_offset_m
-    ctrl.holding, ctrl.grasp_offset_m = key, grasp_offset_m
-    try:
-        yield
-    finally:
-        ctrl.holding, ctrl.grasp_offset_m = saved
-
-
 def take(ctrl: Controller, key: str) -> InHand:
     """The object in hand: planned as a grab from here, or the hand's own when it already holds it."""
     if ctrl.holding == key:
         q = ctrl.sim.arm_q()
         tcp = ctrl.kin.fk(q).translation
-        size = ctrl.located.get(key) or ctrl.sim.footprint(key)  # its shape; it hangs below the TCP
-        bottom = float(tcp[2] - ctrl.grasp_offset_m)
+        size = ctrl.size_of(key)  # its shape; it hangs below the TCP
+        bottom = float(tcp[2] - ctrl.hand.grasp_offset_m)
         here = Footprint(
             np.array([tcp[0], tcp[1], bottom + (size.top_m - size.bottom_m) / 2]),
             size.narrow_yaw_rad,
@@ -96,18 +78,18 @@ def take(ctrl: Controller, key: str) -> InHand:
             bottom,
             bottom + size.top_m - size.bottom_m,
         )
-        return InHand(key, [], q, ctrl.grasp_offset_m, here)
+        return InHand(key, [], q, ctrl.hand.grasp_offset_m, here)
     if ctrl.holding is not None:
         raise Unreachable(f"holding the {ctrl.holding}, not the {key}: put the {ctrl.holding} down first")
-    grab = ctrl._grab(SDC("Grab", "task", object=key))
+    grab = grasping.grab(ctrl, SDC("Grab", "task", object=key))
     last = grab.segments[-1].q
     assert last is not None, "a grab ends with a lift"
-    return InHand(key, list(grab.segments), last[-1], ctrl.pending_grasp_offset, ctrl.located[key])
+    return InHand(key, list(grab.segments), last[-1], grasping.grasp_offset_of(grab), ctrl.located[key])
 
 
 def others_seen(ctrl: Controller, key: str) -> dict[str, Footprint]:
     """Everything seen on the table but the object being carried (and what the hand holds)."""
-    return {k: f for k, f in ctrl._seen().items() if k != key}
+    return {k: f for k, f in ctrl.surveyed().items() if k != key}
 
 
 def distance_to_m(f: Footprint, xy: np.ndarray) -> float:
@@ -145,31 +127,31 @@ def put_down(ctrl: Controller, held: InHand, spot: np.ndarray, words: str) -> li
     the checks (the arm's own are made); when it is in the hand already, it is checked along with the arm.
     """
     load = (held.key,) if held.segments else ()
-    with holding_for_planning(ctrl, held.key, held.grasp_offset_m):
+    with ctrl.hand.supposing(held.key, held.grasp_offset_m):
         q = held.q
         start = ctrl.kin.fk(q)
         rotation = start.rotation
         target = np.array([spot[0], spot[1], held.grasp_offset_m + RELEASE_ABOVE_M])
         tallest = max((f.top_m for f in others_seen(ctrl, held.key).values()), default=0.0)
-        carry_z = max(start.translation[2], target[2] + APPROACH_M, tallest + CLEARANCE_M + held.grasp_offset_m)
+        carry_z = max(start.translation[2], target[2] + motion.APPROACH_M, tallest + CLEARANCE_M + held.grasp_offset_m)
         segments: list[Segment] = []
         if carry_z > start.translation[2] + 0.01:
             up = start.translation.copy()
             up[2] = carry_z
-            seg = ctrl._line(q, up, rotation, f"lifting the {held.key}", ignore=load)
+            seg = motion.line(ctrl, q, up, rotation, f"lifting the {held.key}", ignore=load)
             segments.append(seg)
             assert seg.q is not None
             q = seg.q[-1]
         above = np.array([target[0], target[1], carry_z])
-        q_above = ctrl._ik(above, rotation, q, f"carrying the {held.key} {words}")
-        segments.append(ctrl._joints_to(q, q_above, f"carrying the {held.key} {words}", load, CARRY_SPEED))
-        down = ctrl._line(q_above, target, rotation, f"lowering the {held.key} {words}", ignore=load)
+        q_above = motion.ik(ctrl, above, rotation, q, f"carrying the {held.key} {words}")
+        segments.append(motion.joints_to(ctrl, q, q_above, f"carrying the {held.key} {words}", load, CARRY_SPEED))
+        down = motion.line(ctrl, q_above, target, rotation, f"lowering the {held.key} {words}", ignore=load)
         down.lands = "Table"  # let down onto the table: leaving the fingers there is a put, not a slip
         segments.append(down)
         segments.append(Segment("gripper", "letting go", opening_m=0.08, effect="release"))
         assert down.q is not None
-        retreat = target + np.array([0.0, 0.0, APPROACH_M])
-        segments.append(ctrl._line(down.q[-1], retreat, rotation, "backing away", ignore=(held.key,)))
+        retreat = target + np.array([0.0, 0.0, motion.APPROACH_M])
+        segments.append(motion.line(ctrl, down.q[-1], retreat, rotation, "backing away", ignore=(held.key,)))
     return segments
 
 
@@ -182,7 +164,7 @@ def carry_to(ctrl: Controller, key: str, spots_for: Callable[[InHand], tuple[lis
 
     `spots_for` gives the spots (best first) and how to say where, from where the object was.
     """
-    ctrl._seen()  # first, with the hand free: looking may move the arm, and the grab starts from there
+    ctrl.surveyed()  # first, with the hand free: looking may move the arm, and the grab starts from there
     held = take(ctrl, key)
     spots, words = spots_for(held)
     first: Unreachable | None = None
@@ -197,7 +179,7 @@ def carry_to(ctrl: Controller, key: str, spots_for: Callable[[InHand], tuple[lis
 
 def move_by(ctrl: Controller, sdc: SDC) -> Plan:
     """Move an object by an offset ("move the cup 5 cm to the left"): the object ends that far that way."""
-    key = ctrl._scene_object(sdc.object, "Move")
+    key = ctrl.scene_object(sdc.object, "Move")
     if ctrl.sim.scene.object(key).fixed or ctrl.kinds.get(key) != "scene":
         raise Unreachable(f"the {key} cannot be moved (it is fixed in place)")
     assert sdc.place is not None
@@ -210,7 +192,7 @@ def move_by(ctrl: Controller, sdc: SDC) -> Plan:
     length = sdc.path.value if sdc.path is not None else default_length_m(ctrl.lexicon, "Move")
     if sdc.path is not None and sdc.path.unit != "m":
         raise Unreachable(f"moving the {key} needs a length (e.g. '5 cm'), not {sdc.path}")
-    way = f"{fmt_m(length)} {sdc.place.lower()}"
+    way = f"{motion.fmt_m(length)} {sdc.place.lower()}"
 
     def spot_for(held: InHand) -> tuple[list[np.ndarray], str]:
         spot = held.footprint.center[:2] + axis[:2] * length

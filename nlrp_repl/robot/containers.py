@@ -1,6 +1,6 @@
 """Putting things in round containers (bowls), and letting go of them without sweeping their neighbours.
 
-A box is packed from a corner (see `Controller._spots_inside`); a bowl has no corners.  Its first thing goes
+A box is packed from a corner (see `placing.spots_inside`); a bowl has no corners.  Its first thing goes
 in the middle, later ones on a ring round it, each as far as can be from what is in it already: a bowl
 of the blocks scene's white size takes six 4 cm blocks so.  Whether the hand and what it holds fit at
 a spot is still the plan's checks' question (the floor of a bowl is smaller than its rim).
@@ -60,13 +60,25 @@ def spots_in_round(container: Footprint, contents: Sequence[np.ndarray]) -> list
     towards_robot = math.atan2(-center[1], -center[0])
     candidates = [center, *ring(center, RING_SHARE * rim, towards_robot)]
     candidates += ring(center, INNER_RING_SHARE * rim, towards_robot + math.pi / 4)
+    return farthest_first(candidates, contents)
+
+
+def farthest_first(
+    spots: Sequence[np.ndarray], contents: Sequence[np.ndarray], decimals: int | None = 3
+) -> list[np.ndarray]:
+    """The spots (x, y, ...) ordered as one packs: farthest first from what is in the container already (x, y).
+
+    Distances equal to `decimals` places of a metre (a millimetre) keep the spots' own order; `None`
+    orders them unrounded (a box's spots always were).  With nothing in it, the spots as they are.
+    """
     if not contents:
-        return candidates
+        return list(spots)
 
     def room(p: np.ndarray) -> float:
-        return min(float(np.linalg.norm(p - np.asarray(c)[:2])) for c in contents)
+        nearest = min(float(np.linalg.norm(np.asarray(p)[:2] - np.asarray(c)[:2])) for c in contents)
+        return nearest if decimals is None else round(nearest, decimals)
 
-    return sorted(candidates, key=lambda p: -round(room(p), 3))
+    return sorted(spots, key=lambda p: -room(p))
 
 
 def release_opening_m(width_m: float) -> float:

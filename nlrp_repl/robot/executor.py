@@ -15,6 +15,7 @@ import numpy as np
 
 from nlrp_repl.robot import trajectory as traj
 from nlrp_repl.robot.controller import Controller
+from nlrp_repl.robot.hand import Hand
 from nlrp_repl.robot.plan import Segment
 from nlrp_repl.robot.sim import Sim
 from nlrp_repl.robot.world import relations
@@ -36,10 +37,10 @@ class Outcome:
 
 
 class Executor:
-    """Drives the simulated arm along planned segments."""
+    """Drives the simulated arm along planned segments; tells the hand what the fingers take and lose."""
 
-    def __init__(self, sim: Sim, controller: Controller) -> None:
-        self.sim, self.controller = sim, controller
+    def __init__(self, sim: Sim, controller: Controller, hand: Hand) -> None:
+        self.sim, self.controller, self.hand = sim, controller, hand
         self._stop = threading.Event()
         self.target_q = sim.arm_q()
         self.running = threading.Event()
@@ -134,12 +135,12 @@ class Executor:
         early (a finger opens on it, or it met what is already in the box): that is no slip.  A real slip
         says where the object ended.
         """
-        key = self.controller.holding
+        key = self.hand.holding
         if key is None or seg.kind == "gripper":
             return None
         if any(self.sim.fingers_touching(key)):
             return None
-        self.controller.holding = None
+        self.hand.released()
         rests = self._resting_place(key)
         if seg.lands is not None and rests == seg.lands:
             return None
@@ -163,31 +164,30 @@ class Executor:
         """Apply a segment's effect on what the hand holds; a reason if the grasp failed."""
         if seg.effect is None:
             return None
-        c, sim = self.controller, self.sim
+        hand, kinds, sim = self.hand, self.controller.kinds, self.sim
         kind, _, key = seg.effect.partition(":")
         if kind == "grasp":
             touching = sim.fingers_touching(key)
             if not all(touching):
                 return f"the grasp missed the {key}: {'one finger' if any(touching) else 'no finger'} touches it"
-            c.holding = key
-            c.grasp_offset_m = c.pending_grasp_offset
+            assert seg.grasp_offset_m is not None, "a grasp's closing says how it holds the object"
+            hand.grasped(key, seg.grasp_offset_m)
         elif kind == "lift":
             state = sim.object_state(key)
             if state.aabb_min[2] < 0.03 or not any(sim.fingers_touching(key)):
-                c.holding = None
+                hand.released()
                 where = self._where(key, self._resting_place(key))
                 return f"the {key} slipped out of the hand while lifting; it is now {where}"
-        elif kind == "close" and c.holding is None:
+        elif kind == "close" and hand.holding is None:
             for other in sim.object_keys():
-                if c.kinds.get(other) == "scene" and all(sim.fingers_touching(other)):
-                    c.holding = other
+                if kinds.get(other) == "scene" and all(sim.fingers_touching(other)):
                     tcp_z = sim.tcp_pose()[0][2]
-                    c.grasp_offset_m = float(tcp_z - sim.object_state(other).aabb_min[2])
+                    hand.grasped(other, float(tcp_z - sim.object_state(other).aabb_min[2]))
                     break
         elif kind == "touch" and not any(sim.fingers_touching(key)):  # a handle the hand pulls: no load it holds
             return f"the hand lost the {key}'s handle while {seg.label}"
         elif kind == "release":
-            c.holding = None
+            hand.released()
             for _ in range(int(0.3 * sim.hz)):
                 self._tick()
         return None

@@ -14,20 +14,19 @@ import numpy as np
 
 from nlrp_repl.domain import SDC
 from nlrp_repl.errors import SceneError, Unreachable
-from nlrp_repl.robot import carrying
+from nlrp_repl.robot import carrying, motion
+from nlrp_repl.robot.actions import HOLDING_SPEED
 from nlrp_repl.robot.plan import Plan
 
 if TYPE_CHECKING:
     from nlrp_repl.robot.controller import Controller
 
 POSE = "handover"
-HOLDING_SPEED = 0.3
-"""The share of the joints' top speeds used to carry the object out (as for looking while holding)."""
 
 
 def give(ctrl: Controller, sdc: SDC) -> Plan:
     """Grab the object unless it is in the hand, and hold it out at the hand-over pose."""
-    key = ctrl._scene_object(sdc.object, "Give")
+    key = ctrl.scene_object(sdc.object, "Give")
     try:
         pose = ctrl.sim.named_pose(POSE)
     except SceneError:
@@ -37,18 +36,18 @@ def give(ctrl: Controller, sdc: SDC) -> Plan:
         ) from None
     if ctrl.holding == key and _at(ctrl, pose):
         return Plan([], f"already holding the {key} out at the hand-over pose")
-    ctrl._seen()  # first, with the hand free: looking may move the arm
+    ctrl.surveyed()  # first, with the hand free: looking may move the arm
     held = carrying.take(ctrl, key)
     what = f"holding the {key} out"
-    with carrying.holding_for_planning(ctrl, key, held.grasp_offset_m):
+    with ctrl.hand.supposing(key, held.grasp_offset_m):
         rotation = ctrl.kin.fk(held.q).rotation
         out = ctrl.kin.fk(pose).translation
         try:
-            q_out = ctrl._ik(out, rotation, pose, f"{what} at the hand-over pose")
+            q_out = motion.ik(ctrl, out, rotation, pose, f"{what} at the hand-over pose")
         except Unreachable:
             q_out = pose  # the pose as written, if the grasp's orientation cannot be kept there
         load = (key,) if held.segments else ()  # not yet in the hand: left out of the checks
-        segment = ctrl._joints_to(held.q, q_out, what, load, HOLDING_SPEED)
+        segment = motion.joints_to(ctrl, held.q, q_out, what, load, HOLDING_SPEED)
     return Plan([*held.segments, segment], f"holding the {key} out at the hand-over pose")
 
 

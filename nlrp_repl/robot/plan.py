@@ -1,4 +1,7 @@
-"""Plans: what the controller hands the executor — a list of segments, each replannable from the current state."""
+"""Plans: what the controller hands the executor — a list of segments, each replannable from the current state.
+
+Also `Release`, where a plan lets go of what the hand holds: the placing planner and the drawer's both offer them.
+"""
 
 from __future__ import annotations
 
@@ -31,6 +34,8 @@ class Segment:
     effect: str | None = None
     lands: str | None = None
     """For a lowering to a place: what the held object rests on at its end ("Box", "Book", "Table")."""
+    grasp_offset_m: float | None = None
+    """For the closing of a grasp: the TCP's height above the object's bottom, once it is held [m]."""
 
 
 @dataclass
@@ -40,3 +45,14 @@ class Plan:
     segments: list[Segment]
     summary: str
     followups: list[object] = field(default_factory=list)
+
+
+@dataclass(frozen=True)
+class Release:
+    """Where to let go of the held object: the TCP there [m], how to say it, what the object then rests on."""
+
+    tcp_m: np.ndarray
+    words: str
+    support: str
+    yaw_rad: float | None = None
+    """The hand's heading there, if the place needs one (a drawer: across its slide); else turns are tried."""

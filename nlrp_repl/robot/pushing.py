@@ -17,7 +17,7 @@ import pinocchio as pin
 
 from nlrp_repl.domain import SDC, Footprint
 from nlrp_repl.errors import Unreachable, listing
-from nlrp_repl.robot import carrying, regions
+from nlrp_repl.robot import carrying, motion, regions
 from nlrp_repl.robot.kinematics import rotation_top_down
 from nlrp_repl.robot.plan import Plan, Segment
 
@@ -111,7 +111,7 @@ def _direction(ctrl: Controller, sdc: SDC, key: str, f: Footprint) -> tuple[np.n
         length = sdc.path.value if sdc.path is not None else carrying.default_length_m(ctrl.lexicon, "Push")
         if length < 0:
             axis, length = -axis, -length
-        return axis / np.linalg.norm(axis), length, f"{carrying.fmt_m(length)} {sdc.place.lower()}"
+        return axis / np.linalg.norm(axis), length, f"{motion.fmt_m(length)} {sdc.place.lower()}"
     if sdc.place in ctrl.regions:
         others = carrying.others_seen(ctrl, key)
         spot = regions.spot(ctrl, sdc.place, carrying.half_width_m(f), others)
@@ -162,15 +162,14 @@ def _hand_against(ctrl: Controller, key: str, q: np.ndarray, shift: np.ndarray) 
 
 def push(ctrl: Controller, sdc: SDC) -> Plan:
     """Push an object along the table with the closed fingers, by a distance that way or to a region."""
-    key = ctrl._scene_object(sdc.object, "Push")
+    key = ctrl.scene_object(sdc.object, "Push")
     if ctrl.holding is not None:
         what = f"the {key} is in the hand" if ctrl.holding == key else f"the hand holds the {ctrl.holding}"
         raise Unreachable(f"{what}: put it down first, pushing needs the hand free")
     if ctrl.sim.scene.object(key).fixed or ctrl.kinds.get(key) != "scene":
         raise Unreachable(f"the {key} cannot be pushed (it is fixed in place)")
-    ctrl._seen()  # first: looking may move the arm
-    f = ctrl._located_now.get(key) or ctrl.sight.locate(key)
-    ctrl.located[key] = ctrl._located_now[key] = f
+    ctrl.surveyed()  # first: looking may move the arm
+    f = ctrl.locate(key)
     direction, length, way = _direction(ctrl, sdc, key, f)
     _check_sweep(ctrl, key, f, direction, length, way)
     first: Unreachable | None = None
@@ -211,14 +210,14 @@ def _approach(
         for upwards in (True, False):
             try:
                 if upwards:
-                    rows = ctrl._line(q_start, above, rotation, label).q
+                    rows = motion.line(ctrl, q_start, above, rotation, label).q
                     assert rows is not None
                     rows = rows[::-1].copy()
                 else:
-                    q_above = ctrl._ik(above, rotation, q_start, f"moving behind the {key}")
-                    rows = ctrl._line(q_above, start, rotation, label).q
+                    q_above = motion.ik(ctrl, above, rotation, q_start, f"moving behind the {key}")
+                    rows = motion.line(ctrl, q_above, start, rotation, label).q
                     assert rows is not None
-                over = ctrl._joints_to(q0, rows[0], f"moving behind the {key}")
+                over = motion.joints_to(ctrl, q0, rows[0], f"moving behind the {key}")
             except Unreachable as exc:
                 first = first or exc
                 continue
@@ -242,7 +241,7 @@ def _pushing(
     start = f.center.copy()
     start[:2] -= direction[:2] * (reach_along(f, direction) + GAP_M + lead)
     start[2] = table_z + TIP_HEIGHT_M + below
-    nearby = [o.top_m for o in ctrl._seen().values() if carrying.distance_to_m(o, start) < NEARBY_M]
+    nearby = [o.top_m for o in ctrl.surveyed().values() if carrying.distance_to_m(o, start) < NEARBY_M]
     rise = max([*nearby, f.top_m]) + ABOVE_M - start[2]
     q0 = ctrl.sim.arm_q()
     what = f"pushing the {key} {way}"
@@ -251,21 +250,22 @@ def _pushing(
     # at once, the lean can land in a contorted one that has no room left to come down or push
     q_start = q0
     for share in (0.0, 0.5, 1.0):
-        q_start = ctrl._ik(start, pushing_rotation(direction, turn_rad, tilt_rad * share)[0], q_start, what)
+        q_start = motion.ik(ctrl, start, pushing_rotation(direction, turn_rad, tilt_rad * share)[0], q_start, what)
     segments += _approach(ctrl, q0, q_start, start, rotation, rise, key)
     came_down = segments[-1].q
     assert came_down is not None
     end = start + direction * (GAP_M + length + SQUEEZE_M)
-    along = ctrl._line(came_down[-1], end, rotation, what, ignore=(key,))  # the fingertips touch it: checked below
+    # the fingertips touch it: checked below
+    along = motion.line(ctrl, came_down[-1], end, rotation, what, ignore=(key,))
     segments.append(along)
     assert along.q is not None
     clash = _hand_against(ctrl, key, along.q[-1], direction * length)
     if clash is not None:
         raise Unreachable(f"{what} would press the {key} with the {clash}, not the fingertips; nothing moved")
-    back = ctrl._line(along.q[-1], end - direction * BACK_OFF_M, rotation, "backing off", ignore=(key,))
+    back = motion.line(ctrl, along.q[-1], end - direction * BACK_OFF_M, rotation, "backing off", ignore=(key,))
     segments.append(back)
     assert back.q is not None
     away = end - direction * BACK_OFF_M
     away[2] = max(f.top_m, end[2]) + 0.08
-    segments.append(ctrl._line(back.q[-1], away, rotation, f"lifting away from the {key}", ignore=(key,)))
+    segments.append(motion.line(ctrl, back.q[-1], away, rotation, f"lifting away from the {key}", ignore=(key,)))
     return segments

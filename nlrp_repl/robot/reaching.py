@@ -12,7 +12,7 @@ import numpy as np
 
 from nlrp_repl.domain import SDC
 from nlrp_repl.errors import Unreachable, listing
-from nlrp_repl.robot import regions
+from nlrp_repl.robot import motion, regions, spaces
 from nlrp_repl.robot.plan import Plan
 
 if TYPE_CHECKING:
@@ -27,13 +27,13 @@ def reach(ctrl: Controller, sdc: SDC) -> Plan:
     if sdc.place in ctrl.regions:  # "go to the middle of the table": the region, not the table
         return _over_region(ctrl, sdc.place)
     target = sdc.object or sdc.place
-    key = ctrl._scene_object(target, "Reach")
+    key = ctrl.scene_object(target, "Reach")
     if ctrl.holding == key:
         raise Unreachable(f"the {key} is in the hand already")
-    seen = ctrl._seen(key)  # first: looking may move the arm
+    seen = ctrl.surveyed(key)  # first: looking may move the arm
     if key not in seen:
         raise Unreachable(f"I cannot see the {key} to reach it; I see: {listing(sorted(seen)) or 'nothing I know'}")
-    plan = ctrl._translate(SDC("Move", "operational", place=key, relation="Above"))
+    plan = spaces.translate(ctrl, SDC("Move", "operational", place=key, relation="Above"))
     return Plan(plan.segments, f"hand above the {key}")
 
 
@@ -41,7 +41,7 @@ def _over_region(ctrl: Controller, region: str) -> Plan:
     xy = regions.workable(ctrl, regions.nominal_xy(ctrl, region), 0.0)
     q0 = ctrl.sim.arm_q()
     start = ctrl.kin.fk(q0)
-    tallest = max((f.top_m for f in ctrl._seen().values()), default=0.0)
+    tallest = max((f.top_m for f in ctrl.surveyed().values()), default=0.0)
     target = np.array([xy[0], xy[1], max(ABOVE_REGION_M, tallest + 0.1)])
-    segment = ctrl._line(q0, target, start.rotation, f"moving over {regions.words(region)}")
+    segment = motion.line(ctrl, q0, target, start.rotation, f"moving over {regions.words(region)}")
     return Plan([segment], f"hand over {regions.words(region)}")

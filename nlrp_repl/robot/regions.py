@@ -19,7 +19,7 @@ import numpy as np
 from nlrp_repl.domain import SDC
 from nlrp_repl.errors import Unreachable, listing
 from nlrp_repl.lexicon.model import Lexicon
-from nlrp_repl.robot import carrying
+from nlrp_repl.robot import carrying, placing
 from nlrp_repl.robot.plan import Plan
 
 if TYPE_CHECKING:
@@ -129,11 +129,11 @@ def place(ctrl: Controller, sdc: SDC) -> Plan:
     assert sdc.place is not None and sdc.place in ctrl.regions
     if sdc.relation not in RELATIONS:
         where = words(sdc.place)
-        raise Unreachable(f"cannot put anything {ctrl._rel_words(sdc.relation or '')} {where}; say e.g. 'at {where}'")
+        raise Unreachable(f"cannot put anything {placing.rel_words(sdc.relation or '')} {where}; say e.g. 'at {where}'")
     key = sdc.object if sdc.object is not None and ctrl.kinds.get(sdc.object) == "scene" else ctrl.holding
     if key is None:
         raise Unreachable("the hand holds nothing to put down; name the object (e.g. 'put the cup in the centre')")
-    key = ctrl._scene_object(key, sdc.event)
+    key = ctrl.scene_object(key, sdc.event)
     region = sdc.place
 
     def spots_for(held: carrying.InHand) -> tuple[list[np.ndarray], str]:

@@ -15,7 +15,7 @@ import numpy as np
 
 from nlrp_repl.domain import Footprint
 from nlrp_repl.errors import Unreachable
-from nlrp_repl.robot.carrying import fmt_m
+from nlrp_repl.robot.motion import fmt_m
 from nlrp_repl.scene import Scene, SceneObject
 
 if TYPE_CHECKING:
@@ -89,14 +89,14 @@ def covering(ctrl: Controller, place: str, seen: dict[str, Footprint]) -> str | 
 
 def support(ctrl: Controller, held: str, held_size: Footprint, place: str) -> Footprint:
     """The thing to put `held` on, as seen, if the stack would stand; Unreachable saying why not otherwise."""
-    seen = ctrl._seen(place)
+    seen = ctrl.surveyed(place)
     cover = covering(ctrl, place, seen)
     if cover is not None:
         raise Unreachable(
             f"the {cover} is on the {place}: put the {held} on the {cover}, or take the {cover} off first;"
             " nothing moved"
         )
-    top, _ = ctrl._seen_place(place)
+    top, _ = ctrl.surveyed_place(place)
     if top.narrow_m < MIN_TOP_M:
         raise Unreachable(
             f"the {place}'s top is only {fmt_m(top.narrow_m)} across: the {held} would fall off it; nothing moved"

@@ -12,6 +12,7 @@ from typing import TYPE_CHECKING
 
 from nlrp_repl.domain import SDC, Quantity
 from nlrp_repl.errors import Unreachable
+from nlrp_repl.robot import motion, spaces
 from nlrp_repl.robot.plan import Plan
 
 if TYPE_CHECKING:
@@ -43,7 +44,7 @@ def joint_to(ctrl: Controller, sdc: SDC) -> Plan:
         return Plan([], f"joint {sdc.joint} already at {target:.0f}°")
     q1 = q0.copy()
     q1[j] = math.radians(target)
-    segment = ctrl._joints_to(q0, q1, f"joint {sdc.joint} to {target:.0f}°")
+    segment = motion.joints_to(ctrl, q0, q1, f"joint {sdc.joint} to {target:.0f}°")
     return Plan([segment], f"joint {sdc.joint} at {target:.1f}° (moved {target - now:+.1f}°)")
 
 
@@ -67,7 +68,7 @@ def yaw_to(ctrl: Controller, sdc: SDC) -> Plan:
     for step in (turn, turn - math.copysign(360.0, turn)):
         relative = replace(sdc, path=Quantity(step, "deg"), place=None, absolute=False)
         try:
-            plan = ctrl._rotate(relative)
+            plan = spaces.rotate(ctrl, relative)
         except Unreachable as exc:
             first = first or exc
             continue
