@@ -136,6 +136,10 @@ class Sim:
         for obj in scene.objects:
             self.bodies[obj.key] = self._spawn(obj)
             self._articulate(obj.key)
+        # names by pybullet index, for the collision queries of every checked motion (the scene's bodies are fixed)
+        self._body_names = {v: k for k, v in self.bodies.items()}
+        self._robot_link_names = {v: k for k, v in self.links.items()}
+        self._object_link_names = {key: {v: k for k, v in links.items()} for key, links in self.object_links.items()}
         self.reset_arm(self.named_pose("home"))
         self.set_gripper(FINGER_MAX_M * 2)
         for _ in range(int(0.5 * self.hz)):
@@ -384,8 +388,7 @@ class Sim:
         """(link, body) pairs of the robot closer than margin to other bodies, ignoring `ignore` bodies."""
         self.p.performCollisionDetection()
         hits = []
-        names = {v: k for k, v in self.bodies.items()}
-        links = {v: k for k, v in self.links.items()}
+        names, links = self._body_names, self._robot_link_names
         for key, body in self.bodies.items():
             if body in ignore or body == self.robot:
                 continue
@@ -405,8 +408,7 @@ class Sim:
         unknown = allowed - set(links)
         if unknown:
             raise SceneError(f"the {key} has no link {', '.join(sorted(unknown))}; its links: {', '.join(links)}")
-        names = {v: k for k, v in links.items()}
-        robot_links = {v: k for k, v in self.links.items()}
+        names, robot_links = self._object_link_names[key], self._robot_link_names
         self.p.performCollisionDetection()
         return [
             (robot_links.get(pt[3], str(pt[3])), names.get(pt[4], str(pt[4])))
