@@ -173,6 +173,7 @@ def _object(ck: _Checker, i: int, body: dict[str, Any]) -> SceneObject | None:
         ck.fail(f"{where}.shape", f"is {shape!r}; valid: {', '.join(SHAPES)}")
         return None
     size = radius = height = None
+    urdf: Path | None = None
     graspable = not body.get("fixed", False)  # a fixed thing (a plate, a bowl) is put things on, never grasped
     if shape == "box":
         size = ck.vector(f"{where}.size", body.get("size"), 3, positive=True)
@@ -207,7 +208,7 @@ def _object(ck: _Checker, i: int, body: dict[str, Any]) -> SceneObject | None:
         size=(size[0], size[1], size[2]) if size else None,
         radius_m=radius,
         height_m=height,
-        urdf=str(model_file(ck.path.parent, body["urdf"]) or body["urdf"]) if shape == "mesh" else None,
+        urdf=str(urdf or body.get("urdf")) if shape == "mesh" else None,
         scale=ck.number(f"{where}.scale", body.get("scale", 1.0)),
         fixed=bool(body.get("fixed", False)),
         of=str(body.get("of") or body.get("key")),

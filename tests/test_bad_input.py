@@ -277,6 +277,18 @@ def test_a_scene_file_with_nan_is_rejected_with_file_and_line(tmp_path: Path) ->
     assert "poses.home.panda_joint4: must be a finite number, not nan" in str(err.value)
 
 
+def test_a_mesh_object_without_a_urdf_is_named_not_a_crash(tmp_path: Path) -> None:
+    from nlrp_repl.errors import SceneError
+    from nlrp_repl.paths import SCENES_DIR
+    from nlrp_repl.scene import load_scene
+
+    text = (SCENES_DIR / "tabletop.toml").read_text()
+    (tmp_path / "bad.toml").write_text(text.replace('shape = "box"', 'shape = "mesh"', 1))  # a box has no urdf
+    with pytest.raises(SceneError) as err:
+        load_scene(tmp_path / "bad.toml")
+    assert ".urdf: a mesh object needs a URDF file name" in str(err.value)
+
+
 @pytest.mark.parametrize(
     ("line", "needle"),
     [
