@@ -454,19 +454,19 @@ def test_a_round_object_is_offered_every_yaw_then_off_its_middle(fresh: Session)
 
 
 def test_the_hand_changes_only_through_its_methods_and_a_supposed_load_is_undone() -> None:
-    from nlrp_repl.robot.hand import Grip, Hand
+    from nlrp_repl.robot.hand import Hand, HandState
 
     hand = Hand()
-    assert hand.holding is None and hand.grip == Grip()
+    assert hand.holding is None and hand.state == HandState()
     hand.grasped("Cup", 0.05)
     assert (hand.holding, hand.grasp_offset_m) == ("Cup", 0.05)
-    saved = hand.grip
+    saved = hand.state
     with pytest.raises(RuntimeError), hand.supposing("Book", 0.02):  # a planner that refuses mid-way
         assert (hand.holding, hand.grasp_offset_m) == ("Book", 0.02)
         raise RuntimeError
-    assert hand.grip == saved
+    assert hand.state == saved
     hand.released()
-    assert hand.grip == Grip()
+    assert hand.state == HandState()
     hand.restored(saved)
     assert hand.holding == "Cup"
     with pytest.raises(AttributeError):
@@ -481,7 +481,7 @@ def test_a_grab_holds_the_object_as_its_plan_said_and_undo_gives_the_hand_back(f
     offset = grasping.grasp_offset_of(plan)
     assert robot.hand.holding is None  # planning changes nothing
     assert robot.execute(plan).status == "done"
-    assert robot.hand.grip.holding == "Bottle" and robot.hand.grasp_offset_m == pytest.approx(offset)
+    assert robot.hand.state.holding == "Bottle" and robot.hand.grasp_offset_m == pytest.approx(offset)
     before = robot.checkpoint()
     assert fresh.handle("put it on the table").status == "done" and robot.holding is None
     robot.restore(before)

@@ -13,7 +13,7 @@ from nlrp_repl.lexicon.model import Lexicon
 from nlrp_repl.robot.cameras import Frame, render, write_png
 from nlrp_repl.robot.controller import Controller
 from nlrp_repl.robot.executor import Executor, Outcome
-from nlrp_repl.robot.hand import Grip, Hand
+from nlrp_repl.robot.hand import Hand, HandState
 from nlrp_repl.robot.jitter import jittered
 from nlrp_repl.robot.kinematics import PandaKinematics
 from nlrp_repl.robot.plan import Plan, Segment
@@ -30,7 +30,7 @@ class Checkpoint:
     """A saved world (physics state and what the hand holds), for undo, reset and recover."""
 
     state_id: int
-    grip: Grip
+    hand: HandState
     remaining: list[Segment] = field(default_factory=list)
 
 
@@ -172,17 +172,17 @@ class Robot:
 
     def checkpoint(self) -> Checkpoint:
         """Save the world now."""
-        return Checkpoint(self.sim.save(), self.hand.grip, list(self.remaining))
+        return Checkpoint(self.sim.save(), self.hand.state, list(self.remaining))
 
     def restore(self, cp: Checkpoint) -> None:
         """Put the world back as it was at a checkpoint (the arm held where it is restored)."""
         self.sim.restore(cp.state_id)
-        self.hand.restored(cp.grip)
+        self.hand.restored(cp.hand)
         self.remaining = list(cp.remaining)
         self.error = None
         self.executor.target_q = self.sim.arm_q()
         self.sim.command_arm(self.executor.target_q)
-        self.sim.set_gripper(0.0 if cp.grip.holding else self.sim.gripper_opening_m())
+        self.sim.set_gripper(0.0 if cp.hand.holding else self.sim.gripper_opening_m())
 
     def close(self) -> None:
         """Free the simulator."""

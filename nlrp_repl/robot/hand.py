@@ -13,55 +13,55 @@ from dataclasses import dataclass
 
 
 @dataclass(frozen=True)
-class Grip:
+class HandState:
     """What the hand holds (its lexicon key, None when empty) and how: the TCP's height above its bottom [m]."""
 
     holding: str | None = None
     grasp_offset_m: float = 0.0
 
 
-EMPTY = Grip()
+EMPTY = HandState()
 
 
 class Hand:
     """The gripper's load: what it holds and how it was taken."""
 
     def __init__(self) -> None:
-        self._grip = EMPTY
+        self._state = EMPTY
 
     @property
-    def grip(self) -> Grip:
+    def state(self) -> HandState:
         """What the hand holds now and how, as a value (for checkpoints)."""
-        return self._grip
+        return self._state
 
     @property
     def holding(self) -> str | None:
         """The lexicon key of the object in the hand, if any."""
-        return self._grip.holding
+        return self._state.holding
 
     @property
     def grasp_offset_m(self) -> float:
         """For the held object: the TCP's height above the object's bottom [m] (0 when empty)."""
-        return self._grip.grasp_offset_m
+        return self._state.grasp_offset_m
 
     def grasped(self, key: str, grasp_offset_m: float) -> None:
         """The fingers have closed on `key`, the TCP `grasp_offset_m` above its bottom."""
-        self._grip = Grip(key, grasp_offset_m)
+        self._state = HandState(key, grasp_offset_m)
 
     def released(self) -> None:
         """The hand holds nothing now (let go of, or slipped out)."""
-        self._grip = EMPTY
+        self._state = EMPTY
 
-    def restored(self, grip: Grip) -> None:
+    def restored(self, state: HandState) -> None:
         """The hand is back as it was at a checkpoint."""
-        self._grip = grip
+        self._state = state
 
     @contextlib.contextmanager
     def supposing(self, key: str, grasp_offset_m: float) -> Iterator[None]:
         """Plan as if the hand held `key` already (it is no obstacle, and no place); as it was afterwards."""
-        saved = self._grip
-        self._grip = Grip(key, grasp_offset_m)
+        saved = self._state
+        self._state = HandState(key, grasp_offset_m)
         try:
             yield
         finally:
-            self._grip = saved
+            self._state = saved
