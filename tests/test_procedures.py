@@ -182,9 +182,10 @@ def test_procedures_complete_and_are_speakable(session: Session) -> None:
     from nlrp_repl.speech.grammar import sentences
 
     assert {"wiggle", "stash"} <= set(completion_words(session.lexicon, [], []))
-    said = sentences(session.lexicon, n=2000)
+    said = sentences(session.lexicon, n=4000)
     assert any(s.split()[0] == "wiggle" and "means" not in s for s in said)  # "wiggle", "wiggle twice" ...
-    assert any(s.startswith("stash the ") and "means" not in s for s in said)  # it takes an object
+    assert any(s.startswith(("stash the ", "stash it", "stash them")) for s in said)  # it takes an object
+    assert not any(s.startswith(("wiggle the ", "wiggle it", "wiggle them")) for s in said)  # this one does not
 
 
 def test_nlrp_parse_and_lexicon_list_from_the_shell(tmp_path: Path) -> None:

@@ -18,7 +18,9 @@ order, and a class grows the model by its words, not by the places it is used in
 
 from __future__ import annotations
 
+import functools
 import itertools
+import json
 import math
 import random
 import re
@@ -27,6 +29,8 @@ from collections import Counter, defaultdict
 from collections.abc import Iterable
 from dataclasses import dataclass
 from typing import Any
+
+import numpy as np
 
 from nlrp_repl.errors import SpeechError
 from nlrp_repl.lexicon.model import Entry, Lexicon
@@ -205,35 +209,21 @@ def parse_pattern(text: str) -> tuple[float, Pattern]:
 
 
 class _Sampler:
-    """Draws lines from the skeletons: each alternative, class member and optional part by its probability."""
+    """Draws line skeletons from the rules: words, and "{class}" slots where a class's word goes.
 
-    def __init__(self, rules: dict[str, list[tuple[float, Pattern]]], members: dict[str, Members], rng: random.Random):
+    Each alternative and optional part is drawn by its probability.  The skeletons depend on speech.toml
+    only, not on the lexicon: teaching a word refills the same skeletons (see `_fill`).
+    """
+
+    def __init__(self, rules: dict[str, list[tuple[float, Pattern]]], names: frozenset[str], rng: random.Random):
         self.rules = rules
-        self.members = members
         self.rng = rng
-        self.picks = {
-            n: ([m for m, _ in ms], list(itertools.accumulate(p for _, p in ms)))
-            for n, ms in members.items()
-        }
         for name, weighted in rules.items():
             for _, pattern in weighted:
-                self._check(pattern, name)
+                _check(pattern, name, rules, names)
 
-    def _check(self, pattern: Pattern, where: str) -> None:
-        for item in pattern:
-            if isinstance(item, str):
-                continue
-            kind, what = item
-            if kind == "class" and what not in self.members:
-                valid = ", ".join(sorted(self.members))
-                raise SpeechError(f"speech rule <{where}>: no class {{{what}}}; valid: {valid}")
-            if kind == "rule" and what not in self.rules:
-                raise SpeechError(f"speech rule <{where}>: no rule <{what}>; valid: {', '.join(sorted(self.rules))}")
-            for branch in [what] if kind == "opt" else what if kind == "alt" else []:
-                self._check(branch, where)
-
-    def sequence(self, pattern: Pattern, out: list[str], depth: int = 0) -> bool:
-        """Appends one draw of a pattern's words to `out`; False if it led to an empty class (no procedures yet)."""
+    def sequence(self, pattern: Pattern, out: list[str], depth: int = 0) -> None:
+        """Appends one draw of a pattern to `out`."""
         if depth > 12:
             raise SpeechError("speech rules refer to each other without end")
         for item in pattern:
@@ -242,48 +232,52 @@ class _Sampler:
                 continue
             kind, what = item
             if kind == "class":
-                words, cumulative = self.picks[what]
-                if not words:
-                    return False
-                out.extend(self.rng.choices(words, cum_weights=cumulative)[0].split())
+                out.append("{" + what + "}")
             elif kind == "rule":
-                if not self.choice(self.rules[what], out, depth + 1):
-                    return False
+                self.choice(self.rules[what], out, depth + 1)
             elif kind == "opt":
-                if self.rng.random() >= SKIP and not self.sequence(what, out, depth + 1):
-                    return False
-            elif not self.sequence(self.rng.choice(what), out, depth + 1):
-                return False
-        return True
+                if self.rng.random() >= SKIP:
+                    self.sequence(what, out, depth + 1)
+            else:
+                self.sequence(self.rng.choice(what), out, depth + 1)
 
-    def choice(self, weighted: list[tuple[float, Pattern]], out: list[str], depth: int = 0) -> bool:
+    def choice(self, weighted: list[tuple[float, Pattern]], out: list[str], depth: int = 0) -> None:
         pattern = self.rng.choices([p for _, p in weighted], [w for w, _ in weighted])[0]
-        return self.sequence(pattern, out, depth)
+        self.sequence(pattern, out, depth)
 
-    def line(self) -> str:
+    def line(self) -> tuple[str, ...]:
         """One spoken line: a sentence, or clauses (each with its filler and manner words) joined by split words."""
-        while True:
-            out: list[str] = []
-            if self._line(out):
-                return " ".join(out)
-
-    def _line(self, out: list[str]) -> bool:
+        out: list[str] = []
         r = self.rng.random()
         if r < SENTENCE_SHARE:
-            return self.choice(self.rules["sentence"], out)
+            self.choice(self.rules["sentence"], out)
+            return tuple(out)
         if r < SENTENCE_SHARE + PROHIBITION:
-            self.sequence([("class", "negation")], out)
+            out.append("{negation}")
         while True:
             for cls, p in (("filler", FILLER), ("manner", MANNER)):
                 if self.rng.random() < p:
-                    self.sequence([("class", cls)], out)
-            if not self.choice(self.rules["clause"], out):
-                return False
+                    out.append("{" + cls + "}")
+            self.choice(self.rules["clause"], out)
             if self.rng.random() < MANNER:
-                self.sequence([("class", "manner")], out)
+                out.append("{manner}")
             if self.rng.random() >= COMPOUND or len(out) > 30:
-                return True
-            self.sequence([("class", "split")], out)
+                return tuple(out)
+            out.append("{split}")
+
+
+def _check(pattern: Pattern, where: str, rules: dict[str, Any], names: frozenset[str]) -> None:
+    """SpeechError naming the rule when a pattern names a class or rule that does not exist."""
+    for item in pattern:
+        if isinstance(item, str):
+            continue
+        kind, what = item
+        if kind == "class" and what not in names:
+            raise SpeechError(f"speech rule <{where}>: no class {{{what}}}; valid: {', '.join(sorted(names))}")
+        if kind == "rule" and what not in rules:
+            raise SpeechError(f"speech rule <{where}>: no rule <{what}>; valid: {', '.join(sorted(rules))}")
+        for branch in [what] if kind == "opt" else what if kind == "alt" else []:
+            _check(branch, where, rules, names)
 
 
 def sentences(
@@ -298,10 +292,35 @@ def sentences(
 
 
 def _draw(settings: dict[str, Any], members: dict[str, Members], n: int, seed: int) -> list[str]:
-    rules = {name: [parse_pattern(p) for p in patterns] for name, patterns in settings["rules"].items()}
-    rules["sentence"] = [parse_pattern(p) for p in settings["sentences"]["patterns"]]
-    sampler = _Sampler(rules, members, random.Random(seed))
-    return [sampler.line() for _ in range(n)]
+    """Lines (n of them): skeletons, drawn once per speech.toml (see `_skeletons`), filled with the classes' words."""
+    rules = json.dumps([settings["rules"], settings["sentences"]["patterns"]])
+    return _fill(_skeletons(rules, frozenset(members), n + n // 2, seed), members, n, seed)
+
+
+@functools.lru_cache(maxsize=4)
+def _skeletons(rules_json: str, names: frozenset[str], n: int, seed: int) -> tuple[tuple[str, ...], ...]:
+    """Skeletons (n) of the rules (JSON of speech.toml's rules and sentence patterns), reproducible from the seed."""
+    given, patterns = json.loads(rules_json)
+    rules = {name: [parse_pattern(p) for p in ps] for name, ps in given.items()}
+    rules["sentence"] = [parse_pattern(p) for p in patterns]
+    sampler = _Sampler(rules, names, random.Random(seed))
+    return tuple(sampler.line() for _ in range(n))
+
+
+def _fill(skeletons: Iterable[tuple[str, ...]], members: dict[str, Members], n: int, seed: int) -> list[str]:
+    """The first n skeletons whose classes all have words, each slot filled with a word drawn by its probability.
+
+    A skeleton that needs an empty class (no procedure taught yet) is left out, as if never drawn.
+    """
+    usable = [s for s in skeletons if all(members[t[1:-1]] for t in s if t[0] == "{")][:n]
+    slots = Counter(t[1:-1] for s in usable for t in s if t[0] == "{")
+    rng = np.random.default_rng(seed)
+    draws = {}
+    for name, count in slots.items():
+        words = [w for w, _ in members[name]]
+        p = np.array([q for _, q in members[name]])
+        draws[name] = iter([words[i] for i in rng.choice(len(words), size=count, p=p / p.sum())])
+    return [" ".join(next(draws[t[1:-1]]) if t[0] == "{" else t for t in s) for s in usable]
 
 
 def trigram_arpa(corpus: Iterable[str], vocabulary: Iterable[str] = ()) -> tuple[str, frozenset[str]]:
@@ -356,7 +375,6 @@ def trigram_arpa(corpus: Iterable[str], vocabulary: Iterable[str] = ()) -> tuple
         lines.append("")
     lines.append("\\end\\")
     return "\n".join(lines) + "\n", frozenset(w for w in vocab if w not in ("<s>", "</s>"))
-
 
 
 def build(lexicon: Lexicon, related: Iterable[str] = (), present: Iterable[str] = ()) -> Grammar:
