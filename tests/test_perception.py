@@ -70,20 +70,7 @@ def test_the_shipped_model_is_small_and_has_its_card() -> None:
     assert text.startswith("# Segmenter card") and "segmenter.onnx" in text
 
 
-NOT_TRAINED_ON = {"blocks", "kitchen"}
-"""Scenes newer than the shipped net (issue 15: it is to be trained again on every scene); strict, so that a
-net that knows them makes these fail until they are taken off the list."""
-
-
-@pytest.mark.parametrize(
-    "scene",
-    [
-        pytest.param(s, marks=pytest.mark.xfail(strict=True, reason="the shipped net predates the scene"))
-        if s in NOT_TRAINED_ON
-        else s
-        for s in available()
-    ],
-)
+@pytest.mark.parametrize("scene", available())
 def test_the_net_knows_every_kind_of_every_scene_and_finds_them_as_laid_out(scene: str, base_lexicon) -> None:
     """One class list across all scenes (a scene whose kinds the net lacks needs it trained again); each object
     the bird's-eye camera sees whole is found where it is, and one named for its colour ("RedBlock") is seen
