@@ -16,6 +16,7 @@ from nlrp_repl.lexicon import LearnedOverlay
 from nlrp_repl.lexicon.teach import teach
 from nlrp_repl.nlu import Parser
 from nlrp_repl.speech import audio
+from nlrp_repl.speech.denoise import denoised
 from nlrp_repl.speech.grammar import build, parse_pattern, sentences, trigram_arpa
 from nlrp_repl.speech.pronounce import letter_rules, pronounce
 from nlrp_repl.speech.synth import Voice, with_noise
@@ -136,3 +137,19 @@ def test_the_trigram_model_is_a_valid_backoff_model() -> None:
     unigrams = [ln.split("\t") for ln in lines[lines.index("\\1-grams:") + 1 : lines.index("\\2-grams:") - 1]]
     total = sum(10 ** float(parts[0]) for parts in unigrams if parts[1] != "<s>")
     assert total == pytest.approx(1.0, abs=1e-4)  # log probabilities are written to 5 decimals
+
+
+def test_steady_noise_is_taken_out_and_clean_audio_left_alone() -> None:
+    t = np.arange(32000) / 16000
+    voiced = (np.sin(2 * np.pi * 3 * t) > 0).astype(float)  # 1/6 s bursts with pauses between, like words
+    speech = (6000 * voiced * np.sin(2 * np.pi * 440 * t)).astype(np.int16)
+    assert np.array_equal(denoised(speech), speech)  # no noise floor to subtract: as it was
+    noisy = with_noise(speech, 15.0, seed=2)
+    cleaned = denoised(noisy)
+
+    def snr(x: np.ndarray) -> float:
+        return float(10 * np.log10(np.mean(speech.astype(float) ** 2) / np.mean((x.astype(float) - speech) ** 2)))
+
+    assert snr(cleaned) > snr(noisy) + 5  # the noise between the bursts is gone, the bursts kept
+    assert cleaned.dtype == np.int16 and cleaned.size == noisy.size
+    assert np.array_equal(denoised(noisy[:300]), noisy[:300])  # shorter than a frame: as it was

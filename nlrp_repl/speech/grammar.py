@@ -51,7 +51,7 @@ PRESENT = 8.0
 FILLER, MANNER, PROHIBITION = 0.15, 0.08, 0.04
 """The probabilities of a filler before a clause, of a manner word before or after one, of a prohibition."""
 
-SENTENCES = 12000
+SENTENCES = 24000
 """Lines drawn to train the trigram."""
 DISCOUNT = 0.5
 
@@ -337,40 +337,38 @@ def trigram_arpa(corpus: Iterable[str], vocabulary: Iterable[str] = ()) -> tuple
         unigrams.update(words[1:])
         bigrams.update(itertools.pairwise(words))
         trigrams.update(zip(words, words[1:], words[2:], strict=False))
-    counts: list[Counter[tuple[str, ...]]] = [Counter({(w,): c for w, c in unigrams.items()}), bigrams, trigrams]
-    vocab = sorted({g[0] for g in counts[0]} | {"<s>"})
-    total = sum(counts[0].values())
-    probs: list[dict[tuple[str, ...], float]] = [{}, {}, {}]
-    predicted = [w for w in vocab if w != "<s>"]  # <s> is only ever a history
-    for w in predicted:
-        probs[0][(w,)] = (counts[0].get((w,), 0) + 0.5) / (total + 0.5 * len(predicted))
+    vocab = sorted({*unigrams, "<s>"})
+    total = sum(unigrams.values())
+    predicted = len(vocab) - 1  # <s> is only ever a history
+    probs: list[dict[tuple[str, ...], float]] = [
+        {(w,): (unigrams.get(w, 0) + 0.5) / (total + 0.5 * predicted) for w in vocab if w != "<s>"},
+        {},
+        {},
+    ]
     probs[0][("<s>",)] = 1.0
-    for n in (2, 3):
-        history_total: Counter[tuple[str, ...]] = Counter()
-        followers: Counter[tuple[str, ...]] = Counter()
-        for gram, c in counts[n - 1].items():
-            history_total[gram[:-1]] += c
-            followers[gram[:-1]] += 1
-        for gram, c in counts[n - 1].items():
-            h = gram[:-1]
-            lam = DISCOUNT * followers[h] / history_total[h]
-            lower = probs[n - 2].get(gram[1:], 0.0)
-            probs[n - 1][gram] = (c - DISCOUNT) / history_total[h] + lam * lower
     backoff: list[dict[tuple[str, ...], float]] = [{}, {}]
-    for n in (1, 2):
-        seen: dict[tuple[str, ...], list[tuple[str, ...]]] = defaultdict(list)
-        for gram in probs[n]:
-            seen[gram[:-1]].append(gram)
-        for h, grams in seen.items():
-            p_high = sum(probs[n][g] for g in grams)
-            p_low = sum(probs[n - 1].get(g[1:], 0.0) for g in grams)
-            backoff[n - 1][h] = max(1e-9, 1 - p_high) / max(1e-9, 1 - p_low)
+    for n, grams in ((2, bigrams), (3, trigrams)):
+        by_history: defaultdict[tuple[str, ...], list[tuple[tuple[str, ...], int]]] = defaultdict(list)
+        for gram, c in grams.items():
+            by_history[gram[:-1]].append((gram, c))
+        lower, out = probs[n - 2], probs[n - 1]
+        for h, followers in by_history.items():
+            seen = sum(c for _, c in followers)
+            lam = DISCOUNT * len(followers) / seen
+            p_high = p_low = 0.0
+            for gram, c in followers:
+                low = lower.get(gram[1:], 0.0)
+                out[gram] = p = (c - DISCOUNT) / seen + lam * low
+                p_high += p
+                p_low += low
+            backoff[n - 2][h] = max(1e-9, 1 - p_high) / max(1e-9, 1 - p_low)
     lines = ["\\data\\", *(f"ngram {n}={len(probs[n - 1])}" for n in (1, 2, 3)), ""]
     for n in (1, 2, 3):
         lines.append(f"\\{n}-grams:")
-        for gram, p in sorted(probs[n - 1].items()):
-            logp = -99.0 if gram == ("<s>",) else math.log10(p)
-            bo = backoff[n - 1].get(gram) if n < 3 else None
+        table, weights = probs[n - 1], backoff[n - 1] if n < 3 else {}
+        for gram in sorted(table):
+            logp = -99.0 if gram == ("<s>",) else math.log10(table[gram])
+            bo = weights.get(gram)
             lines.append(f"{logp:.5f}\t{' '.join(gram)}" + (f"\t{math.log10(bo):.5f}" if bo else ""))
         lines.append("")
     lines.append("\\end\\")

@@ -1,10 +1,11 @@
 """The offline recogniser: pocketsphinx with the lexicon's command model first, its full language model as fallback.
 
-One decoder holds two searches: the command model (a finite-state grammar, see `grammar`; regenerated
-the moment a word is taught or forgotten) and the US English language model shipped in the pocketsphinx
-wheel.  An utterance is decoded once, with the command model; only when its result is doubtful (no
-path through the grammar, or none of its best texts understood by the language core: see
-`engine.hearing`) is it decoded again with the language model, whose text is marked less certain.
+Steady background noise is subtracted first (`denoise`).  One decoder holds two searches: the command
+model (a closed trigram over lines drawn from sentence skeletons, see `grammar`; regenerated the moment a
+word is taught or forgotten) and the US English language model shipped in the pocketsphinx wheel.  An
+utterance is decoded once, with the command model; only when its result is doubtful (no path through the
+command model, or none of its best texts understood by the language core: see `engine.hearing`) is it
+decoded again with the language model, whose text is marked less certain.
 """
 
 from __future__ import annotations
@@ -23,6 +24,7 @@ import numpy as np
 from nlrp_repl.lexicon.model import Lexicon
 from nlrp_repl.speech import grammar
 from nlrp_repl.speech.audio import RATE
+from nlrp_repl.speech.denoise import denoised
 from nlrp_repl.speech.pronounce import pronounce
 
 GRAMMAR = "nlrp_grammar"
@@ -128,7 +130,7 @@ class Recognizer:
         d = self.decoder
         d.activate_search(search)
         d.start_utt()
-        d.process_raw(dithered(audio).tobytes(), no_search=False, full_utt=True)
+        d.process_raw(dithered(denoised(audio)).tobytes(), no_search=False, full_utt=True)
         d.end_utt()
         hyp = d.hyp()
         frames = max(1, d.n_frames())
