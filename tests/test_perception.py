@@ -405,3 +405,36 @@ def test_run_parse_replay_and_the_console_never_import_torch(tmp_path: Path) -> 
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300, env=env)
     assert done.returncode == 0, done.stderr
     assert done.stdout.splitlines()[-1] == "[0, 0, 0] []", done.stdout[-2000:]
+
+
+def test_training_data_puts_small_things_on_and_in_others() -> None:
+    """A block dropped onto a block stands on it, into a bowl on its floor, onto bare table on the table; the
+    randomiser leaves some small objects raised so (the net learns them at every height)."""
+    sim = Sim(load_scene("blocks"))
+    try:
+        red, bowl = sim.footprint("RedBlock"), sim.footprint("WhiteBowl")
+        sim.drop_onto("BlueBlock", (float(red.center[0]), float(red.center[1])), 10.0)
+        assert sim.footprint("BlueBlock").bottom_m == pytest.approx(red.top_m, abs=0.002)
+        sim.drop_onto("GreenBlock", (float(bowl.center[0]), float(bowl.center[1])), 0.0)
+        inside = sim.footprint("GreenBlock").bottom_m
+        assert bowl.bottom_m < inside < bowl.bottom_m + 0.02 < bowl.top_m
+        centres = [sim.footprint(k).center[:2] for k in sim.object_keys() if k != "GreenBlock"]
+        bare = next(
+            (x, y)
+            for x in (0.3, 0.5, 0.7)
+            for y in (-0.4, 0.0, 0.4)
+            if min(np.hypot(*(c - (x, y))) for c in centres) > 0.15
+        )
+        sim.drop_onto("GreenBlock", bare, 0.0)
+        assert sim.footprint("GreenBlock").bottom_m == pytest.approx(0.0, abs=0.002)
+    finally:
+        sim.close()
+    randomiser = Randomiser(load_scene("blocks"), seed=11, hand_share=0.0)
+    try:
+        raised = 0
+        for _ in range(4):
+            randomiser.example()
+            raised += sum(randomiser.sim.footprint(k).bottom_m > 0.01 for k in randomiser.keys)
+        assert raised >= 2
+    finally:
+        randomiser.close()

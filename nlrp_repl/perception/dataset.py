@@ -2,14 +2,14 @@
 
 Labels come from pybullet's segmentation buffer, mapped to lexicon object keys.
 
-Randomised per image: where each object stands and its yaw, how far each of its joints is moved (a drawer
-shut or open), its colour (within its own range), the
-table's colour, the light (direction, colour, ambient/diffuse/specular, shadows), distractor shapes
-(labelled background; half of them in the colour of one of the scene's objects, so that colour alone never
-tells an object: a brown box the teddy bear's size is not the teddy bear, a red ball is not the red block),
-the arm's pose, and the bird's-eye camera's position and aim.  A share of the
-images is taken with the hand camera from near the viewing pose, where the robot looks from when the
-bird's-eye view is not enough.
+Randomised per image: where each object stands and its yaw (a quarter of the small ones on or in another
+object: a block on a block, a mug in the drawer), how far each of its joints is moved (a drawer shut or
+open), its colour (within its own range), the table's colour, the light (direction, colour,
+ambient/diffuse/specular, shadows), distractor shapes (labelled background; half of them in the colour of
+one of the scene's objects, so that colour alone never tells an object: a brown box the teddy bear's size
+is not the teddy bear, a red ball is not the red block), the arm's pose, and the bird's-eye camera's
+position and aim.  A share of the images is taken with the hand camera from near the viewing pose, where
+the robot looks from when the bird's-eye view is not enough.
 """
 
 from __future__ import annotations
@@ -38,6 +38,11 @@ BLOCK_LIKE_M = (0.028, 0.056)
 in all but name: none is made."""
 AREA = ((0.22, 0.78), (-0.5, 0.5))
 """Where objects are put (x, y ranges in the base frame [m])."""
+RAISED_SHARE = 0.25
+"""The share of the small objects put on or into another object (a block on a block, a mug on a plate or in the
+drawer): what people ask for leaves things there, and the net must know them at every height above the table."""
+SMALL_M = 0.1
+"""An object whose footprint is no wider than this may be put on another [m]."""
 HAND_SHARE = 0.25
 """The share of images taken with the hand camera, the arm near its viewing pose."""
 VIEW_JITTER_RAD = 0.06
@@ -99,6 +104,7 @@ class Randomiser:
                 _, lower, upper = self.sim.joint_travel(key, joint)
                 self.sim.set_joint(key, joint, float(self.rng.uniform(lower, upper)))
             self.sim.move_object(key, xy, float(self.rng.uniform(-180, 180)))
+        self._raise_some()
         p = self.sim.p
         for body in self.distractors:
             xy = (float(self.rng.uniform(0.0, 0.9)), float(self.rng.uniform(-0.7, 0.7)))
@@ -107,6 +113,22 @@ class Randomiser:
             yaw = float(self.rng.uniform(-math.pi, math.pi))
             p.resetBasePositionAndOrientation(body, [xy[0], xy[1], 0.03], p.getQuaternionFromEuler([0, 0, yaw]))
             p.changeVisualShape(body, -1, rgbaColor=[*self._distractor_colour(), 1.0])
+
+    def _raise_some(self) -> None:
+        """Put some small objects on or into others (never one that something was just put on)."""
+        bearing: set[str] = set()
+        for i in self.rng.permutation(len(self.keys)):
+            key = self.keys[int(i)]
+            if key in bearing or self.sim.footprint(key).wide_m > SMALL_M or self.rng.random() >= RAISED_SHARE:
+                continue
+            base = self.keys[int(self.rng.integers(len(self.keys)))]
+            if base == key:
+                continue
+            spots = self.sim.surfaces(base)
+            x, y = spots[int(self.rng.integers(len(spots)))]
+            x, y = x + float(self.rng.uniform(-0.01, 0.01)), y + float(self.rng.uniform(-0.01, 0.01))
+            self.sim.drop_onto(key, (x, y), float(self.rng.uniform(-180, 180)))
+            bearing.add(base)
 
     def _distractor_colour(self) -> np.ndarray:
         """Any colour, or (LOOKALIKE_SHARE) one of the scene's objects' colours, a little off."""

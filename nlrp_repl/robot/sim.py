@@ -270,6 +270,44 @@ class Sim:
         self.p.resetBaseVelocity(body, [0, 0, 0], [0, 0, 0])
         self._rest_on_table(body, xy)
 
+    def surfaces(self, key: str) -> list[tuple[float, float]]:
+        """The middles (x, y) of an object's parts, seen from above: its body, and each link (a drawer)."""
+        body = self.bodies[key]
+        out = []
+        for link in range(-1, self.p.getNumJoints(body)):
+            lo, hi = self.p.getAABB(body, link)
+            out.append(((lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2))
+        return out
+
+    def drop_onto(self, key: str, xy: tuple[float, float], yaw_deg: float) -> None:
+        """Teleport an object over xy and down onto whatever is under its footprint there (for randomised data).
+
+        On a block it stands on the block, in a bowl, a tray or an open drawer on its floor, elsewhere on the
+        table; the arm and anything not of the scene are looked through.
+        """
+        self.move_object(key, (5.0, 5.0), yaw_deg)  # out of its own way
+        body = self.bodies[key]
+        lo, hi = self.p.getAABB(body)
+        half = (np.array(hi[:2]) - np.array(lo[:2])) / 2
+        corners = ((0, 0), (1, 1), (1, -1), (-1, 1), (-1, -1))
+        floor = max(self._surface_below(np.array(xy) + 0.8 * half * np.array(c)) for c in corners)
+        self.move_object(key, xy, yaw_deg)
+        pos, orn = self.p.getBasePositionAndOrientation(body)
+        self.p.resetBasePositionAndOrientation(body, [pos[0], pos[1], pos[2] + floor], orn)
+
+    def _surface_below(self, xy: np.ndarray, top_m: float = 1.5) -> float:
+        """The height of the first surface of the table or a scene object under xy [m] (0: the table's)."""
+        solid = {self.table, *(self.bodies[k] for k in self.object_keys())}
+        z = top_m
+        for _ in range(8):
+            hit = self.p.rayTest([xy[0], xy[1], z], [xy[0], xy[1], -0.05])[0]
+            if hit[0] < 0:
+                return 0.0
+            if hit[0] in solid:
+                return max(0.0, float(hit[3][2]))
+            z = float(hit[3][2]) - 0.001  # the arm or a distractor: look on below it
+        return 0.0
+
     # -- state -----------------------------------------------------------------------------
 
     def named_pose(self, name: str) -> np.ndarray:
