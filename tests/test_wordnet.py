@@ -46,8 +46,11 @@ def test_a_verb_of_the_same_wordnet_sense_is_read_as_that_word_and_said(parser) 
 
 
 def test_unambiguous_typing_slips_are_corrected_and_said(parser) -> None:
-    for text, slip, read in (("grap the cup", "grap", "grab"), ("move rigth 4 cm", "rigth", "right"),
-                             ("go forward 10 centimetrs", "centimetrs", "centimetre")):
+    for text, slip, read in (
+        ("grap the cup", "grap", "grab"),
+        ("move rigth 4 cm", "rigth", "right"),
+        ("go forward 10 centimetrs", "centimetrs", "centimetre"),
+    ):
         result = parser.parse(text).result
         assert result.kind == "command", text
         assert [(i.word, i.meaning, i.via) for i in result.inferred] == [(slip, read, "spelling")], text

@@ -63,8 +63,10 @@ def split(doc: Any, mentions: list[Mention]) -> list[Clause]:
                 c.inherit_event = previous.inherit_event or next(
                     (m for m in previous.mentions if m.has("events")), None
                 )
-                bare_pair = c.inherit_event is None and not _has_event(previous.mentions) and all(
-                    any(m.has("directions") for m in x.mentions) for x in (previous, c)
+                bare_pair = (
+                    c.inherit_event is None
+                    and not _has_event(previous.mentions)
+                    and all(any(m.has("directions") for m in x.mentions) for x in (previous, c))
                 )  # "up 5 cm and left 3 cm": two moves, each by its direction
                 if c.inherit_event is not None or bare_pair:
                     merged.append(c)

@@ -158,8 +158,11 @@ def _request_inside(words: list[str], lexicon: Lexicon) -> bool:
             after = after[1:]  # "possible for you to"
         if asks and after and after[0] == "to" and len(after) > 1:
             after = after[1:]
-        if asks and after and after[0] not in CAPABILITY_VERBS and any(
-            c == "events" for c, _ in lexicon.index.get((after[0],), ())
+        if (
+            asks
+            and after
+            and after[0] not in CAPABILITY_VERBS
+            and any(c == "events" for c, _ in lexicon.index.get((after[0],), ()))
         ):
             return True
     return False

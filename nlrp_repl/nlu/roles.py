@@ -490,4 +490,3 @@ class RoleFiller(Referents):
             return
         self.state.fail(f"'{candidate.text}' is not an action I know; known actions: {actions}")
         self.unknown_word = candidate.lower_
-

@@ -76,9 +76,7 @@ def tag(doc: Any, lexicon: Lexicon) -> list[Mention]:
             readings == (("trigger", "anaphora"),)
             and length == 1
             and (
-                (doc[i].dep_ == "det" and doc[i].head.i > i)
-                or doc[i].dep_ in ("nsubj", "nsubjpass", "expl")
-                or one_of
+                (doc[i].dep_ == "det" and doc[i].head.i > i) or doc[i].dep_ in ("nsubj", "nsubjpass", "expl") or one_of
             )
         ):
             i += 1  # "that cup": a determiner of the noun after it; "this is odd": a subject, not an object
