@@ -140,7 +140,7 @@ def test_uncertain_speech_waits_on_the_prompt_for_a_yes(tmp_path: Path) -> None:
     assert "not sure" in out.getvalue() and "TCP moved 0.020 m up" in out.getvalue()
 
 
-@pytest.mark.parametrize("voice", ["flite:slt", "flite:kal16"])
+@pytest.mark.parametrize("voice", ["flite:slt", "flite:kal16", "espeak:en-us:150", "espeak:en-us:190"])
 def test_spoken_stops_are_heard_as_stops_and_nothing_else_is(tmp_path: Path, voice: str) -> None:
     session = Session(tmp_path / "lex")
     said = {"stop": True, "halt": True, "freeze": True, "please stop": True, "stop the arm": True}
