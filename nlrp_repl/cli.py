@@ -363,7 +363,10 @@ def _tool_parsers(sub: Any, common: Any, jitter: dict[str, Any]) -> None:
     """The subcommands beside the session's: train-segmenter, replay, lexicon."""
     sp = sub.add_parser("train-segmenter", help="render randomised scenes and train the perception network")
     sp.add_argument(
-        "--scenes", nargs="+", metavar="SCENE", help="scenes to randomise (default: those the shipped net saw)"
+        "--scenes",
+        nargs="+",
+        metavar="SCENE",
+        help="scenes to randomise (default: every shipped scene that looks different from the others)",
     )
     sp.add_argument("--images", type=int, default=1500, help="training images (default 1500)")
     sp.add_argument("--validation", type=int, default=100, help="validation images, from other scenes (default 100)")
