@@ -429,7 +429,7 @@ def test_training_data_puts_small_things_on_and_in_others() -> None:
         assert sim.footprint("GreenBlock").bottom_m == pytest.approx(0.0, abs=0.002)
     finally:
         sim.close()
-    randomiser = Randomiser(load_scene("blocks"), seed=11, hand_share=0.0)
+    randomiser = Randomiser(load_scene("blocks"), seed=11, hand_share=0.0, raised_share=0.25)
     try:
         raised = 0
         for _ in range(4):

@@ -2,9 +2,9 @@
 
 Labels come from pybullet's segmentation buffer, mapped to lexicon object keys.
 
-Randomised per image: where each object stands and its yaw (a quarter of the small ones on or in another
-object: a block on a block, a mug in the drawer), how far each of its joints is moved (a drawer shut or
-open), its colour (within its own range), the table's colour, the light (direction, colour,
+Randomised per image: where each object stands and its yaw (if asked, some small ones on or in another
+object: a block on a block, a mug in the drawer; see RAISED_SHARE), how far each of its joints is moved (a
+drawer shut or open), its colour (within its own range), the table's colour, the light (direction, colour,
 ambient/diffuse/specular, shadows), distractor shapes (labelled background; half of them in the colour of
 one of the scene's objects, so that colour alone never tells an object: a brown box the teddy bear's size
 is not the teddy bear, a red ball is not the red block), the arm's pose, and the bird's-eye camera's
@@ -38,9 +38,12 @@ BLOCK_LIKE_M = (0.028, 0.056)
 in all but name: none is made."""
 AREA = ((0.22, 0.78), (-0.5, 0.5))
 """Where objects are put (x, y ranges in the base frame [m])."""
-RAISED_SHARE = 0.25
+RAISED_SHARE = 0.0
 """The share of the small objects put on or into another object (a block on a block, a mug on a plate or in the
-drawer): what people ask for leaves things there, and the net must know them at every height above the table."""
+drawer), where what people ask for leaves things.  Tried at 0.25 (2026-12-17, 1012 s of training): that net saw
+the mug in the open drawer and a block on top of a tower, which the shipped one does not, but it lost the teddy
+bear of the tabletop (taken for a Block) and named a block's colour wrong in the kitchen: not shipped, and 0
+keeps `nlrp train-segmenter` making the shipped net.  Next: more data or epochs with it on."""
 SMALL_M = 0.1
 """An object whose footprint is no wider than this may be put on another [m]."""
 HAND_SHARE = 0.25
@@ -61,15 +64,21 @@ class Randomiser:
     """Renders randomised examples of one scene (reproducible from its seed).
 
     classes: the class list to label with (default: the scene's own); hand_share: how many of the
-    images come from the hand camera.
+    images come from the hand camera; raised_share: how many small objects are put on or in others.
     """
 
     def __init__(
-        self, scene: Scene, seed: int, classes: list[str] | None = None, hand_share: float = HAND_SHARE
+        self,
+        scene: Scene,
+        seed: int,
+        classes: list[str] | None = None,
+        hand_share: float = HAND_SHARE,
+        raised_share: float = RAISED_SHARE,
     ) -> None:
         self.scene = scene
         self.rng = np.random.default_rng(seed)
         self.hand_share = hand_share
+        self.raised_share = raised_share
         self.sim = Sim(scene)
         self.keys = self.sim.object_keys()
         of = {o.key: o.of for o in scene.objects}
@@ -104,7 +113,8 @@ class Randomiser:
                 _, lower, upper = self.sim.joint_travel(key, joint)
                 self.sim.set_joint(key, joint, float(self.rng.uniform(lower, upper)))
             self.sim.move_object(key, xy, float(self.rng.uniform(-180, 180)))
-        self._raise_some()
+        if self.raised_share > 0:  # at 0, the random draws are the shipped net's
+            self._raise_some()
         p = self.sim.p
         for body in self.distractors:
             xy = (float(self.rng.uniform(0.0, 0.9)), float(self.rng.uniform(-0.7, 0.7)))
@@ -119,7 +129,7 @@ class Randomiser:
         bearing: set[str] = set()
         for i in self.rng.permutation(len(self.keys)):
             key = self.keys[int(i)]
-            if key in bearing or self.sim.footprint(key).wide_m > SMALL_M or self.rng.random() >= RAISED_SHARE:
+            if key in bearing or self.sim.footprint(key).wide_m > SMALL_M or self.rng.random() >= self.raised_share:
                 continue
             base = self.keys[int(self.rng.integers(len(self.keys)))]
             if base == key:
