@@ -6,7 +6,7 @@ from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
 from nlrp_repl.domain import Question
-from nlrp_repl.errors import listing
+from nlrp_repl.errors import listing, with_article
 from nlrp_repl.lexicon.model import Lexicon
 
 ABOUT = (
@@ -20,10 +20,6 @@ def words_of(lexicon: Lexicon, key: str) -> str:
     """How to say a lexicon kind (or a scene object of one) in English: "teddy bear"."""
     entry = lexicon.category("objects").get(key)
     return entry.words[0] if entry is not None and entry.words else key.lower()
-
-
-def _a(phrase: str) -> str:
-    return f"an {phrase}" if phrase[:1] in "aeiou" else f"a {phrase}"
 
 
 def _side(xy: Sequence[float], table: Mapping[str, Any] | None) -> str:
@@ -57,7 +53,7 @@ def answer(
     if topic == "seen":
         if not seen:
             return "I see nothing on the table."
-        return f"I see {listing(_a(named(c)) for c in seen)}."
+        return f"I see {listing(with_article(named(c)) for c in seen)}."
     held = world.get("holding")
     if topic == "held":
         if held is None:
@@ -84,7 +80,7 @@ def answer(
     if not matches and held is not None and question.object in (held, kind_of(held)):
         return f"The {noun} is in my hand." if topic != "reach" else f"Yes: I am holding the {noun}."
     if not matches:
-        there = f" I see {listing(_a(named(c)) for c in seen)}." if seen else ""
+        there = f" I see {listing(with_article(named(c)) for c in seen)}." if seen else ""
         return f"I cannot see any {noun} here.{there}"
     objects = world.get("objects", {})
     if topic == "where":

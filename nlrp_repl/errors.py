@@ -13,6 +13,11 @@ def listing(values: Iterable[str], limit: int = 12) -> str:
     return ", ".join(items[:limit]) + f" (and {len(items) - limit} more)"
 
 
+def with_article(phrase: str) -> str:
+    """The phrase after "a" or "an", as it is said: "a blue cup", "an orange block"."""
+    return f"an {phrase}" if phrase[:1].lower() in "aeiou" else f"a {phrase}"
+
+
 class NlrpError(Exception):
     """Anything nlrp refuses or cannot do, said in the user's words."""
 

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from nlrp_repl.errors import listing
+from nlrp_repl.errors import listing, with_article
 from nlrp_repl.lexicon.model import Lexicon, phrase_key
 from nlrp_repl.perception.locate import Detection
 
@@ -176,7 +176,7 @@ def resolve(
 def _named(c: Candidate, kind: str, noun: str) -> str:
     """A seen object by its colour and kind: "a blue cup"."""
     colour = f"{c.colour.lower()} " if c.colour else ""
-    return f"a {colour}{c.key.lower() if kind == 'Thing' else noun}"
+    return with_article(f"{colour}{c.key.lower() if kind == 'Thing' else noun}")
 
 
 def _words(attributes: Sequence[str], lexicon: Lexicon) -> list[str]:

@@ -75,6 +75,10 @@ def test_several_fits_ask_and_none_says_what_there_is(base_lexicon) -> None:
     assert none.reason == "I see no green cup; there is a red cup, a blue cup"
     missing = resolve("Scissors", "scissors", (), SEEN, base_lexicon, kinds=KINDS)
     assert missing.reason == "I see no scissors here; I see Bottle, Box, Cup"
+    orange = [cand("OrangeCup", "Cup", (0.4, 0.1), "Orange")]
+    assert resolve("Cup", "cup", ("Green",), orange, base_lexicon, kinds=KINDS).reason == (
+        "I see no green cup; there is an orange cup"  # "an" before a vowel
+    )
 
 
 def test_answers_and_colours(base_lexicon) -> None:
