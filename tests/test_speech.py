@@ -139,6 +139,26 @@ def test_the_trigram_model_is_a_valid_backoff_model() -> None:
     assert total == pytest.approx(1.0, abs=1e-4)  # log probabilities are written to 5 decimals
 
 
+def test_trigrams_left_out_below_the_cutoff_go_to_the_backoff() -> None:
+    corpus = ["move up ten centimetres", "move up ten centimetres", "move forward ten centimetres", "grab the cup"]
+    arpa, vocab = trigram_arpa(corpus, cutoff=2)
+    grams: dict[tuple[str, ...], tuple[float, float]] = {}
+    for line in arpa.splitlines():
+        parts = line.split("\t")
+        if len(parts) >= 2:
+            grams[tuple(parts[1].split())] = (10 ** float(parts[0]), 10 ** float(parts[2]) if len(parts) > 2 else 1.0)
+
+    def p(word: str, *history: str) -> float:  # the ARPA backoff rule
+        if (*history, word) in grams:
+            return grams[(*history, word)][0]
+        weight = grams.get(tuple(history), (0.0, 1.0))[1]
+        return weight * p(word, *history[1:])
+
+    assert ("<s>", "move", "up") in grams and ("<s>", "move", "forward") not in grams  # drawn twice / once
+    for history in (("<s>", "move"), ("move", "up"), ("the", "cup")):
+        assert sum(p(w, *history) for w in [*vocab, "</s>"]) == pytest.approx(1.0, abs=1e-3), history
+
+
 def test_steady_noise_is_taken_out_and_clean_audio_left_alone() -> None:
     t = np.arange(32000) / 16000
     voiced = (np.sin(2 * np.pi * 3 * t) > 0).astype(float)  # 1/6 s bursts with pauses between, like words
