@@ -157,12 +157,12 @@ class Question:
 
 @dataclass(frozen=True)
 class Inference:
-    """A word read as a known one: an unknown verb by WordNet, or a typing slip by spelling."""
+    """A word read as a known one: an unknown verb by WordNet, a typing slip by spelling, a modal as a noun."""
 
     word: str
     meaning: str
     via: str
-    """"wordnet" or "spelling"."""
+    """"wordnet", "spelling" or "noun" ("the red can": the thing, parsed as "tin")."""
 
     def to_json(self) -> dict[str, Any]:
         """The interface form: {"word": "snatch", "meaning": "Grab", "via": "wordnet"}."""
@@ -228,7 +228,8 @@ class Footprint:
     """An object's extent as the gripper sees it from above (from the simulator, or from perception).
 
     center: the middle of its box in the base frame [m]; narrow_yaw_rad: the direction of its
-    narrow horizontal side; narrow_m / wide_m: its horizontal extents; bottom_m / top_m: heights.
+    narrow horizontal side; narrow_m / wide_m: its horizontal extents; bottom_m / top_m: heights; fill: the
+    share of that box its outline fills seen from above (about π/4 for a round thing, 1 for a square one).
     """
 
     center: np.ndarray
@@ -237,6 +238,7 @@ class Footprint:
     wide_m: float
     bottom_m: float
     top_m: float
+    fill: float = field(default=1.0, kw_only=True)
 
     def half_extents(self) -> np.ndarray:
         """Half its extents along the base frame's x and y (of the box upright round it) [m]."""

@@ -76,8 +76,10 @@ def test_the_net_knows_every_kind_of_every_scene_and_finds_them_as_laid_out(scen
     the bird's-eye camera sees whole is found where it is, and one named for its colour ("RedBlock") is seen
     in that colour, as grounding reads it from the mask's pixels ("the red block")."""
     from nlrp_repl.grounding import colour_name
+    from nlrp_repl.robot.containers import is_round
 
     spec = load_scene(scene)
+    kinds = {k: e.get("kind") for k, e in base_lexicon.category("objects").items()}
     net = NetSegmenter()
     kind = {o.key: o.of for o in spec.objects}
     assert set(kind.values()) <= set(net.classes), f"the net lacks kinds of scene {scene}: nlrp train-segmenter"
@@ -100,6 +102,8 @@ def test_the_net_knows_every_kind_of_every_scene_and_finds_them_as_laid_out(scen
             said = key.removesuffix(kind[key])
             if key != kind[key] and said in colours:
                 assert colour_name(frame.rgb[mine.pixels].mean(axis=0), base_lexicon) == said, key
+            if kinds.get(kind[key]) == "container":  # packed from a corner (a box) or round its middle (a bowl)
+                assert is_round(mine) == is_round(sim.footprint(key)), (key, mine.fill, sim.fill[key])
             checked.append(key)
         assert len(checked) >= 3, checked
     finally:

@@ -14,6 +14,7 @@ from nlrp_repl.engine import Session
 from nlrp_repl.errors import SceneError
 from nlrp_repl.robot import Robot
 from nlrp_repl.robot.kinematics import rotation_top_down
+from nlrp_repl.robot.plan import Plan, Segment
 from nlrp_repl.scene import load_scene
 
 SCENES = Path(__file__).resolve().parent / "scenes"
@@ -413,15 +414,19 @@ def test_what_the_hand_holds_is_checked_along_the_path(fresh: Session) -> None:
 
 @pytest.mark.slow
 def test_an_object_lowered_into_a_box_beside_a_tall_one_is_put_there_not_slipped(fresh: Session) -> None:
-    # the scissors used to meet the bottle standing in the box, leave the fingers, and be reported slipped
+    # the scissors used to meet the bottle standing in the box, leave the fingers, and be reported slipped; later the
+    # hand grazed it, for the square box was taken for a round one and the bottle stood in its middle
     assert fresh.handle("put the bottle in the box").status == "done"
-    paths: list[float] = []
+    bottle = fresh.world()["objects"]["Bottle"]["position"]
     touched: list[bool] = []
 
     def observe(s) -> None:  # type: ignore[no-untyped-def]
         if fresh.robot.holding == "Scissors":
-            touched.append(s.in_contact(s.bodies["Scissors"], s.bodies["Bottle"]))
-            paths.append(s.tcp_pose()[0][2])
+            arm = (*s.finger_links, s.hand_link)
+            touched.append(
+                s.in_contact(s.bodies["Scissors"], s.bodies["Bottle"])
+                or any(s.in_contact(s.robot, s.bodies["Bottle"], link) for link in arm)
+            )
 
     fresh.robot.executor.observers.append(observe)
     try:
@@ -431,12 +436,40 @@ def test_an_object_lowered_into_a_box_beside_a_tall_one_is_put_there_not_slipped
     assert reply.status == "done", reply.reason
     objects = fresh.world()["objects"]
     assert objects["Scissors"]["in"] == "Box" and objects["Bottle"]["in"] == "Box"
-    # the path keeps the scissors in the hand clear of the bottle most of the way; a graze while lowering is not a
-    # slip: what counts here is that both end in the box, reported done.  How much it grazes depends on where the
-    # net's mask puts the grasp: with the segmenter of 2026-12-17, after the tests before this one, 387 of 3426
-    # steps touched (11 %; alone, and with the previous net, under 10 %).  The graze moves the bottle in the box
-    # (its centre 10-15 cm, with either net: knocked over or pushed): README, Not yet
-    assert paths and sum(touched) <= 0.2 * len(touched), (sum(touched), len(touched))
+    # the bottle went to a corner, the scissors to the one across: neither they nor the hand touch the bottle
+    assert touched and not any(touched), (sum(touched), len(touched))
+    assert objects["Bottle"]["position"] == pytest.approx(bottle, abs=0.005)
+
+
+def test_a_thing_let_go_of_that_comes_away_with_the_fingers_is_a_failure_not_done(fresh: Session) -> None:
+    from nlrp_repl.robot import motion
+
+    assert fresh.handle("grab the cup").status == "done"
+    robot = fresh.robot
+    q, pose = robot.sim.arm_q(), robot.kin.fk(robot.sim.arm_q())
+    on_table = pose.translation - [0, 0, robot.sim.object_state("Cup").aabb_min[2] - 0.002]
+    down = motion.line(robot.controller, q, on_table, pose.rotation, "lowering", ignore=("Cup",))
+    up = motion.line(robot.controller, down.q[-1], pose.translation, pose.rotation, "backing away", ignore=("Cup",))
+    let_go = Segment("gripper", "letting go", opening_m=0.08, effect="release")
+    closed_on_it = Segment("gripper", "closing", opening_m=0.0)  # as a finger pins it against a wall
+    outcome = robot.execute(Plan([down, let_go, closed_on_it, up], "a release that does not let go"))
+    assert outcome.status == "failed" and robot.holding is None
+    assert "the Cup, let go of, came away with the fingers while backing away" in (outcome.reason or "")
+
+
+def test_a_box_is_square_and_a_bowl_round_from_above(base_lexicon) -> None:  # type: ignore[no-untyped-def]
+    from nlrp_repl.robot.containers import is_round
+
+    shapes = (("tabletop", ["Box"], []), ("kitchen", ["Tray"], ["Plate"]), ("blocks", [], ["PinkBowl", "WhiteBowl"]))
+    for scene, square, round_ in shapes:
+        robot = Robot(scene, base_lexicon)
+        try:
+            for key in square:
+                assert not is_round(robot.sim.footprint(key)), (scene, key, robot.sim.fill[key])
+            for key in round_:
+                assert is_round(robot.sim.footprint(key)), (scene, key, robot.sim.fill[key])
+        finally:
+            robot.close()
 
 
 def test_a_round_object_is_offered_every_yaw_then_off_its_middle(fresh: Session) -> None:

@@ -136,4 +136,8 @@ def _detection(
     center = np.array([cx, cy, (top + TABLE_Z_M) / 2])
     ys, xs = np.nonzero(pixels)
     rect_px = cv2.minAreaRect(np.stack([xs, ys], axis=1).astype(np.float32))
-    return Detection(center, yaw, float(narrow), float(wide), TABLE_Z_M, top, key, confidence, pixels, rect_px, problem)
+    (w_px, h_px) = rect_px[1]  # through the pixels' centres: a square fills a little over 1 of it
+    fill = float(xs.size / max(w_px * h_px, 1.0))
+    return Detection(
+        center, yaw, float(narrow), float(wide), TABLE_Z_M, top, key, confidence, pixels, rect_px, problem, fill=fill
+    )

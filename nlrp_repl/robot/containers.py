@@ -17,7 +17,10 @@ from nlrp_repl.domain import Footprint
 from nlrp_repl.errors import Unreachable
 
 ROUND_M = 0.01
-"""A container whose footprint is this close to square (as perception sees a bowl) is round [m]."""
+"""A round container's footprint is this close to square [m]."""
+ROUND_FILL = 0.93
+"""A round container's outline fills less than this share of the square round it (a disc π/4, seen as 0.81-0.89 in
+pixels; a square tray 1.0-1.04)."""
 RING_SHARE = 0.5
 """The ring of spots round the middle, as a share of the rim's radius."""
 INNER_RING_SHARE = 0.28
@@ -29,8 +32,8 @@ FULL_OPENING_M = 0.08
 
 
 def is_round(container: Footprint) -> bool:
-    """Whether a container is round (a bowl) rather than a box, from its footprint."""
-    return container.wide_m - container.narrow_m < ROUND_M
+    """Whether a container is round (a bowl) rather than a box, from its footprint: square round it, not filling it."""
+    return container.wide_m - container.narrow_m < ROUND_M and container.fill < ROUND_FILL
 
 
 def ring(center: np.ndarray, radius_m: float, turn_rad: float = 0.0) -> list[np.ndarray]:

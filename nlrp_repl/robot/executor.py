@@ -22,6 +22,8 @@ from nlrp_repl.robot.world import relations
 
 SETTLE_S = 0.25
 GRIPPER_MAX_S = 1.2
+CARRIED_OFF_M = 0.02
+"""A let-go object that has risen this much since, touching the fingers, came away with them [m]."""
 
 
 @dataclass
@@ -46,6 +48,8 @@ class Executor:
         self.running = threading.Event()
         self.observers: list[Callable[[Sim], None]] = []
         """Called after every control tick (recording a path, progress in the console)."""
+        self._let_go: tuple[str, float] | None = None
+        """The object let go of in this run and its bottom's height then [m] (until the hand takes another)."""
 
     def stop(self) -> None:
         """Ask the arm to stop at the next control tick (thread-safe)."""
@@ -59,6 +63,7 @@ class Executor:
         """Execute the segments in order; returns at the end, on stop, or on a failed grasp."""
         self.running.set()
         start = self.sim.ticks
+        self._let_go = None
         try:
             for index, seg in enumerate(segments):
                 if seg.kind == "gripper":
@@ -71,7 +76,7 @@ class Executor:
                     return Outcome(
                         "stopped", "stopped by the user", self.sim.ticks - start, [seg, *segments[index + 1 :]]
                     )
-                failure = self._effect(seg) or self._still_held(seg)
+                failure = self._effect(seg) or self._still_held(seg) or self._left_where_put(seg)
                 if failure:
                     return Outcome("failed", failure, self.sim.ticks - start)
             return Outcome("done", None, self.sim.ticks - start)
@@ -146,6 +151,17 @@ class Executor:
             return None
         return f"the {key} slipped out of the hand while {seg.label}; it is now {self._where(key, rests)}"
 
+    def _left_where_put(self, seg: Segment) -> str | None:
+        """After a motion: what the fingers let go of must not have come away with them (pinned against a wall)."""
+        if self._let_go is None or seg.kind == "gripper" or self.hand.holding is not None:
+            return None
+        key, bottom_m = self._let_go
+        if self.sim.object_state(key).aabb_min[2] < bottom_m + CARRIED_OFF_M or not any(self.sim.fingers_touching(key)):
+            return None
+        self._let_go = None
+        where = self._where(key, self._resting_place(key))
+        return f"the {key}, let go of, came away with the fingers while {seg.label}; it is now {where}"
+
     def _resting_place(self, key: str) -> str | None:
         """What a let-go object is in or on now (its container first), None if neither."""
         containers = {k for k in self.sim.object_keys() if self.controller.kinds.get(k) == "container"}
@@ -187,7 +203,10 @@ class Executor:
         elif kind == "touch" and not any(sim.fingers_touching(key)):  # a handle the hand pulls: no load it holds
             return f"the hand lost the {key}'s handle while {seg.label}"
         elif kind == "release":
+            released = hand.holding
             hand.released()
             for _ in range(int(0.3 * sim.hz)):
                 self._tick()
+            if released is not None:
+                self._let_go = (released, sim.object_state(released).aabb_min[2])
         return None

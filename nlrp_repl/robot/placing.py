@@ -250,8 +250,10 @@ def _place_at(
     down = motion.line(ctrl, q_above, target, rotation, lowering, ignore=walls, load_ignore=())
     down.lands = release.support
     segments.append(down)
-    size = ctrl.size_of(held)
-    opening = containers.release_opening_m(max(size.narrow_m, size.wide_m))
+    # a little wider than what the fingers hold across (not its length: opened all the way for a pair of
+    # scissors, a finger may pin them against a box's wall and lift them out again)
+    across = max(ctrl.size_of(held).narrow_m, ctrl.sim.gripper_opening_m())
+    opening = containers.release_opening_m(across)
     segments.append(Segment("gripper", "letting go", opening_m=opening, effect="release"))
     assert down.q is not None
     retreat = target + np.array([0.0, 0.0, motion.APPROACH_M])

@@ -29,6 +29,8 @@ JOINT_FRICTION_N = 3.0
 """What holds an object's joint (a drawer's slide) where it is left: a motor that resists with this much [N]."""
 LANDING_STEP_M = 0.003
 """A let-down object touching something this much above its lowest touch would not sit flat [m]."""
+FILL_RAYS = 24
+"""Rays per side of the grid that measures how much of its box an object's outline fills from above."""
 
 
 @contextlib.contextmanager
@@ -103,6 +105,8 @@ class Sim:
         self.bodies: dict[str, int] = {"Table": self.table}
         self.local_box: dict[str, tuple[np.ndarray, np.ndarray]] = {}
         """Per object, its box in its own frame at spawn: (centre offset from the base, edge lengths) [m]."""
+        self.fill: dict[str, float] = {}
+        """Per object, the share of that box's top its outline fills seen from above (π/4 round, 1 square)."""
         urdf = scene.robot["urdf"]
         self.urdf_path = data_path() / urdf
         self.robot = p.loadURDF(urdf, [0, 0, 0], useFixedBase=True, flags=p.URDF_USE_INERTIA_FROM_FILE)
@@ -181,6 +185,7 @@ class Sim:
         pos, _ = p.getBasePositionAndOrientation(body)
         lo, hi = p.getAABB(body)
         self.local_box[obj.key] = ((np.array(lo) + np.array(hi)) / 2 - np.array(pos), np.array(hi) - np.array(lo))
+        self.fill[obj.key] = self._fill_from_above(body)
         p.resetBasePositionAndOrientation(body, pos, orn)
         self._rest_on_table(body, (x, y))
         p.changeDynamics(
@@ -254,6 +259,16 @@ class Sim:
         if not (math.isfinite(position) and lower - 1e-9 <= position <= upper + 1e-9):
             raise SceneError(f"the {key}'s joint '{joint}' goes from {lower:g} to {upper:g}, not to {position!r}")
         self.p.resetJointState(body, joints[joint], float(position))
+
+    def _fill_from_above(self, body: int) -> float:
+        """The share of the body's box (as it lies now, alone at its height) that rays straight down meet it in."""
+        lo, hi = self.p.getAABB(body)
+        share = (np.arange(FILL_RAYS) + 0.5) / FILL_RAYS
+        xs, ys = np.meshgrid(lo[0] + share * (hi[0] - lo[0]), lo[1] + share * (hi[1] - lo[1]))
+        starts = [(x, y, hi[2] + 0.01) for x, y in zip(xs.ravel(), ys.ravel(), strict=True)]
+        ends = [(x, y, lo[2] - 0.001) for x, y, _ in starts]
+        hits = self.p.rayTestBatch(starts, ends)
+        return sum(h[0] == body for h in hits) / len(hits)
 
     def _rest_on_table(self, body: int, xy: tuple[float, float]) -> None:
         """Put the body's footprint centre at xy and its bottom on the table top."""
@@ -405,6 +420,7 @@ class Sim:
             float(size[horizontal[1]]),
             float(lo[2]),
             float(hi[2]),
+            fill=self.fill[key],
         )
 
     def object_keys(self) -> list[str]:
