@@ -104,7 +104,7 @@ class Eyes:
 
         That is its load, no object on the table: taken for one, it would stretch the box it hangs over.
         """
-        if self.robot.controller.holding is None:
+        if self.robot.holding is None:
             return None
         tcp = self.robot.kin.fk(self.robot.sim.arm_q()).translation
         rows, cols = np.indices(frame.depth_m.shape).reshape(2, -1)
@@ -124,7 +124,7 @@ class Eyes:
         (and is no object on the table).
         move=False: only from where the arm is.
         """
-        hand = self.robot.controller.holding is None and "hand" in self.robot.scene.cameras
+        hand = self.robot.holding is None and "hand" in self.robot.scene.cameras
         yield "bird", self.look("bird")
         if hand:
             yield "hand", self.look("hand")
@@ -183,10 +183,10 @@ class Eyes:
         As many looks as it takes to see `place` (or, none named, every object) and all else that
         is seen whole.
         """
-        objects = [o for o in self.robot.scene.objects if o.key != self.robot.controller.holding]
+        objects = [o for o in self.robot.scene.objects if o.key != self.robot.holding]
         best: dict[str, tuple[Seen, Any]] = {}
         # holding something and no place named (putting it down here): no swing over the table to look
-        move = place is not None or self.robot.controller.holding is None
+        move = place is not None or self.robot.holding is None
         for _, look in self.looks(f"the {place}" if place else "the objects", move):
             for name, d in self._names(look, objects).items():
                 if name not in best or (d.graspable and not best[name][1].graspable):

@@ -91,15 +91,12 @@ class Randomiser:
         return self.oracle.classes
 
     def _distractor(self) -> int:
-        p = self.sim.p
         if self.rng.random() < 0.5:
             half = self.rng.uniform(0.01, 0.04, 3)
             while all(BLOCK_LIKE_M[0] <= 2 * h <= BLOCK_LIKE_M[1] for h in half):
                 half = self.rng.uniform(0.01, 0.04, 3)
-            shape = p.createVisualShape(p.GEOM_BOX, halfExtents=list(half))
-        else:
-            shape = p.createVisualShape(p.GEOM_SPHERE, radius=float(self.rng.uniform(0.01, 0.03)))
-        return int(p.createMultiBody(baseMass=0, baseVisualShapeIndex=shape, basePosition=[0, 0, -1]))
+            return self.sim.add_marker(half_extents_m=list(half))
+        return self.sim.add_marker(radius_m=float(self.rng.uniform(0.01, 0.03)))
 
     def _place_all(self) -> None:
         spots: list[tuple[float, float]] = []
@@ -115,14 +112,13 @@ class Randomiser:
             self.sim.move_object(key, xy, float(self.rng.uniform(-180, 180)))
         if self.raised_share > 0:  # at 0, the random draws are the shipped net's
             self._raise_some()
-        p = self.sim.p
         for body in self.distractors:
             xy = (float(self.rng.uniform(0.0, 0.9)), float(self.rng.uniform(-0.7, 0.7)))
             if self.rng.random() < 0.3 or any(math.dist(xy, s) < 0.08 for s in spots):
                 xy = (5.0, 5.0)  # out of sight this time
             yaw = float(self.rng.uniform(-math.pi, math.pi))
-            p.resetBasePositionAndOrientation(body, [xy[0], xy[1], 0.03], p.getQuaternionFromEuler([0, 0, yaw]))
-            p.changeVisualShape(body, -1, rgbaColor=[*self._distractor_colour(), 1.0])
+            self.sim.put_body(body, [xy[0], xy[1], 0.03], yaw)
+            self.sim.set_colour(body, [*self._distractor_colour(), 1.0])
 
     def _raise_some(self) -> None:
         """Put some small objects on or into others (never one that something was just put on)."""
@@ -149,13 +145,12 @@ class Randomiser:
         return self.rng.uniform(0, 1, 3)
 
     def _colours(self) -> None:
-        p = self.sim.p
         for obj in self.scene.objects:
             base = np.array(obj.colour[:3])
             colour = np.clip(base + self.rng.uniform(-COLOUR_JITTER, COLOUR_JITTER, 3), 0, 1)
-            p.changeVisualShape(self.sim.bodies[obj.key], -1, rgbaColor=[*colour, 1.0])
+            self.sim.set_colour(self.sim.bodies[obj.key], [*colour, 1.0])
         table = np.clip(np.array(self.scene.table_colour[:3]) + self.rng.uniform(-0.25, 0.25, 3), 0, 1)
-        p.changeVisualShape(self.sim.table, -1, rgbaColor=[*table, 1.0])
+        self.sim.set_colour(self.sim.table, [*table, 1.0])
 
     def _arm(self, camera: str) -> None:
         if camera == "hand":

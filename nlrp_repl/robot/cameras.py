@@ -34,8 +34,7 @@ def _view(sim: Sim, cam: Camera) -> tuple[list[float], list[float], list[float]]
     if cam.link is None:
         assert cam.eye is not None and cam.target is not None
         return list(cam.eye), list(cam.target), list(cam.up)
-    state = sim.p.getLinkState(sim.robot, sim.links[cam.link], computeForwardKinematics=True)
-    pos, rot = np.array(state[4]), np.array(sim.p.getMatrixFromQuaternion(state[5])).reshape(3, 3)
+    pos, rot = sim.link_pose(sim.links[cam.link])
     eye = pos + rot @ np.array(cam.offset)
     if any(cam.tilt_deg):
         rot = rot @ _rotation_xyz(np.radians(cam.tilt_deg))
@@ -61,31 +60,16 @@ def render(sim: Sim, cam: Camera, light: dict[str, Any] | None = None) -> Frame:
 
     Without `light`, the scene's light direction if it has one (a jittered scene does), else the renderer's.
     """
-    p = sim.p
     if light is None and sim.scene.light_direction is not None:
         light = {"lightDirection": list(sim.scene.light_direction)}
-    eye, target, up = _view(sim, cam)
-    view = p.computeViewMatrix(eye, target, up)
-    aspect = cam.width / cam.height
-    proj = p.computeProjectionMatrixFOV(cam.fov_deg, aspect, cam.near_m, cam.far_m)
-    _, _, rgba, depth, seg = p.getCameraImage(
-        cam.width,
-        cam.height,
-        view,
-        proj,
-        renderer=sim.pb.ER_TINY_RENDERER,
-        flags=sim.pb.ER_SEGMENTATION_MASK_OBJECT_AND_LINKINDEX,
-        **(light or {}),
+    rgba, zbuf, seg_ids, view_m = sim.camera_image(
+        (cam.width, cam.height), _view(sim, cam), (cam.fov_deg, cam.near_m, cam.far_m), light
     )
-    rgba = np.reshape(np.asarray(rgba, dtype=np.uint8), (cam.height, cam.width, 4))
-    zbuf = np.reshape(np.asarray(depth, dtype=np.float64), (cam.height, cam.width))
     near, far = cam.near_m, cam.far_m
     depth_m = far * near / (far - (far - near) * zbuf)
-    seg_ids = np.reshape(np.asarray(seg, dtype=np.int64), (cam.height, cam.width))
     body = np.where(seg_ids >= 0, seg_ids & ((1 << 24) - 1), -1)
     fy = cam.height / (2 * np.tan(np.radians(cam.fov_deg) / 2))
     intrinsics = (fy, fy, cam.width / 2, cam.height / 2)
-    view_m = np.array(view).reshape(4, 4).T
     return Frame(rgba[:, :, :3].copy(), depth_m, body, intrinsics, np.linalg.inv(view_m))
 
 
