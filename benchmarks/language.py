@@ -73,6 +73,7 @@ def run() -> list[tuple[str, str]]:
         ("held-out set", devset.HELDOUT),
         ("second blind set", devset.BLIND2),
         ("third blind set", devset.BLIND3),
+        ("fourth blind set", devset.BLIND4),
     )
     for name, path in sets:
         lines = devset.load(path)

@@ -17,6 +17,28 @@ from nlrp_repl.nlu.mood import question
 from nlrp_repl.nlu.procedures import read_steps
 from nlrp_repl.nlu.spelling import correct
 
+NOUN_STAND_IN = "tin"
+"""What "can" is parsed as where it names a thing: a word of the same lexicon entry that is never a verb."""
+MODIFIERS = ("attributes", "directions")
+"""Lexicon categories of words that may stand between a determiner and its noun ("the red ...", "the left ...")."""
+
+
+def modal_as_noun(doc: Any, lexicon: Lexicon) -> Any | None:
+    """The token "can" that spaCy took for a modal verb where it names a thing, if any.
+
+    That is after a determiner and modifiers ("the red can", "the leftmost can"), not before a verb
+    ("the one on the left can move" keeps its modal).
+    """
+    for tok in doc:
+        if tok.lower_ != "can" or tok.pos_ != "AUX" or (tok.i + 1 < len(doc) and doc[tok.i + 1].tag_ == "VB"):
+            continue
+        j = tok.i - 1
+        while j >= 0 and (doc[j].pos_ == "ADJ" or any(c in MODIFIERS for c, _ in lexicon.lookup(doc[j].lower_))):
+            j -= 1
+        if j < tok.i - 1 and j >= 0 and doc[j].pos_ == "DET":
+            return tok
+    return None
+
 
 @dataclass(frozen=True)
 class Understanding:
@@ -79,6 +101,11 @@ class Parser:
             return Understanding(ParseResult(raw, "teach", taught=Taught(word, None, category)), forget=word)
         text, fixes = correct(text, self.lexicon)
         doc = pipeline.nlp()(text)
+        can = modal_as_noun(doc, self.lexicon)
+        if can is not None:  # "slide the red can forward": spaCy reads a modal verb; the parse of a tin is right
+            text = text[: can.idx] + NOUN_STAND_IN + text[can.idx + len(can.text) :]
+            fixes = (*fixes, Inference(can.text, NOUN_STAND_IN, "noun"))
+            doc = pipeline.nlp()(text)
         asked = question(doc, self.lexicon)
         if asked is not None:
             result = ParseResult(raw, "question", question=asked, tree=tree_tokens(doc, ()), inferred=fixes)

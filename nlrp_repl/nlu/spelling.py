@@ -115,6 +115,15 @@ def _closest(word: str, vocab: dict[str, frozenset[str]], verb_first: bool = Fal
     return words[0] if len(meanings) == 1 else None
 
 
+def _swapped_function_word(word: str) -> str | None:
+    """The function word this is with two neighbouring letters swapped ("teh", "adn", "taht"), if one."""
+    for i in range(len(word) - 1):
+        swapped = word[:i] + word[i + 1] + word[i] + word[i + 2 :]
+        if swapped != word and swapped in FUNCTION_WORDS:
+            return swapped
+    return None
+
+
 def correct(text: str, lexicon: Lexicon) -> tuple[str, tuple[Inference, ...]]:
     """The text with unambiguous slips corrected, and what was read as what."""
     vocab = _vocabulary(lexicon.index)
@@ -138,7 +147,7 @@ def correct(text: str, lexicon: Lexicon) -> tuple[str, tuple[Inference, ...]]:
             if (lower[:cut], lower[cut:]) in lexicon.index:
                 fixes.append(Inference(word, f"{lower[:cut]} {lower[cut:]}", "spelling"))
                 return f"{lower[:cut]} {lower[cut:]}"
-        found = _closest(lower, vocab, verb_first=match.start() == first)
+        found = _swapped_function_word(lower) or _closest(lower, vocab, verb_first=match.start() == first)
         if found is None or found == lower or _is_english(lower):
             return word
         fixes.append(Inference(word, found, "spelling"))

@@ -94,6 +94,9 @@ def tag(doc: Any, lexicon: Lexicon) -> list[Mention]:
         if length == 1 and (_noun_use(doc[i]) or doc[i].dep_ == "acomp") and all(c == "events" for c, _ in readings):
             readings = ()  # "the slide", "your turn", "a smooth pick": an action word used as a noun
             length = 0
+        if length and any(c == "events" for c, _ in readings):
+            readings = _not_another_verb(lexicon, doc, i + length, readings)
+            length = length if readings else 0
         if length:
             after_number = bool(mentions) and mentions[-1].has("number") and mentions[-1].end == i
             if any(c == "units" for c, _ in readings):
@@ -109,6 +112,21 @@ def tag(doc: Any, lexicon: Lexicon) -> list[Mention]:
         if m.has("attributes") and m.has("objects") and nxt.start == m.end and nxt.has("objects"):
             m.readings = tuple(r for r in m.readings if r[0] != "objects")  # "the orange block": a colour, no fruit
     return mentions
+
+
+def _not_another_verb(lexicon: Lexicon, doc: Any, after: int, readings: tuple[Reading, ...]) -> tuple[Reading, ...]:
+    """The readings without the events that the particle after the event word makes another verb of.
+
+    "turn on the lights", "turn the radio off": the particle right after the word, or one of its own.
+    """
+    verb = doc[after - 1]
+    particles = {ch.lower_ for ch in verb.children if ch.dep_ == "prt"}
+    if after < len(doc) and doc[after].head.i == verb.i and doc[after].dep_ in ("prt", "prep"):
+        particles.add(doc[after].lower_)
+    events = lexicon.category("events")
+    return tuple(
+        (c, k) for c, k in readings if c != "events" or not particles & set(events[k].get("not_before") or ())
+    )
 
 
 def _filler_at(lexicon: Lexicon, lowers: Sequence[str], i: int) -> int:
