@@ -45,8 +45,7 @@ def split(doc: Any, mentions: list[Mention]) -> list[Clause]:
     for c in clauses:
         if not c.mentions and merged:
             continue  # a trailing "then" or a doubled comma
-        first_word = next((doc[k] for k in range(c.start, c.end) if not doc[k].is_punct), None)
-        if merged and not _has_event(c.mentions) and not (first_word is not None and first_word.pos_ == "VERB"):
+        if merged and not _has_event(c.mentions) and not _opens_with_verb(doc, c):
             previous = merged[-1]
             own_place = (
                 any(m.has("relations") or m.has("regions") for m in c.mentions)
@@ -75,12 +74,24 @@ def split(doc: Any, mentions: list[Mention]) -> list[Clause]:
             previous.mentions.extend([*([c.connector] if c.connector else []), *c.mentions])
             continue
         merged.append(c)
-    if merged and not _has_event(merged[0].mentions) and len(merged) > 1 and _has_event(merged[1].mentions):
+    if (
+        merged
+        and not _has_event(merged[0].mentions)
+        and len(merged) > 1
+        and _has_event(merged[1].mentions)
+        and not _opens_with_verb(doc, merged[0])  # "fly to the kitchen and grab the cup": an action it lacks
+    ):
         first = merged.pop(0)
         merged[0].mentions[:0] = first.mentions
         merged[0].start = first.start
         merged[0].leading = first.leading
     return merged or [Clause(0, len(doc), [])]
+
+
+def _opens_with_verb(doc: Any, c: Clause) -> bool:
+    """Whether the clause's first word is a verb (one the lexicon may not know: its own action, not an ellipsis)."""
+    first_word = next((doc[k] for k in range(c.start, c.end) if not doc[k].is_punct), None)
+    return first_word is not None and first_word.pos_ == "VERB"
 
 
 CLAUSE_HEADS = ("ROOT", "conj", "ccomp", "dep", "parataxis")

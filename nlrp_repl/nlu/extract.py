@@ -73,10 +73,16 @@ def extract(doc: Any, lexicon: Lexicon, text: str | None = None, previous_object
     filler = RoleFiller(doc, lexicon, state)
     sdcs: list[SDC] = []
     recent = [previous_object] if previous_object else []
+    done: list[Clause] = []
     for c in order(clauses, state):
         filler.extra = []
         negated = len(filler.negated)
-        sdc = filler.fill(c, recent)
+        # a clause run before one written ahead of it ("close the drawer after you put the fork in it") may
+        # point back at what that one names
+        written_before = [d for d in clauses if d.start < c.start and d not in done]
+        ahead = [m.key("objects") for d in written_before for m in d.mentions if m.has("objects")]
+        done.append(c)
+        sdc = filler.fill(c, [*recent, *ahead] if ahead else recent)
         if sdc is None and len(filler.negated) > negated and state.problem is None:
             continue  # a prohibition: dropped, the rest goes on
         if sdc is None:

@@ -15,6 +15,9 @@ from nlrp_repl.lexicon.model import Lexicon, Triggers, phrase_key
 from nlrp_repl.nlu.mentions import Mention, Reading, numbered, per_index, trigger_keys
 from nlrp_repl.nlu.numbers import parse_number
 
+ROBOT_KINDS = ("robot", "joint")
+"""The lexicon's kinds of the robot's own parts (the gripper, the arm, the wrist, joint 3)."""
+
 
 @per_index
 def _lengths(index: Any) -> dict[str, tuple[int, ...]]:
@@ -86,7 +89,13 @@ def tag(doc: Any, lexicon: Lexicon) -> list[Mention]:
             i += filler  # "stop right now": padding, however its words read alone
             continue
         after_det = i > 0 and (doc[i - 1].pos_ in ("DET", "ADJ", "NUM") or doc[i - 1].dep_ == "amod")
-        if length == 1 and doc[i].pos_ in ("AUX", "VERB", "ADP") and len(readings) > 0 and not after_det:
+        if (
+            length == 1
+            and doc[i].pos_ in ("AUX", "VERB", "ADP")
+            and len(readings) > 0
+            and not after_det
+            and not _robot_part(lexicon, doc[i], readings)
+        ):
             readings = tuple(r for r in readings if r[0] != "objects")  # "can you", "hand it over"
             if not readings:
                 i += 1
@@ -114,6 +123,12 @@ def tag(doc: Any, lexicon: Lexicon) -> list[Mention]:
     return mentions
 
 
+def _robot_part(lexicon: Lexicon, tok: Any, readings: tuple[Reading, ...]) -> bool:
+    """Whether a word spaCy took for a verb is only a part of the robot to the lexicon ("gripper up 5 cm")."""
+    objects = lexicon.category("objects")
+    return tok.pos_ == "VERB" and all(c == "objects" and objects[k].get("kind") in ROBOT_KINDS for c, k in readings)
+
+
 def _not_another_verb(lexicon: Lexicon, doc: Any, after: int, readings: tuple[Reading, ...]) -> tuple[Reading, ...]:
     """The readings without the events that the particle after the event word makes another verb of.
 
@@ -124,9 +139,7 @@ def _not_another_verb(lexicon: Lexicon, doc: Any, after: int, readings: tuple[Re
     if after < len(doc) and doc[after].head.i == verb.i and doc[after].dep_ in ("prt", "prep"):
         particles.add(doc[after].lower_)
     events = lexicon.category("events")
-    return tuple(
-        (c, k) for c, k in readings if c != "events" or not particles & set(events[k].get("not_before") or ())
-    )
+    return tuple((c, k) for c, k in readings if c != "events" or not particles & set(events[k].get("not_before") or ()))
 
 
 def _filler_at(lexicon: Lexicon, lowers: Sequence[str], i: int) -> int:
