@@ -21,6 +21,7 @@ HELDOUT = DEVSET.with_name("heldout-commands.jsonl")
 BLIND2 = DEVSET.with_name("blind2-commands.jsonl")
 BLIND3 = DEVSET.with_name("blind3-commands.jsonl")
 BLIND4 = DEVSET.with_name("blind4-commands.jsonl")
+BLIND5 = DEVSET.with_name("blind5-commands.jsonl")
 """Written blind (by someone who had not read the parser or the lexicon), then used for development too."""
 FIELDS = ("event", "object", "place", "relation", "path")
 SI = {

@@ -74,6 +74,7 @@ def run() -> list[tuple[str, str]]:
         ("second blind set", devset.BLIND2),
         ("third blind set", devset.BLIND3),
         ("fourth blind set", devset.BLIND4),
+        ("fifth blind set", devset.BLIND5),
     )
     for name, path in sets:
         lines = devset.load(path)

@@ -53,6 +53,8 @@ class EventEntry(_Strict):
     implies: dict[str, str] | None = None
     bare: bool | None = None
     takes_place: bool | None = None
+    acts_on: list[ObjectKind] | None = None
+    """The kinds of thing "it" may stand for ("close it": a drawer or the gripper, not the spoon just put in)."""
     not_before: list[str] | None = None
     """Words that, right after the event word, make another verb of it ("turn on": a switch, no rotation)."""
 

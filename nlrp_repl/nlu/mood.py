@@ -97,7 +97,8 @@ def question(doc: Any, lexicon: Lexicon) -> Question | None:
     polite = first in MODALS and len(words) > 2 and words[1] == "you"
     if not polite and any(c == "events" for c, _ in lexicon.index.get((first,), ())) and doc[0].pos_ == "VERB":
         return None  # "grab the bottle?": a command, however it ends
-    if not polite and _request_inside(words, lexicon):
+    wh_asked = first in WH_WORDS and first != "when"  # "how much can you lift?"; "when you can, stop" asks nothing
+    if not polite and not wh_asked and _request_inside(words, lexicon):
         return None  # "please, when you have a moment, could you stop ...?", "would it be possible to go home?"
     if polite:
         verb = words[3] if words[2] in ("please", "kindly", "just") and len(words) > 3 else words[2]

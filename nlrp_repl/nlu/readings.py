@@ -23,11 +23,12 @@ _NOT_PROHIBITIONS = {"mind", "forget", "hesitate", "worry", "fail"}
 
 
 class Readings:
-    """Whole-clause readings (see the module docstring); `doc`, `lex` and `state` are the filler's."""
+    """Whole-clause readings (see the module docstring); `doc`, `lex`, `state` and `_recent` are the filler's."""
 
     doc: Any
     lex: Lexicon
     state: State
+    _recent: list[str]
 
     def _kind(self, key: str) -> str:
         return kind_of(self.lex, key)
@@ -69,9 +70,11 @@ class Readings:
         events = [k for cat, k in ev_m.readings if cat == "events"]
         if len(events) < 2:
             return
+        latest = self._recent[-1] if self._recent else None  # what "it" stands for: "raise it" after the gripper
+        it_is_a_thing = latest is None or self._kind(latest) in ("scene", "container", "any")
         thing = any(
             (m.has("objects") and self._kind(m.key("objects")) in ("scene", "container", "any"))
-            or ("trigger", "anaphora") in m.readings
+            or (("trigger", "anaphora") in m.readings and it_is_a_thing)
             for m in c.mentions
             if m is not ev_m and m.start >= ev_m.end
         )
@@ -106,7 +109,9 @@ class Readings:
             st.note(ev_m.text, "event", "Give: something is to be handed to the speaker ('me')")
             sdc = replace(sdc, event="Give", level="task", place=None, relation=None, place_text=None)
             return sdc, lex.entry("events", "Give")
-        reach = sdc.event == "Move" and sdc.relation in ("To", "Above", "NextTo") and not thing and sdc.place
+        hand_put = sdc.event == "Place" and kind == "robot" and sdc.relation in ("To", "Above", "NextTo", "On")
+        moved = sdc.event == "Move" and sdc.relation in ("To", "Above", "NextTo") and not thing
+        reach = (moved or hand_put) and sdc.place  # "put your hand above the cup": the hand goes there
         if reach and (sdc.place in lex.category("objects") or not sdc.place_known):
             st.note(ev_m.text, "event", f"Reach: the hand goes to the {sdc.place}, nothing is grasped")
             sdc = replace(

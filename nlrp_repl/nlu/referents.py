@@ -171,8 +171,11 @@ class Referents(Readings):
 
     def _antecedent(self, recent: list[str], entry: Any) -> str | None:
         """What "it" means for this event: the latest object it can act on, else its default object."""
+        acts_on = entry.get("acts_on")
         for key in reversed(recent):
             kind = self._kind(key)
+            if acts_on is not None and kind not in acts_on:
+                continue  # "open the drawer, put the spoon in, and close it": the drawer
             if entry.get("default_object") or entry.get("level") != "task" or kind in ("scene", "container"):
                 return key
         return entry.get("default_object")

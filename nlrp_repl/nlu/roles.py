@@ -120,6 +120,7 @@ class RoleFiller(Referents):
         if ev_m is None:
             self._no_event(c)
             return None
+        self._recent, self._absolute, self._place_other, self._sides = recent, False, None, []
         if not inherited and ev_m.role != "event:bare":
             negation = self._negation(c, ev_m)
             if negation is not None:
@@ -129,7 +130,6 @@ class RoleFiller(Referents):
             self._prefer_event(c, ev_m)
         event = ev_m.key("events")
         entry = lex.entry("events", event)
-        self._recent, self._absolute, self._place_other, self._sides = recent, False, None, []
         previous_object = self._antecedent(recent, entry)
         if ev_m.role == "event:bare":
             st.note("", "event", f"{event}: no verb, but a direction — the lexicon's event for bare directions")

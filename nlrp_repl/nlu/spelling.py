@@ -17,6 +17,8 @@ from nlrp_repl.lexicon.model import Lexicon
 from nlrp_repl.nlu.mentions import per_index
 
 _WORD = re.compile(r"[A-Za-z]+(?:-[A-Za-z]+)*")
+_STRETCHED = re.compile(r"([a-z])\1{2,}")
+"""A letter typed three times or more ("pleeease", "stoppp"): stretched for emphasis."""
 FUNCTION_WORDS = frozenset(
     {
         "a", "an", "the", "and", "or", "but", "to", "of", "in", "on", "at", "by", "for", "with", "from", "into",
@@ -138,6 +140,14 @@ def correct(text: str, lexicon: Lexicon) -> tuple[str, tuple[Inference, ...]]:
         if lower in short:
             fixes.append(Inference(word, short[lower], "spelling"))
             return short[lower]
+        if _STRETCHED.search(lower):  # "pleeease", "stoppp": a word we know with one letter of the run, or two
+            one, two = _STRETCHED.sub(r"\1", lower), _STRETCHED.sub(r"\1\1", lower)
+            starts = {phrase[0] for phrase in lexicon.index}  # "go" of "go home"
+            known = [w for w in (one, two) if w in vocab or w in FUNCTION_WORDS or w in short or w in starts]
+            squeezed = next(iter(known), None) or next((w for w in (two, one) if _is_english(w)), None)  # "cooool"
+            if squeezed is not None:
+                fixes.append(Inference(word, short.get(squeezed, squeezed), "spelling"))
+                return short.get(squeezed, squeezed)
         if "-" in lower:
             joined = tuple(lower.split("-"))
             return " ".join(joined) if joined in lexicon.index else word  # "pick-up"
