@@ -10,6 +10,7 @@ decoded again with the language model, whose text is marked less certain.
 
 from __future__ import annotations
 
+import hashlib
 import itertools
 import math
 import tempfile
@@ -97,6 +98,8 @@ class Recognizer:
         self.approximate: dict[str, str] = {}
         """Words whose pronunciation came from a fallback, and which one."""
         self.related = list(related)
+        self._last_prepared: tuple[bytes, bytes] | None = None
+        """The last utterance's key and its prepared audio (see `_prepared`)."""
         self.update(lexicon, tuple(present))
 
     def update(self, lexicon: Lexicon, present: tuple[str, ...] = ()) -> None:
@@ -124,13 +127,20 @@ class Recognizer:
         in_grammar = all(w in self.grammar.words and self.decoder.lookup_word(w) is not None for w in words)
         return in_grammar, how or "dictionary"
 
+    def _prepared(self, audio: np.ndarray) -> bytes:
+        """The utterance denoised and dithered, as the decoder takes it: once, though both searches decode it."""
+        key = hashlib.blake2b(audio.tobytes(), digest_size=16).digest()
+        if self._last_prepared is None or self._last_prepared[0] != key:
+            self._last_prepared = (key, dithered(denoised(audio)).tobytes())
+        return self._last_prepared[1]
+
     def decode(self, audio: np.ndarray, search: str = GRAMMAR) -> Decoding:
         """One search over one utterance (16 kHz mono int16): GRAMMAR, or `lm_search` (the full language model)."""
         t = time.perf_counter()
         d = self.decoder
         d.activate_search(search)
         d.start_utt()
-        d.process_raw(dithered(denoised(audio)).tobytes(), no_search=False, full_utt=True)
+        d.process_raw(self._prepared(audio), no_search=False, full_utt=True)
         d.end_utt()
         hyp = d.hyp()
         frames = max(1, d.n_frames())
