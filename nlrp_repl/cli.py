@@ -209,21 +209,33 @@ def cmd_listen(args: argparse.Namespace) -> int:
     return 0
 
 
+def _count(text: str) -> int:
+    """A whole number of at least 1 (images, epochs), or argparse's error naming the bad value."""
+    try:
+        value = int(text)
+    except ValueError:
+        value = 0
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number of at least 1")
+    return value
+
+
 def cmd_train_segmenter(args: argparse.Namespace) -> int:
     """`nlrp train-segmenter`: render randomised scenes, train the U-Net, print per-class IoU, save and export."""
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
     from rich.table import Table
 
-    from nlrp_repl.perception.train import BATCH, TRAINING_SCENES, train, write_card
+    from nlrp_repl.perception.train import BATCH, EPOCHS, TRAINING_SCENES, train, write_card
 
     console = _console()
+    epochs = EPOCHS if args.epochs is None else args.epochs
     renders = args.images + args.validation
-    steps = args.epochs * -(-args.images // BATCH)
+    steps = epochs * -(-args.images // BATCH)
     columns = (TextColumn("{task.description}"), BarColumn(), TextColumn("{task.completed}/{task.total}"))
     with Progress(*columns, TimeElapsedColumn(), TimeRemainingColumn(), console=console) as progress:
         tasks = {
             "render": progress.add_task("rendering scenes", total=renders),
-            "train": progress.add_task(f"training ({args.epochs} epochs)", total=steps, start=False),
+            "train": progress.add_task(f"training ({epochs} epochs)", total=steps, start=False),
         }
 
         def advance(task: str, n: int) -> None:
@@ -234,7 +246,7 @@ def cmd_train_segmenter(args: argparse.Namespace) -> int:
         card = train(
             args.scenes or TRAINING_SCENES,
             args.images,
-            args.epochs,
+            epochs,
             args.seed,
             Path(args.out) if args.out else None,
             advance,
@@ -368,9 +380,11 @@ def _tool_parsers(sub: Any, common: Any, jitter: dict[str, Any]) -> None:
         metavar="SCENE",
         help="scenes to randomise (default: every shipped scene that looks different from the others)",
     )
-    sp.add_argument("--images", type=int, default=1500, help="training images (default 1500)")
-    sp.add_argument("--validation", type=int, default=100, help="validation images, from other scenes (default 100)")
-    sp.add_argument("--epochs", type=int, default=30, help="passes over the training images (default 30)")
+    sp.add_argument("--images", type=_count, default=1500, help="training images (default 1500)")
+    sp.add_argument("--validation", type=_count, default=100, help="validation images, from other scenes (default 100)")
+    sp.add_argument(
+        "--epochs", type=_count, default=None, help="passes over the training images (default: the shipped net's)"
+    )
     sp.add_argument("--seed", type=int, default=0, help="makes the data and the training reproducible")
     sp.add_argument("--out", metavar="FILE.pt", help="checkpoint to write (default: the shipped one)")
     sp.set_defaults(func=cmd_train_segmenter)

@@ -395,6 +395,17 @@ def test_train_segmenter_without_the_extra_says_how_to_get_it(tmp_path: Path, mi
     assert "./dev test" in done.stderr and 'pip install "nlrp_repl[train]"' in done.stderr
 
 
+@pytest.mark.parametrize("option", ["--epochs", "--images", "--validation"])
+def test_train_segmenter_refuses_a_count_below_one(tmp_path: Path, option: str) -> None:
+    done = subprocess.run(
+        [sys.executable, "-m", "nlrp_repl", "train-segmenter", option, "0", "--out", str(tmp_path / "x.pt")],
+        capture_output=True,
+        text=True,
+    )
+    assert done.returncode == 2 and not (tmp_path / "x.pt").exists()
+    assert f"argument {option}: '0' is not a whole number of at least 1" in done.stderr
+
+
 @pytest.mark.slow
 def test_run_parse_replay_and_the_console_never_import_torch(tmp_path: Path) -> None:
     transcript = tmp_path / "t.nlrp"

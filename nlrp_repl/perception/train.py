@@ -33,7 +33,7 @@ except ImportError as exc:
         "elsewhere 'pip install \"nlrp_repl[train]\"'. Using nlrp needs neither"
     ) from None
 
-from nlrp_repl.perception.dataset import HAND_SHARE, Randomiser, iou_per_class
+from nlrp_repl.perception.dataset import HAND_SHARE, RAISED_SHARE, Randomiser, iou_per_class
 from nlrp_repl.perception.locate import ON_TABLE_M, heights
 from nlrp_repl.perception.net import FINE, INPUTS, ONNX_OPSET, WIDTHS, UNet, export_onnx, save, scores, to_input
 from nlrp_repl.perception.runtime import best_of
@@ -71,6 +71,8 @@ def training_scenes() -> tuple[str, ...]:
 TRAINING_SCENES = training_scenes()
 """What the shipped checkpoint was trained on: every kind of object, in every colour a scene gives it."""
 BATCH = 16
+EPOCHS = 50
+"""Passes over the training images by default: 30 did for objects on the table, those on or in others need more."""
 LEARNING_RATE = 3e-3
 CROP = (96, 128)
 """Training sees random crops (rows, columns) of the images, flipped left-right half the time: a
@@ -171,7 +173,7 @@ def prior(data: Rendered, weights: torch.Tensor, rng: np.random.Generator, sampl
 def train(
     scenes: Sequence[str] = TRAINING_SCENES,
     images: int = 1500,
-    epochs: int = 30,
+    epochs: int = EPOCHS,
     seed: int = 0,
     out: Path | None = None,
     progress: Any = None,
@@ -236,8 +238,8 @@ def train(
         "data": "320x240 TinyRenderer colour images and heights above the table (from the depth) of "
         f"domain-randomised scenes ({HAND_SHARE:.0%} from the hand camera "
         "near the viewing pose, the rest bird's-eye; positions, yaw, colours, table colour, light, shadows, "
-        "distractor shapes (half of them in the colour of one of the scene's objects), arm pose, camera jitter); "
-        "labels from the segmentation buffer",
+        "distractor shapes (half of them in the colour of one of the scene's objects), arm pose, camera jitter; "
+        f"{RAISED_SHARE:.0%} of the small objects on or in another); labels from the segmentation buffer",
     }
     checkpoint = out or default_checkpoint()
     save(model, card, checkpoint)
