@@ -13,6 +13,7 @@ from prompt_toolkit.completion import Completer, Completion, DynamicCompleter
 from prompt_toolkit.document import Document
 
 from nlrp_repl.lexicon import Lexicon
+from nlrp_repl.lexicon.model import ROBOT_KINDS
 
 
 def completion_words(lexicon: Lexicon, scene_objects: Iterable[str], commands: Iterable[str]) -> list[str]:
@@ -25,7 +26,7 @@ def completion_words(lexicon: Lexicon, scene_objects: Iterable[str], commands: I
         if key in objects:
             words.extend(objects[key].words)
     for entry in objects.values():
-        if entry.get("kind") in ("robot", "joint"):
+        if entry.get("kind") in ROBOT_KINDS:
             words.extend(entry.words)
     return list(dict.fromkeys([*commands, *words]))
 

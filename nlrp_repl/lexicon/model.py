@@ -20,6 +20,8 @@ _TOKEN = re.compile(r"[a-z0-9]+|[^\sa-z0-9]")
 # Categories a word can belong to, in the order matching prefers when one phrase is in several.
 CATEGORIES = ("events", "objects", "directions", "relations", "regions", "units", "attributes")
 PROCEDURES = "procedures"
+ROBOT_KINDS = ("robot", "joint")
+"""The object kinds of the robot's own parts (the gripper, the arm, the wrist, joint 3): never things on the table."""
 """The category of taught procedures: a word that stands for a sequence of commands (`LearnedWord.steps`)."""
 
 

@@ -9,7 +9,7 @@ from __future__ import annotations
 from typing import Any
 
 from nlrp_repl.domain import Question
-from nlrp_repl.lexicon.model import Lexicon
+from nlrp_repl.lexicon.model import ROBOT_KINDS, Lexicon
 from nlrp_repl.nlu.mentions import kind_of, trigger_keys
 from nlrp_repl.nlu.tagging import tag
 
@@ -65,7 +65,7 @@ def _objects(doc: Any, lexicon: Lexicon) -> list[tuple[str, str, int]]:
     found = [
         (m.key("objects"), m.text, m.end - 1)
         for m in mentions
-        if m.has("objects") and kind_of(lexicon, m.key("objects")) not in ("robot", "joint")
+        if m.has("objects") and kind_of(lexicon, m.key("objects")) not in ROBOT_KINDS
     ]
     taken = {k for m in mentions for k in range(m.start, m.end)}
     ignored = trigger_keys(lexicon.triggers, "not_objects")

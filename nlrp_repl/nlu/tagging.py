@@ -11,12 +11,9 @@ from collections.abc import Sequence
 from functools import lru_cache
 from typing import Any
 
-from nlrp_repl.lexicon.model import Lexicon, Triggers, phrase_key
+from nlrp_repl.lexicon.model import ROBOT_KINDS, Lexicon, Triggers, phrase_key
 from nlrp_repl.nlu.mentions import Mention, Reading, numbered, per_index, trigger_keys
 from nlrp_repl.nlu.numbers import parse_number
-
-ROBOT_KINDS = ("robot", "joint")
-"""The lexicon's kinds of the robot's own parts (the gripper, the arm, the wrist, joint 3)."""
 
 
 @per_index
