@@ -22,6 +22,7 @@ BLIND2 = DEVSET.with_name("blind2-commands.jsonl")
 BLIND3 = DEVSET.with_name("blind3-commands.jsonl")
 BLIND4 = DEVSET.with_name("blind4-commands.jsonl")
 BLIND5 = DEVSET.with_name("blind5-commands.jsonl")
+BLIND6 = DEVSET.with_name("blind6-commands.jsonl")
 """Written blind (by someone who had not read the parser or the lexicon), then used for development too."""
 FIELDS = ("event", "object", "place", "relation", "path")
 SI = {
@@ -70,10 +71,16 @@ def expected(lexicon: Lexicon, clause: dict[str, Any]) -> dict[str, Any]:
         "object": _key(lexicon, clause["object"], ("objects",)),
         "place": REGION_LABELS.get(clause["place"] or "")
         if clause["relation"] == "at"
-        else _key(lexicon, clause["place"], ("regions", "directions", "objects")),
+        else _key(lexicon, _first_of_pair(clause), ("regions", "directions", "objects")),
         "relation": _key(lexicon, clause["relation"], ("relations",)),
         "path": path,
     }
+
+
+def _first_of_pair(clause: dict[str, Any]) -> str | None:
+    """The place label, or for "between" ("bowl and plate") its first object, which the SDC's place names."""
+    place = clause["place"]
+    return place.split(" and ")[0] if clause["relation"] == "between" and place else place
 
 
 def got(result: ParseResult, lexicon: Lexicon) -> list[dict[str, Any]]:
@@ -108,10 +115,10 @@ def keyword_matcher(lexicon: Lexicon, text: str) -> ParseResult:
     return ParseResult(text, "not_understood")
 
 
-def _same(name: str, want: Any, have: Any) -> bool:
+def _same(name: str, want: Any, have: Any, level: str | None = None) -> bool:
     if name == "object" and isinstance(want, str) and isinstance(have, str):
-        return want == have or (want == "Joint" and have.startswith("Joint"))
-    return bool(want == have)
+        return want == have or (want == "Joint" and (have.startswith("Joint") or level == "joint"))
+    return bool(want == have)  # a label's "joint" is any joint: "the elbow" named as joint 4 is right
 
 
 @dataclass
@@ -155,7 +162,7 @@ def score(lexicon: Lexicon, parse: Any, lines: list[dict[str, Any]]) -> Score:
             wrong = []
             for name in FIELDS:
                 right = h is not None and (
-                    _same(name, w[name], h[name])
+                    _same(name, w[name], h[name], h["level"])
                     or (name == "event" and h["level"] == "joint" and {w[name], h[name]} <= {"Move", "Rotate"})
                 )
                 out.hits[name] += right

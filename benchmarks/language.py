@@ -75,6 +75,7 @@ def run() -> list[tuple[str, str]]:
         ("third blind set", devset.BLIND3),
         ("fourth blind set", devset.BLIND4),
         ("fifth blind set", devset.BLIND5),
+        ("sixth blind set", devset.BLIND6),
     )
     for name, path in sets:
         lines = devset.load(path)

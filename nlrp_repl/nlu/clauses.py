@@ -49,9 +49,10 @@ def split(doc: Any, mentions: list[Mention]) -> list[Clause]:
             previous = merged[-1]
             own_place = (
                 any(m.has("relations") or m.has("regions") for m in c.mentions)
-                and any(m.has("objects") for m in c.mentions)
+                and any(m.has("objects") or ("trigger", "anaphora") in m.readings for m in c.mentions)
                 and any(m.has("relations") or m.has("regions") for m in previous.mentions)
-            )  # "put the apple in the bowl and the banana on the plate"; not "put the bear and the bottle in the box"
+            )  # "put the apple in the bowl and the banana (the other one) on the plate"; not "put the bear and the
+            # bottle in the box"
             only_amount = all(m.has("number") or m.has("units") or m.has("vague") for m in c.mentions)
             if only_amount and previous.mentions:
                 # "move up a little, perhaps two centimetres": the amount belongs to the clause before

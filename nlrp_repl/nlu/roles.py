@@ -15,6 +15,7 @@ from nlrp_repl.errors import listing
 from nlrp_repl.lexicon.model import Lexicon, phrase_key
 from nlrp_repl.nlu.mentions import Clause, Mention, State, numbered, trigger_keys
 from nlrp_repl.nlu.referents import Referents, Roles
+from nlrp_repl.nlu.wordnet import elsewhere
 
 _LINKING_POS = {"DET", "ADJ", "NUM", "PRON", "NOUN", "PROPN", "PART", "X"}
 _CONTENT_POS = {"VERB", "NOUN", "PROPN", "ADJ", "X", "INTJ"}
@@ -428,6 +429,11 @@ class RoleFiller(Referents):
     def _check(self, sdc: SDC, entry: Any, c: Clause, taken: set[int]) -> bool:
         needs = entry.get("needs") or ()
         st, lex = self.state, self.lex
+        key, known = (sdc.object, sdc.object_known) if sdc.event == "Reach" else (sdc.place, sdc.place_known)
+        kind = elsewhere(key.lower()) if key is not None and not known else None
+        if kind is not None:  # "go to the kitchen": a word the lexicon lacks, and no table holds a room
+            st.fail(f"the {str(key).lower()} is {kind}: I am an arm fixed to this table and reach only what is on it")
+            return False
         if "object" in needs and sdc.object is None:
             st.fail(f"{sdc.event} needs an object: which one? e.g. '{self._example(sdc.event)}'")
             return False

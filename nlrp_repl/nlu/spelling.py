@@ -137,6 +137,8 @@ def correct(text: str, lexicon: Lexicon) -> tuple[str, tuple[Inference, ...]]:
     def fix(match: re.Match[str]) -> str:
         word = match.group(0)
         lower = word.lower()
+        if text[match.end() : match.end() + 2] in ("'t", "’t"):
+            return word  # "shouldn't", "mustn't": the word before the apostrophe is no slip
         if lower in short:
             fixes.append(Inference(word, short[lower], "spelling"))
             return short[lower]

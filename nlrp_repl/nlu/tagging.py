@@ -48,8 +48,10 @@ def _lookup(lexicon: Lexicon, lowers: Sequence[str], lemmas: Sequence[str], i: i
     return 0, ()
 
 
-def _unit_at(lexicon: Lexicon, lowers: Sequence[str], lemmas: Sequence[str], i: int) -> int:
+def _unit_at(lexicon: Lexicon, doc: Any, lowers: Sequence[str], lemmas: Sequence[str], i: int) -> int:
     length, readings = _lookup(lexicon, lowers, lemmas, i)
+    if length == 1 and doc[i].pos_ == "ADP" and any(t.dep_ == "pobj" for t in doc[i].children):
+        return 0  # "the other one in the bowl": a preposition with its object, no inch
     return length if any(c == "units" for c, _ in readings) else 0
 
 
@@ -63,7 +65,7 @@ def tag(doc: Any, lexicon: Lexicon) -> list[Mention]:
         number = parse_number(lowers, i)
         if number is not None:
             value, length = number
-            unit_len = _unit_at(lexicon, lowers, lemmas, i + length)
+            unit_len = _unit_at(lexicon, doc, lowers, lemmas, i + length)
             after_joint = bool(mentions) and mentions[-1].end == i and numbered(lexicon, mentions[-1])
             bare_article = length == 1 and lowers[i] in ("a", "an", "one")
             if unit_len or after_joint or not bare_article:

@@ -105,3 +105,23 @@ def suggest(word: str, lexicon: Lexicon) -> tuple[str | None, list[str]]:
             if not lexicon.lookup(name) and name not in out:
                 out.append(name)
     return key, out
+
+
+ELSEWHERE = {
+    "room.n.01": "a room",
+    "building.n.01": "a building",
+    "establishment.n.04": "a building",
+    "geographical_area.n.01": "a place",
+    "way.n.06": "a way through a building or town",
+}
+"""WordNet senses of places an arm fixed to its table cannot go to or reach into (the kitchen, the garage)."""
+
+
+@lru_cache(maxsize=256)
+def elsewhere(word: str) -> str | None:
+    """What kind of place `word` is when its commonest noun sense is one of ELSEWHERE's ("a room"), else None."""
+    synsets = wordnet().synsets(word.replace(" ", "_"), pos="n")
+    if not synsets or any(s.lexname() == "noun.shape" for s in synsets):
+        return None  # "the pentagon" on a table is a shape, not the building
+    above = {h.name() for path in synsets[0].hypernym_paths() for h in path}
+    return next((kind for name, kind in ELSEWHERE.items() if name in above), None)
