@@ -1,0 +1,299 @@
+"""Pass 3's walk over one clause: after its event word, what each mention is — object, place, path or aside.
+
+A mixin of the role filler (over the referents): each mention goes to the first handler that takes
+it, in the order of `Scan.HANDLERS`; a handler that takes a mention gives it a role, and may give roles
+to the mentions after it ("in the box": the relation and its object).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+from nlrp_repl.domain import Quantity
+from nlrp_repl.nlu.mentions import Clause, Mention
+from nlrp_repl.nlu.referents import Referents, Roles
+
+_LINKING_POS = {"DET", "ADJ", "NUM", "PRON", "NOUN", "PROPN", "PART", "X"}
+
+
+def next_mention(c: Clause, m: Mention, doc: Any, gap: int = 3) -> Mention | None:
+    """The mention right after m, if only determiners/adjectives (at most `gap` tokens) lie between."""
+    later = [x for x in c.mentions if x.start >= m.end and x.role == ""]
+    starts = {x.start for x in later if x.has("objects")}
+    describing = [
+        x
+        for x in later
+        if (x.has("attributes") and not x.has("objects") and not x.has("regions"))
+        or (x.has("directions") and x.end in starts)  # "in the right bowl": a side telling which bowl
+        or (x.has("number") and x.end in starts)  # "between the two bowls": a count
+    ]
+    while later:
+        nxt = min(later, key=lambda x: x.start)
+        between = [doc[k] for k in range(m.end, nxt.start)]
+        if len(between) > gap or any(t.pos_ not in _LINKING_POS for t in between):
+            return None
+        if nxt not in describing:
+            return nxt
+        later.remove(nxt)  # "in the green bowl": the colour describes the object after it
+        gap += nxt.end - nxt.start
+    return None
+
+
+def _relative_clause(tok: Any) -> Any:
+    """The verb of the relative clause a token belongs to ("that is on the tray"), if any."""
+    return next((a for a in tok.ancestors if a.dep_ in ("relcl", "acl") and a.pos_ in ("VERB", "AUX")), None)
+
+
+def _anaphora(m: Mention) -> bool:
+    return ("trigger", "anaphora") in m.readings
+
+
+@dataclass
+class Scan:
+    """What the walk over one clause has found so far."""
+
+    c: Clause
+    ev_m: Mention
+    entry: Any
+    previous_object: str | None
+    """The latest thing named: what "it" means now."""
+    objects: list[tuple[Mention, str]] = field(default_factory=list)
+    place: tuple[Mention, str, str | None, Mention | None] | None = None
+    direction: tuple[Mention, str] | None = None
+    path: tuple[Quantity, str] | None = None
+    bare_numbers: list[Mention] = field(default_factory=list)
+    vague_path: bool = False
+    topic: Mention | None = None
+    """A thing set before the action with a comma ("the bottle, you put in the box")."""
+    described: set[int] = field(default_factory=set)
+    """Relative clauses whose first relation already described a noun."""
+
+
+class Scanning(Referents):
+    """The walk (see the module docstring)."""
+
+    _absolute: bool
+    _sides: list[str]
+
+    def _scan(self, c: Clause, ev_m: Mention, entry: Any, previous_object: str | None) -> Roles:
+        """Walk the clause's mentions after the event: objects, places, paths, and numbers without units."""
+        s = Scan(c, ev_m, entry, previous_object)
+        handlers = (
+            self._before_event,
+            self._region,
+            self._relative,
+            self._to_whom,
+            self._relation,
+            self._amount,
+            self._vague_amount,
+            self._there,
+            self._thing,
+            self._direction,
+            self._second_event,
+        )
+        for m in [m for m in c.mentions if m is not ev_m and m.role == ""]:
+            if not m.role:
+                any(handle(m, s) for handle in handlers)
+        if not s.objects and s.topic is not None and entry.get("level") == "task":
+            s.topic.role = "object"
+            s.objects.append((s.topic, s.topic.key("objects")))
+        return Roles(s.objects, s.place, s.direction, s.path, s.bare_numbers)
+
+    def _before_event(self, m: Mention, s: Scan) -> bool:
+        """A thing or amount before the action word: who is spoken to, a topic, an aside."""
+        doc, ev_m = self.doc, s.ev_m
+        before = m.end <= ev_m.start
+        aside = before and any(doc[j].is_punct for j in range(m.end, ev_m.start))
+        context = m.has("objects") and (m.unknown or aside or self._kind(m.key("objects")) in ("robot", "surface"))
+        if before and context:
+            m.role = "ignored"  # "robot, grab the cup": who is spoken to; "the wrist is off, turn it"
+            self.state.note(m.text, "ignored", "before the action word, not what it acts on")
+            s.previous_object = m.key("objects")
+            if aside and not m.unknown:
+                s.topic = m  # "the bottle, you put in the box": what it acts on, if nothing after names it
+            return True
+        if aside and (m.has("vague") or m.has("number") or m.has("directions")):
+            m.role = "ignored"
+            return True
+        return False
+
+    def _region(self, m: Mention, s: Scan) -> bool:
+        if not m.has("regions") or s.place is not None:
+            return False
+        m.role = "place"
+        s.place = (m, m.key("regions"), "At", None)
+        self.state.note(m.text, "place", f"{m.key('regions')}: a part of the table")
+        return True
+
+    def _relative(self, m: Mention, s: Scan) -> bool:
+        """The first relation of a relative clause describes the noun: "the block that's on the tray"."""
+        relative = _relative_clause(self.doc[m.start]) if m.has("relations") else None
+        if relative is None or not (s.c.start <= relative.i < m.start) or relative.i in s.described:
+            return False
+        s.described.add(relative.i)
+        m.role = "place-attribute"
+        nxt = next_mention(s.c, m, self.doc)
+        if nxt is not None and (nxt.has("objects") or _anaphora(nxt)):
+            nxt.role = "place-attribute"  # "... that has a spoon in it": 'it' is that noun
+        return True
+
+    def _to_whom(self, m: Mention, s: Scan) -> bool:
+        doc = self.doc
+        if m.has("relations") and m.end < len(doc) and doc[m.end].lower_ in ("me", "us"):
+            m.role = "ignored"  # "give to me the book": to whom, not where
+            return True
+        return False
+
+    def _relation(self, m: Mention, s: Scan) -> bool:
+        """A relation word and what follows it: a part of the table, an amount's target, an object, a direction."""
+        if not m.has("relations"):
+            return False
+        doc, st = self.doc, self.state
+        nxt = next_mention(s.c, m, doc)
+        if nxt is not None and nxt.has("regions") and s.place is None:
+            nxt.role, m.role = "place", "relation"
+            s.place = (nxt, nxt.key("regions"), m.key("relations"), m)
+            st.note(doc[m.start : nxt.end].text, "place", f"{nxt.key('regions')}: a part of the table")
+            return True
+        if nxt is not None and nxt.has("number") and m.key("relations") == "To":
+            m.role = "relation"
+            self._absolute = True
+            st.note(m.text, "path", f"'{m.text}' before an amount: a target, not a step")
+            return True
+        if nxt is not None and (nxt.has("objects") or _anaphora(nxt)):
+            self._related_object(m, nxt, s)
+            return True
+        if nxt is not None and nxt.has("directions") and not m.has("directions"):
+            m.role = "relation"
+            return True  # "towards the left": the direction carries the meaning
+        if m.has("directions"):
+            return False  # "back": a direction after all
+        needs_place = "place" in (s.entry.get("needs") or ())
+        inside = m.key("relations") in ("In", "On") and s.place is None and needs_place
+        key = self._place_antecedent(m, s.objects, quiet=True) if inside else None
+        if key is not None:  # "open the drawer, put the pencil inside"
+            m.role = "place"
+            s.place = (m, key, m.key("relations"), None)
+            return True
+        st.note(m.text, "ignored", f"relation word '{m.text}' with no object after it")
+        m.role = "ignored"
+        return True
+
+    def _related_object(self, m: Mention, nxt: Mention, s: Scan) -> None:
+        """The object after a relation word is the place ("in the box"); words between describe it."""
+        relation_key = m.key("relations")
+        nxt.role, m.role = "place", "relation"
+        for x in s.c.mentions:
+            if m.end <= x.start < nxt.start and x.role == "":
+                x.role = "place-attribute"  # "from the left bowl": tells which bowl, not which block
+        place_key = (
+            self._place_antecedent(nxt, s.objects)
+            if _anaphora(nxt) and s.objects
+            else self._object_key(nxt, s.previous_object, s.objects)
+        )
+        if place_key is None or s.place is not None:
+            return
+        s.place = (nxt, place_key, relation_key, m)
+        self.state.note(
+            self.doc[m.start : nxt.end].text,
+            "place",
+            f"{place_key} with relation {relation_key}: '{m.text}' is followed by an object",
+        )
+        if relation_key == "Between":
+            self._between(s.c, nxt)
+
+    def _amount(self, m: Mention, s: Scan) -> bool:
+        """A number with its unit is the path; one without is kept for the checks."""
+        if not m.has("number"):
+            return False
+        unit_m = next_mention(s.c, m, self.doc, gap=0)
+        if unit_m is None or not unit_m.has("units"):
+            s.bare_numbers.append(m)
+            return True
+        unit = self.lex.entry("units", unit_m.key("units"))
+        assert m.value is not None
+        q = self.lex.si(m.value, unit.key)
+        unit_m.role = m.role = "path"
+        if s.path is None or s.vague_path:  # a stated amount beats "a little" said before it
+            s.path, s.vague_path = (q, self.doc[m.start : unit_m.end].text), False
+            self.state.note(s.path[1], "path", f"{q}: a number followed by the unit '{unit_m.text}' ({unit.key})")
+        return True
+
+    def _vague_amount(self, m: Mention, s: Scan) -> bool:
+        if not m.has("vague"):
+            return False
+        m.role = "path"
+        if s.path is None:
+            s.path, s.vague_path = (self._vague(s.entry, s.objects), m.text), True
+            self.state.note(m.text, "path", f"{s.path[0]}: '{m.text}' is a vague amount, the lexicon's small step")
+        return True
+
+    def _there(self, m: Mention, s: Scan) -> bool:
+        """There or here ("put it there"): the place named before."""
+        if not (_anaphora(m) and self.doc[m.start].lower_ in ("there", "here") and not m.has("objects")):
+            return False
+        m.role = "place"
+        key = self._place_antecedent(m, s.objects) if s.place is None else None
+        if key is not None:
+            event = s.entry.key
+            relation = "To" if event == "Move" else "In" if self._kind(key) == "container" else "On"
+            s.place = (m, key, relation, None)
+        return True
+
+    def _thing(self, m: Mention, s: Scan) -> bool:
+        """An object word or "it": what the clause acts on."""
+        if not (m.has("objects") or _anaphora(m)):
+            return False
+        tok = self.doc[m.start]
+        if tok.pos_ == "VERB" and m.has("events") and not m.has("objects"):
+            return True
+        key = self._object_key(m, s.previous_object, s.objects, held_ok=s.entry.key in ("Place", "Open"))
+        if key is None:
+            return True
+        m.role = "object"
+        s.objects.append((m, key))
+        head = self.doc[m.end - 1]
+        if m.has("objects"):
+            self.state.note(m.text, "object", f"{key}: an object word, {head.dep_} of '{head.head.text}' ({head.pos_})")
+        return True
+
+    def _direction(self, m: Mention, s: Scan) -> bool:
+        """A direction word: which way, or (before an object word) which one."""
+        if not m.has("directions"):
+            return False
+        tok, ev_m, st = self.doc[m.start], s.ev_m, self.state
+        needs = s.entry.get("needs") or ()
+        if tok.dep_ == "prt" and tok.head.i == ev_m.start and "place" not in needs and s.entry.key != "Move":
+            m.role = "ignored"
+            st.note(m.text, "ignored", f"particle of '{ev_m.text}'")
+            return True
+        noun_next = any(x.start == m.end and x.has("objects") for x in s.c.mentions)
+        if noun_next and m.start > ev_m.start:
+            m.role = "attribute"  # "the leftmost can", "the nearest domino": which one, not which way
+            self._sides.append(m.key("directions"))
+            st.note(m.text, "attribute", f"{m.key('directions')}: tells which one (the one furthest that way)")
+            return True
+        m.role = "place"
+        if s.direction is None:
+            s.direction = (m, m.key("directions"))
+            st.note(m.text, "place", f"{s.direction[1]}: a direction word ({tok.pos_}, {tok.dep_})")
+        return True
+
+    def _second_event(self, m: Mention, s: Scan) -> bool:
+        if not m.has("events"):
+            return False
+        m.role = "ignored"
+        self.state.note(m.text, "ignored", f"a second action word; the clause's event is already {s.entry.key}")
+        return True
+
+    def _quantity(self, entry: Any, joint_level: bool) -> str:
+        """Length or angle: joints turn, and so does an event whose defaults are angles only (Rotate)."""
+        defaults = entry.get("default_path") or {}
+        return "angle" if joint_level or ("angle" in defaults and "length" not in defaults) else "length"
+
+    def _vague(self, entry: Any, objects: list[tuple[Mention, str]]) -> Quantity:
+        key = objects[0][1] if objects else ""
+        is_joint = key in self.lex.category("objects") and self.lex.entry("objects", key).get("kind") == "joint"
+        amount = self.lex.vague[self._quantity(entry, is_joint)]
+        return self.lex.si(amount["value"], amount["unit"])
