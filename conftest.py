@@ -35,7 +35,7 @@ class TranscriptItem(pytest.Item):
         self.jitter = jitter
 
     def runtest(self) -> None:
-        from nlrp_repl.transcript import replay
+        from nlrp_repl.replay import replay
 
         mismatches = replay(self.path, jitter=self.jitter)
         if mismatches:

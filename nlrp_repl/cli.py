@@ -267,7 +267,7 @@ def cmd_train_segmenter(args: argparse.Namespace) -> int:
 def cmd_replay(args: argparse.Namespace) -> int:
     """`nlrp replay [--update] FILE...`: replay transcripts; non-zero at the first mismatch."""
     from nlrp_repl.paths import writable_dir
-    from nlrp_repl.transcript import replay
+    from nlrp_repl.replay import replay
 
     for path in args.files:
         outputs = writable_dir(args.outputs, "--outputs") if args.outputs else None

@@ -12,7 +12,8 @@ from typing import TYPE_CHECKING
 
 from nlrp_repl import views
 from nlrp_repl.commands import CommandResult
-from nlrp_repl.transcript import Recorder, replay
+from nlrp_repl.replay import replay
+from nlrp_repl.transcript import Recorder
 
 if TYPE_CHECKING:
     from nlrp_repl.shell import Shell

@@ -372,7 +372,7 @@ def test_a_transcript_naming_a_bad_scene_or_perception_is_an_error_naming_the_fi
     tmp_path: Path, head: str, needle: str
 ) -> None:
     from nlrp_repl.errors import NlrpError
-    from nlrp_repl.transcript import replay
+    from nlrp_repl.replay import replay
 
     path = tmp_path / "t.nlrp"
     path.write_text(f"{head}\n\n> move up 1 cm\n  status: done\n")

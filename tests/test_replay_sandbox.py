@@ -8,7 +8,7 @@ import pytest
 
 from nlrp_repl.commands import Settings
 from nlrp_repl.errors import UsageError
-from nlrp_repl.transcript import replay
+from nlrp_repl.replay import replay
 
 
 def test_outside_the_write_root_nothing_may_be_named(tmp_path: Path) -> None:

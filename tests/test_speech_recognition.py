@@ -16,10 +16,11 @@ from rich.console import Console
 
 from benchmarks.speech import DATA, evaluate, is_stop, spoken_commands
 from nlrp_repl.engine import Session
+from nlrp_repl.replay import replay
 from nlrp_repl.shell import Shell
 from nlrp_repl.speech.audio import read_wav
 from nlrp_repl.speech.synth import Voice, espeak_available, say
-from nlrp_repl.transcript import parse, replay
+from nlrp_repl.transcript import parse
 
 pytestmark = [
     pytest.mark.slow,
