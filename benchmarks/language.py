@@ -76,6 +76,7 @@ def run() -> list[tuple[str, str]]:
         ("fourth blind set", devset.BLIND4),
         ("fifth blind set", devset.BLIND5),
         ("sixth blind set", devset.BLIND6),
+        ("seventh blind set", devset.BLIND7),
     )
     for name, path in sets:
         lines = devset.load(path)

@@ -59,7 +59,12 @@ def split(doc: Any, mentions: list[Mention]) -> list[Clause]:
                 previous.end = c.end
                 previous.mentions.extend(c.mentions)
                 continue
-            if own_place or any(m.has("directions") or m.has("number") or m.has("vague") for m in c.mentions):
+            another = c.connector is not None and any(m.text.lower() == "one" for m in c.mentions)  # "then the red one"
+            if (
+                own_place
+                or another
+                or any(m.has("directions") or m.has("number") or m.has("vague") for m in c.mentions)
+            ):
                 c.inherit_event = previous.inherit_event or next(
                     (m for m in previous.mentions if m.has("events")), None
                 )
@@ -98,6 +103,26 @@ def _opens_with_verb(doc: Any, c: Clause) -> bool:
 CLAUSE_HEADS = ("ROOT", "conj", "ccomp", "dep", "parataxis")
 
 
+def _mistagged_verb(doc: Any, tok: Any) -> bool:
+    """An action word parsed as describing what follows, though nothing makes it a modifier.
+
+    Tagged as an adjective with its object right after it ("go down 3 cm close it"), or as a verb
+    modifying the noun after it with no determiner before it ("opened the drawer put spoon inside";
+    "the opened drawer" is a modifier).
+    """
+    after = doc[tok.i + 1] if tok.i + 1 < len(doc) else None
+    if tok.pos_ == "ADJ":
+        return after is not None and after.pos_ in ("PRON", "DET")
+    before = doc[tok.i - 1] if tok.i > 0 else None
+    return (
+        tok.pos_ == "VERB"
+        and tok.dep_ == "amod"
+        and before is not None
+        and before.pos_ not in ("DET", "ADJ", "PRON", "NUM")
+        and before.dep_ != "poss"
+    )
+
+
 def _split_at_second_verb(doc: Any, c: Clause) -> list[Clause]:
     """Split where a second event verb heads its own clause ("grab the bottle put it in the box")."""
     events = [m for m in c.mentions if m.has("events") and not m.has("objects")]
@@ -109,8 +134,7 @@ def _split_at_second_verb(doc: Any, c: Clause) -> list[Clause]:
         tok = doc[m.start]
         between = c.mentions[first + 1 : k]
         if (
-            tok.pos_ == "VERB"
-            and tok.dep_ in CLAUSE_HEADS
+            ((tok.pos_ == "VERB" and tok.dep_ in CLAUSE_HEADS) or _mistagged_verb(doc, tok))
             and m.start > 0
             and doc[m.start - 1].lower_ != "to"
             and any(x.has("objects") or x.has("directions") or x.has("number") for x in between)

@@ -241,7 +241,8 @@ class RoleFiller(Scanning):
         key, known = (sdc.object, sdc.object_known) if sdc.event == "Reach" else (sdc.place, sdc.place_known)
         kind = elsewhere(key.lower()) if key is not None and not known else None
         if kind is not None:  # "go to the kitchen": a word the lexicon lacks, and no table holds a room
-            st.fail(f"the {str(key).lower()} is {kind}: I am an arm fixed to this table and reach only what is on it")
+            what = f"the {str(key).lower()}" + ("" if kind.endswith(f" {str(key).lower()}") else f", {kind},")
+            st.fail(f"I cannot go to {what} as I am an arm fixed to this table: I reach only what is on it")
             return False
         if "object" in needs and sdc.object is None:
             st.fail(f"{sdc.event} needs an object: which one? e.g. '{self._example(sdc.event)}'")

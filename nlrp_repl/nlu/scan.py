@@ -31,7 +31,7 @@ def next_mention(c: Clause, m: Mention, doc: Any, gap: int = 3) -> Mention | Non
     while later:
         nxt = min(later, key=lambda x: x.start)
         between = [doc[k] for k in range(m.end, nxt.start)]
-        if len(between) > gap or any(t.pos_ not in _LINKING_POS for t in between):
+        if len(between) > gap or any(t.pos_ not in _LINKING_POS and t.dep_ != "amod" for t in between):
             return None
         if nxt not in describing:
             return nxt

@@ -99,8 +99,9 @@ def tag(doc: Any, lexicon: Lexicon) -> list[Mention]:
             if not readings:
                 i += 1
                 continue
-        if length == 1 and (_noun_use(doc[i]) or doc[i].dep_ == "acomp") and all(c == "events" for c, _ in readings):
-            readings = ()  # "the slide", "your turn", "a smooth pick": an action word used as a noun
+        stated = _noun_use(doc[i]) or doc[i].dep_ == "acomp" or _stated(doc[i]) or _modifier(doc, i)
+        if length == 1 and stated and all(c == "events" for c, _ in readings):
+            readings = ()  # "the slide", "your turn", "the error is gone": an action word used as a noun or a state
             length = 0
         if length and any(c == "events" for c, _ in readings):
             readings = _not_another_verb(lexicon, doc, i + length, readings)
@@ -164,6 +165,31 @@ def _noun_use(tok: Any) -> bool:
     )
 
 
+def _modifier(doc: Any, i: int) -> bool:
+    """Whether an action word describes the noun after it: "the opened drawer", "your closed hand"."""
+    tok = doc[i]
+    return (
+        tok.dep_ == "amod"
+        and tok.head.i > i
+        and i > 0
+        and (doc[i - 1].pos_ in ("DET", "ADJ", "NUM") or doc[i - 1].dep_ == "poss")
+    )
+
+
+def _stated(tok: Any) -> bool:
+    """Whether a verb tells how something is rather than what to do: "the error is gone", "the cup has fallen".
+
+    A past participle after "is" or "has" whose subject is a thing, not the one spoken to.
+    """
+    subject = next((ch for ch in tok.children if ch.dep_ in ("nsubj", "nsubjpass")), None)
+    return (
+        tok.tag_ == "VBN"
+        and any(ch.dep_ in ("aux", "auxpass") and ch.lemma_ in ("be", "have") for ch in tok.children)
+        and subject is not None
+        and subject.pos_ in ("NOUN", "PROPN")
+    )
+
+
 def _unknown_object_noun(tok: Any, lexicon: Lexicon) -> bool:
     """Whether a token the lexicon does not know names a thing: a noun heading its noun phrase.
 
@@ -172,8 +198,8 @@ def _unknown_object_noun(tok: Any, lexicon: Lexicon) -> bool:
     """
     if tok.pos_ not in ("NOUN", "PROPN") or not tok.is_alpha or len(tok.text) < 2:
         return False
-    if tok.dep_ == "compound" and tok.head.i > tok.i and tok.head.pos_ in ("NOUN", "PROPN"):
-        return False
+    if tok.dep_ in ("compound", "amod") and tok.head.i > tok.i and tok.head.pos_ in ("NOUN", "PROPN"):
+        return False  # "the living room": a noun describing the next one
     if tok.dep_ in ("nsubj", "nsubjpass", "npadvmod", "poss", "vocative"):
         return False  # "robot, grab the cup": who is spoken to, not what is acted on
     ignore = _ignored_nouns(lexicon.triggers)
