@@ -77,6 +77,7 @@ def run() -> list[tuple[str, str]]:
         ("fifth blind set", devset.BLIND5),
         ("sixth blind set", devset.BLIND6),
         ("seventh blind set", devset.BLIND7),
+        ("eighth blind set", devset.BLIND8),
     )
     for name, path in sets:
         lines = devset.load(path)

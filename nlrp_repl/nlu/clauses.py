@@ -27,8 +27,8 @@ def split(doc: Any, mentions: list[Mention]) -> list[Clause]:
     start, connector = 0, None
     current: list[Mention] = []
     leading: Mention | None = None
-    for m in mentions:
-        if _is_connector(m) and not m.has("events") and not m.has("relations"):
+    for k, m in enumerate(mentions):
+        if _is_connector(m) and not m.has("events") and not m.has("relations") and not _in_a_list(doc, mentions, k):
             if not current and not clauses:
                 leading = m  # "Before you grab it, ..." / "After that ..."
                 start = m.end
@@ -92,6 +92,14 @@ def split(doc: Any, mentions: list[Mention]) -> list[Clause]:
         merged[0].start = first.start
         merged[0].leading = first.leading
     return merged or [Clause(0, len(doc), [])]
+
+
+def _in_a_list(doc: Any, mentions: list[Mention], k: int) -> bool:
+    """Whether connector k joins two describing words of one plural noun: "the red and (the) blue blocks"."""
+    before, after = mentions[k - 1 : k], mentions[k + 1 : k + 3]
+    describing = [x for x in (*before, *after[:1]) if x.has("attributes") and not x.has("objects")]
+    noun = after[1:] and after[1].has("objects") and doc[after[1].end - 1].tag_ in ("NNS", "NNPS")
+    return len(describing) == 2 and bool(noun)
 
 
 def _opens_with_verb(doc: Any, c: Clause) -> bool:

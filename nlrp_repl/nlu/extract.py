@@ -56,10 +56,7 @@ def extract(doc: Any, lexicon: Lexicon, text: str | None = None, previous_object
     if towered is not None:  # "build a tower of the red, green and blue blocks": its commas list the pieces
         tree = tree_tokens(doc, mentions)
         if state.problem is not None:
-            result = ParseResult(
-                text, "not_understood", reason=state.problem, suggestions=tuple(state.suggestions), tree=tree
-            )
-            return Extraction(result)
+            return Extraction(_not_understood(text, state, tree))
         result = ParseResult(text, "command", tuple(towered), explanation=tuple(state.steps), tree=tree)
         return Extraction(result, last_object=towered[-1].object)
     clauses = split(doc, mentions)
@@ -71,8 +68,45 @@ def extract(doc: Any, lexicon: Lexicon, text: str | None = None, previous_object
             + ", ".join(repr(c.connector.text) for c in clauses if c.connector is not None),
         )
     filler = RoleFiller(doc, lexicon, state)
-    sdcs: list[SDC] = []
     recent = [previous_object] if previous_object else []
+    sdcs = _fill_all(doc, clauses, filler, recent)
+    obj = next((o for o in reversed(recent) if filler._kind(o) in ("scene", "container")), previous_object)
+    ignored = [
+        doc[k].text for k in range(len(doc)) if not any(m.start <= k < m.end for m in mentions) and not doc[k].is_punct
+    ]
+    if ignored:
+        state.note(" ".join(ignored), "ignored", "not in the lexicon and not needed by any rule")
+    tree = tree_tokens(doc, mentions)
+    if state.problem is not None:
+        return Extraction(_not_understood(text, state, tree), unknown_word=filler.unknown_word)
+    steps = tuple(state.steps)
+    if filler.negated:
+        dropped = "; ".join(f"'{n}'" for n in filler.negated)
+        if not sdcs:
+            reason = f"{dropped} says not to: nothing was done"
+            return Extraction(ParseResult(text, "negated", reason=reason, explanation=steps, tree=tree))
+        reason = f"not done, as told: {dropped}"
+        return Extraction(
+            ParseResult(text, "command", tuple(sdcs), reason=reason, explanation=steps, tree=tree), last_object=obj
+        )
+    return Extraction(ParseResult(text, "command", tuple(sdcs), explanation=steps, tree=tree), last_object=obj)
+
+
+def _not_understood(text: str, state: State, tree: tuple[TreeToken, ...]) -> ParseResult:
+    return ParseResult(
+        text,
+        "not_understood",
+        reason=state.problem,
+        suggestions=tuple(state.suggestions),
+        explanation=tuple(state.steps),
+        tree=tree,
+    )
+
+
+def _fill_all(doc: Any, clauses: list[Clause], filler: RoleFiller, recent: list[str]) -> list[SDC]:
+    """Every clause's SDCs in execution order, until one fails; `recent` gathers what they name ("it")."""
+    state, lexicon = filler.state, filler.lex
+    sdcs: list[SDC] = []
     done: list[Clause] = []
     for c in order(clauses, state):
         filler.extra = []
@@ -94,46 +128,22 @@ def extract(doc: Any, lexicon: Lexicon, text: str | None = None, previous_object
             if s.event == "Place" and s.object is None and sdcs and sdcs[-1].event == "Grab" and sdcs[-1].object:
                 # "take the ball and put to basket": what is put is what was just taken
                 s = replace(s, object=sdcs[-1].object, object_text=sdcs[-1].object_text)
+            opened = next((d.object for d in reversed(sdcs) if d.event == "Open" and d.object), None)
+            opened = opened if opened and filler._kind(opened) not in ("robot", "joint") else None
+            if s.event == "Grab" and s.place is None and opened and _taken_out(doc, c):
+                state.note("out", "place", f"{opened} with relation From: taken out of what was just opened")
+                s = replace(s, place=opened, relation="From", place_text="out")
             sdcs.append(s)
             if s.place is not None and s.relation is not None and s.place not in lexicon.category("regions"):
                 recent.append(s.place)
             if s.object is not None and s.object_text is not None:
                 recent.append(s.object)
-    obj = next(
-        (o for o in reversed(recent) if filler._kind(o) in ("scene", "container")),
-        previous_object,
-    )
-    ignored = [
-        doc[k].text for k in range(len(doc)) if not any(m.start <= k < m.end for m in mentions) and not doc[k].is_punct
-    ]
-    if ignored:
-        state.note(" ".join(ignored), "ignored", "not in the lexicon and not needed by any rule")
-    tree = tree_tokens(doc, mentions)
-    if state.problem is not None:
-        return Extraction(
-            ParseResult(
-                text,
-                "not_understood",
-                reason=state.problem,
-                suggestions=tuple(state.suggestions),
-                explanation=tuple(state.steps),
-                tree=tree,
-            ),
-            unknown_word=filler.unknown_word,
-        )
-    if filler.negated:
-        dropped = "; ".join(f"'{n}'" for n in filler.negated)
-        if not sdcs:
-            reason = f"{dropped} says not to: nothing was done"
-            return Extraction(ParseResult(text, "negated", reason=reason, explanation=tuple(state.steps), tree=tree))
-        reason = f"not done, as told: {dropped}"
-        return Extraction(
-            ParseResult(text, "command", tuple(sdcs), reason=reason, explanation=tuple(state.steps), tree=tree),
-            last_object=obj,
-        )
-    return Extraction(
-        ParseResult(text, "command", tuple(sdcs), explanation=tuple(state.steps), tree=tree), last_object=obj
-    )
+    return sdcs
+
+
+def _taken_out(doc: Any, c: Clause) -> bool:
+    """Whether a clause takes something out ("take out the apple", "take it out") of a thing, not the gripper."""
+    return any(doc[k].lower_ == "out" and doc[k].dep_ in ("prt", "advmod", "prep") for k in range(c.start, c.end))
 
 
 def _called(doc: Any, c: Clause, sdcs: list[SDC], lexicon: Lexicon, state: State) -> list[SDC] | None:

@@ -85,6 +85,8 @@ class Tokens:
         self.doc = doc
         self.text = doc.text
         self._tokens = list(doc)
+        self.taken_back: set[int] = set()
+        """Token indices the speaker took back ("in the red no the blue bowl": "red no"), set by tagging."""
 
     def __getitem__(self, k: Any) -> Any:
         return self._tokens[k] if isinstance(k, int) else self.doc[k]

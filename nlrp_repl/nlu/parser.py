@@ -61,7 +61,7 @@ class Parser:
         lead = rf"(?:(?:{'|'.join(fillers)})[\s,]+)*"
         self._teach = re.compile(
             rf"^{lead}(?:teach (?:you |the robot )?(?:that )?)?[\"'“]?(?P<word>[^\"'”]+?)[\"'”]?"
-            rf"\s+(?:{'|'.join(learn)})\s+[\"'“]?(?P<meaning>[^\"'”]+?)[\"'”]?[.!]?$",
+            rf"(?<!\bi)\s+(?:{'|'.join(learn)})\s+[\"'“]?(?P<meaning>[^\"'”]+?)[\"'”]?[.!]?$",  # "I mean": no teaching
             re.IGNORECASE,
         )
         self._forget = re.compile(

@@ -13,6 +13,15 @@ _SPACES = re.compile(r"\s+")
 _JOINT_SHORTHAND = re.compile(r"\b[Jj]([1-7])\b")
 _AXIS_SIGN = re.compile(r"(?<![\w.])([+-])([XxYyZz])\b")
 _MARKER = re.compile(r"(?:(?<=^)|(?<=[\s.;,]))(?:step\s+)?(?P<n>\d{1,2})\s*[.):]\s+(?=[A-Za-z])", re.IGNORECASE)
+_HESITATION = r"(?:u+h+|u+m+|uhm|erm|ah|hmm+)"
+_LEADING_HESITATION = re.compile(rf"^{_HESITATION}\b[\s,]*", re.IGNORECASE)
+_HESITATION_AFTER = re.compile(
+    rf"\b(the|a|an|this|that|my|your|in|on|into|onto|to|at|of|from|by|with|next|and|then)\s+(?:{_HESITATION}|like)\s+",
+    re.IGNORECASE,
+)
+"""A hesitation after a function word ("in the uh blue bowl", "next to the like the bowl"): only there, for after
+a content word "er" or "um" may take it back ("right er left")."""
+_DOUBLED = re.compile(r"\b(the|a|an|to|in|on|of)\s+\1\b", re.IGNORECASE)
 _GLUED_UNIT = re.compile(r"(?<=\d)(?=(?:mm|cm|m|deg|rad|in|ft|°)\b)", re.IGNORECASE)
 
 
@@ -43,7 +52,8 @@ def clean(text: str) -> str:
 
     Control characters and unpaired surrogates are dropped; ALL-CAPS text (as in SHRDLU
     transcripts) is lower-cased, since the tagger reads capitals as proper nouns; a unit
-    glued to its number ("10deg", "30cm") is separated.
+    glued to its number ("10deg", "30cm") is separated; spoken hesitations between words that
+    belong together ("in the uh blue bowl", "the the apple") are left out.
     """
     text = unicodedata.normalize("NFKC", text)
     text = "".join(ch if ch.isprintable() or ch.isspace() else " " for ch in text if not ("\ud800" <= ch <= "\udfff"))
@@ -53,6 +63,7 @@ def clean(text: str) -> str:
         text = text.lower()
     text = _JOINT_SHORTHAND.sub(r"joint \1", text)  # "J4" as robot programmers write it
     text = _AXIS_SIGN.sub(lambda m: f"{'plus' if m.group(1) == '+' else 'minus'} {m.group(2).lower()} ", text)
+    text = _DOUBLED.sub(r"\1", _HESITATION_AFTER.sub(r"\1 ", _LEADING_HESITATION.sub("", text)))
     return _SPACES.sub(" ", _GLUED_UNIT.sub(" ", _list_markers(text))).strip()
 
 

@@ -146,7 +146,7 @@ class Readings:
         if sdc.event == "Place" and sdc.relation == "To" and sdc.place and self._kind(sdc.place) == "container":
             sdc = replace(sdc, relation="In")  # "put it to the basket"
         thing_moved = sdc.object is not None and self._kind(sdc.object) in ("scene", "container", "any")
-        if sdc.event == "Move" and thing_moved and sdc.relation not in (None, "At") and sdc.place:
+        if sdc.event == "Move" and thing_moved and sdc.relation is not None and sdc.place:  # also to a region
             st.note(ev_m.text, "event", f"Place: moving the {sdc.object} {sdc.relation} the {sdc.place} puts it there")
             into = "In" if sdc.relation == "To" and self._kind(sdc.place) == "container" else sdc.relation
             return replace(sdc, event="Place", level="task", relation=into), lex.entry("events", "Place")

@@ -60,8 +60,8 @@ class Referents(Readings):
             return (
                 m.end <= obj_m.start
                 and m.start >= ev_m.end
-                and all(t.pos_ in ("DET", "ADJ", "ADV") or t.dep_ == "compound" for t in between)  # "blue chip bag"
-            )
+                and all(t.pos_ in ("DET", "ADJ", "ADV", "CCONJ") or t.dep_ == "compound" for t in between)
+            )  # "blue chip bag", "the red and the blue blocks"
 
         quantifiers = {w for q in self.lex.triggers.all for w in phrase_key(q)} - {"the", "of"}
         span = range(max(c.start, ev_m.end), obj_m.start)

@@ -140,7 +140,20 @@ class RoleFiller(Scanning):
         if not self._check(sdc, entry, c, taken | {i for m in c.mentions for i in range(m.start, m.end)}):
             return None
         self.extra = self._conjoined_clauses(sdc, objects)
+        if not self.extra and objects and len(attributes) > 1 and self._listed(c, objects[0][0]):
+            self.extra = [replace(sdc, attributes=(a,)) for a in attributes[1:]]  # "the red and the blue blocks"
+            sdc = replace(sdc, attributes=attributes[:1])
         return sdc
+
+    def _listed(self, c: Clause, obj_m: Mention) -> bool:
+        """Whether a plural noun's describing words are a list, one thing each ("the red and the blue blocks")."""
+        doc = self.doc
+        first = min((m.start for m in c.mentions if m.role == "attribute" and m.end <= obj_m.start), default=None)
+        return (
+            first is not None
+            and doc[obj_m.end - 1].tag_ in ("NNS", "NNPS")
+            and any(doc[k].pos_ == "CCONJ" for k in range(first, obj_m.start))
+        )
 
     def _event_of(self, c: Clause, recent: list[str]) -> tuple[Mention, bool] | None:
         """The clause's event mention and whether it carries on the previous clause's; None if it has none.

@@ -14,7 +14,7 @@ from nlrp_repl.domain import Quantity
 from nlrp_repl.nlu.mentions import Clause, Mention
 from nlrp_repl.nlu.referents import Referents, Roles
 
-_LINKING_POS = {"DET", "ADJ", "NUM", "PRON", "NOUN", "PROPN", "PART", "X"}
+_LINKING_POS = {"DET", "ADJ", "NUM", "PRON", "NOUN", "PROPN", "PART", "X", "CCONJ"}
 
 
 def next_mention(c: Clause, m: Mention, doc: Any, gap: int = 3) -> Mention | None:
@@ -27,10 +27,14 @@ def next_mention(c: Clause, m: Mention, doc: Any, gap: int = 3) -> Mention | Non
         if (x.has("attributes") and not x.has("objects") and not x.has("regions"))
         or (x.has("directions") and x.end in starts)  # "in the right bowl": a side telling which bowl
         or (x.has("number") and x.end in starts)  # "between the two bowls": a count
+        or (x.has("regions") and x.end in starts)  # "on the middle peg": which peg
+    ]
+    describing += [  # "between the red and blue bowls": a list of describing words
+        x for x in later if x.readings == (("trigger", "split"),) and any(y.start == x.end for y in describing)
     ]
     while later:
         nxt = min(later, key=lambda x: x.start)
-        between = [doc[k] for k in range(m.end, nxt.start)]
+        between = [doc[k] for k in range(m.end, nxt.start) if k not in getattr(doc, "taken_back", ())]
         if len(between) > gap or any(t.pos_ not in _LINKING_POS and t.dep_ != "amod" for t in between):
             return None
         if nxt not in describing:

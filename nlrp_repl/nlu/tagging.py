@@ -12,7 +12,7 @@ from functools import lru_cache
 from typing import Any
 
 from nlrp_repl.lexicon.model import ROBOT_KINDS, Lexicon, Triggers, phrase_key
-from nlrp_repl.nlu.mentions import Mention, Reading, numbered, per_index, trigger_keys
+from nlrp_repl.nlu.mentions import Mention, Reading, Tokens, numbered, per_index, trigger_keys
 from nlrp_repl.nlu.numbers import parse_number
 
 
@@ -214,31 +214,39 @@ def _ignored_nouns(triggers: Triggers) -> frozenset[tuple[str, ...]]:
 
 
 _CORRECTIONS = {("no",), ("sorry",), ("i", "mean"), ("er",), ("erm",), ("uh",), ("um",), ("rather",), ("actually",)}
-_SAME_KIND = ("number", "directions", "objects", "units")
+_SAME_KIND = ("number", "directions", "objects", "units", "relations", "attributes", "regions")
+
+
+def _alike(a: Mention, b: Mention) -> bool:
+    return any(a.has(kind) and b.has(kind) for kind in _SAME_KIND)
 
 
 def without_corrections(doc: Any, mentions: list[Mention]) -> list[Mention]:
     """Mentions without those a speaker took back: "up five no ten cm", "right er left", "5 cm, no, 3 cm".
 
-    A mention (a number with its unit) followed by a correction word ("no", "sorry", "I mean", "er")
-    and then one of the same kind is dropped: the last thing said is meant.
+    Before a correction word ("no", "sorry", "I mean", "er") and after it, the same shape of words
+    (a number and its unit; a direction, a number and a unit; a relation and its object; a colour):
+    the words before are dropped, the last thing said is meant ("in the red no the blue bowl").
     """
     words = {t.lower_ for t in doc}
     if not any(c[-1] in words for c in _CORRECTIONS):
         return mentions  # the usual sentence: nothing taken back
+    said = [  # past a comma; "mean" of "I mean" is no teaching word here
+        x
+        for x in mentions
+        if not all(doc[j].is_punct for j in range(x.start, x.end)) and x.readings != (("trigger", "learn"),)
+    ]
     dropped: set[int] = set()
-    for k, m in enumerate(mentions):
-        span = 2 if m.has("number") and k + 1 < len(mentions) and mentions[k + 1].has("units") else 1
-        if k + span >= len(mentions):
-            continue
-        last = mentions[k + span - 1]
-        later = [x for x in mentions[k + span :] if not all(doc[j].is_punct for j in range(x.start, x.end))]
-        if not later:
-            continue
-        nxt = later[0]  # past a comma: "5 cm, no, 3 cm"
-        between = tuple(t.lower_ for t in doc[last.end : nxt.start] if not t.is_punct)
+    for k in range(1, len(said)):
+        between = tuple(t.lower_ for t in doc[said[k - 1].end : said[k].start] if not t.is_punct)
         corrected = any(between[i : i + len(c)] == c for c in _CORRECTIONS for i in range(len(between)))
-        same = any(m.has(kind) and nxt.has(kind) for kind in _SAME_KIND)
-        if corrected and same and len(between) <= 3:
-            dropped.update(range(k, k + span))
-    return [m for k, m in enumerate(mentions) if k not in dropped]
+        if not corrected or len(between) > 3:
+            continue
+        for span in (3, 2, 1):  # the longest run before that is shaped like the run after
+            before, after = said[max(0, k - span) : k], said[k : k + span]
+            if len(before) == len(after) == span and all(_alike(x, y) for x, y in zip(before, after, strict=True)):
+                dropped.update(id(x) for x in before)
+                if isinstance(doc, Tokens):
+                    doc.taken_back.update(range(before[0].start, after[0].start))
+                break
+    return [m for m in mentions if id(m) not in dropped]
