@@ -51,28 +51,12 @@ def answer(
     topic = question.topic
     named = lambda c: f"{c.colour.lower()} {words_of(lexicon, c.key)}" if c.colour else words_of(lexicon, c.key)  # noqa: E731
     if topic == "seen":
-        if not seen:
-            return "I see nothing on the table."
-        return f"I see {listing(with_article(named(c)) for c in seen)}."
+        return f"I see {listing(with_article(named(c)) for c in seen)}." if seen else "I see nothing on the table."
     held = world.get("holding")
     if topic == "held":
-        if held is None:
-            return (
-                "I am holding nothing."
-                if question.object is None
-                else (
-                    f"No, I am not holding the {question.object_text or words_of(lexicon, question.object)}; "
-                    "my hand is empty."
-                )
-            )
-        what = words_of(lexicon, kind_of(held))
-        if question.object is None or kind_of(held) == question.object:
-            return f"Yes, I am holding the {what}." if question.object else f"I am holding the {what}."
-        return f"No, I am holding the {what}."
-    if topic == "abilities":
-        return ABOUT
-    if topic == "chat":
-        return "Hello! " + ABOUT
+        return _held(question, lexicon, held, kind_of)
+    if topic in ("abilities", "chat"):
+        return ABOUT if topic == "abilities" else "Hello! " + ABOUT
     matches = [c for c in seen if question.object in (c.key, c.name)]
     noun = question.object_text or (words_of(lexicon, question.object) if question.object else "that")
     if question.object is None:
@@ -84,36 +68,68 @@ def answer(
         return f"I cannot see any {noun} here.{there}"
     objects = world.get("objects", {})
     if topic == "where":
-        parts = []
-        for c in matches:
-            facts = objects.get(c.name, {})
-            where = _side(c.xy, table)
-            if facts.get("in"):
-                where = f"in the {words_of(lexicon, kind_of(facts['in']))}, {where}"
-            elif facts.get("on") and facts["on"] != "Table":
-                where = f"on the {words_of(lexicon, kind_of(facts['on']))}, {where}"
-            if c.name == held:
-                where = "in my hand"
-            parts.append(f"the {named(c)} is {where}")
+        parts = [f"the {named(c)} is {_where(c, objects, held, lexicon, kind_of, table)}" for c in matches]
         return "; ".join(parts).capitalize() + "."
     if topic == "reach":
         why = can_reach(matches[0].name)
         return f"Yes, I can reach the {noun}." if why is None else f"No, I cannot reach the {noun}: {why}."
     if topic == "relation":
-        facts = objects.get(matches[0].name, {})
-        place = question.place or ""
-        relation = (question.relation or "").lower()
-        inside = facts.get("in") and kind_of(facts["in"]) == place
-        upon = facts.get("on") and kind_of(facts["on"]) == place
-        if relation in ("in", "on"):
-            yes = inside or upon
-        elif relation == "nextto":
-            yes = any(kind_of(n) == place for n in facts.get("next_to", []))
-        else:
-            return f"I can only tell whether something is in, on or next to something; the {noun} is " + (
-                _side(matches[0].xy, table) + "."
-            )
-        where = words_of(lexicon, place)
-        rel = {"in": "in", "on": "on", "nextto": "next to"}[relation]
-        return f"Yes, the {noun} is {rel} the {where}." if yes else f"No, the {noun} is not {rel} the {where}."
+        return _related(question, noun, matches[0], objects.get(matches[0].name, {}), lexicon, kind_of, table)
     return ABOUT
+
+
+def _held(question: Question, lexicon: Lexicon, held: str | None, kind_of: Callable[[str], str]) -> str:
+    """What the hand holds, or whether it holds the thing asked about."""
+    if held is None:
+        if question.object is None:
+            return "I am holding nothing."
+        asked = question.object_text or words_of(lexicon, question.object)
+        return f"No, I am not holding the {asked}; my hand is empty."
+    what = words_of(lexicon, kind_of(held))
+    if question.object is None or kind_of(held) == question.object:
+        return f"Yes, I am holding the {what}." if question.object else f"I am holding the {what}."
+    return f"No, I am holding the {what}."
+
+
+def _where(
+    c: Any,
+    objects: Mapping[str, Any],
+    held: str | None,
+    lexicon: Lexicon,
+    kind_of: Callable[[str], str],
+    table: Mapping[str, Any] | None,
+) -> str:
+    """Where one seen thing is: in the hand, in or on another thing, and which part of the table."""
+    if c.name == held:
+        return "in my hand"
+    facts = objects.get(c.name, {})
+    where = _side(c.xy, table)
+    if facts.get("in"):
+        return f"in the {words_of(lexicon, kind_of(facts['in']))}, {where}"
+    if facts.get("on") and facts["on"] != "Table":
+        return f"on the {words_of(lexicon, kind_of(facts['on']))}, {where}"
+    return where
+
+
+def _related(
+    question: Question,
+    noun: str,
+    c: Any,
+    facts: Mapping[str, Any],
+    lexicon: Lexicon,
+    kind_of: Callable[[str], str],
+    table: Mapping[str, Any] | None,
+) -> str:
+    """Whether a thing is in, on or next to another ("is the cup in the box?")."""
+    place = question.place or ""
+    relation = (question.relation or "").lower()
+    if relation in ("in", "on"):
+        yes = (facts.get("in") and kind_of(facts["in"]) == place) or (facts.get("on") and kind_of(facts["on"]) == place)
+    elif relation == "nextto":
+        yes = any(kind_of(n) == place for n in facts.get("next_to", []))
+    else:
+        side = _side(c.xy, table)
+        return f"I can only tell whether something is in, on or next to something; the {noun} is {side}."
+    where = words_of(lexicon, place)
+    rel = {"in": "in", "on": "on", "nextto": "next to"}[relation]
+    return f"Yes, the {noun} is {rel} the {where}." if yes else f"No, the {noun} is not {rel} the {where}."
