@@ -276,8 +276,8 @@ def _non_finite_lines(text: str) -> list[tuple[int, str]]:
     return found
 
 
-def load_scene(name_or_path: str | Path, directory: Path = SCENES_DIR) -> Scene:
-    """Read and validate a scene by name (in `directory`) or path; SceneError lists every problem."""
+def _read(name_or_path: str | Path, directory: Path) -> tuple[Path, str]:
+    """The scene file's path and text; SceneError for a bad name, a missing file or one that cannot be read."""
     path = Path(name_or_path)
     shown = str(name_or_path) if len(str(name_or_path)) <= 80 else str(name_or_path)[:80] + "…"
     choices = f"available: {', '.join(available(directory)) or 'none'}"
@@ -291,9 +291,42 @@ def load_scene(name_or_path: str | Path, directory: Path = SCENES_DIR) -> Scene:
     try:
         if not path.is_file():
             raise SceneError(f"no scene '{shown}'; {choices}")
-        text = path.read_text(encoding="utf-8")
+        return path, path.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as exc:
         raise SceneError(f"cannot read the scene file {shown}: {getattr(exc, 'strerror', None) or exc}") from None
+
+
+def _poses(ck: _Checker, poses: Any) -> dict[str, dict[str, float]]:
+    """Named poses: joint names to degrees."""
+    out: dict[str, dict[str, float]] = {}
+    for pose_name, joints in poses.items():
+        if not isinstance(joints, dict):
+            ck.fail(f"poses.{pose_name}", "must map joint names to degrees")
+            continue
+        out[pose_name] = {j: ck.number(f"poses.{pose_name}.{j}", v, positive=False) for j, v in joints.items()}
+    return out
+
+
+def _objects(ck: _Checker, bodies: Any) -> list[SceneObject]:
+    """The scene's objects, each key once."""
+    objects: list[SceneObject] = []
+    seen: set[str] = set()
+    for i, body in enumerate(bodies):
+        if not isinstance(body, dict):
+            ck.fail(f"objects[{i}]", "must be a table")
+            continue
+        obj = _object(ck, i, body)
+        if obj is not None:
+            if obj.key in seen:
+                ck.fail(f"objects[{i}].key", f"'{obj.key}' appears twice")
+            seen.add(obj.key)
+            objects.append(obj)
+    return objects
+
+
+def load_scene(name_or_path: str | Path, directory: Path = SCENES_DIR) -> Scene:
+    """Read and validate a scene by name (in `directory`) or path; SceneError lists every problem."""
+    path, text = _read(name_or_path, directory)
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
@@ -311,24 +344,8 @@ def load_scene(name_or_path: str | Path, directory: Path = SCENES_DIR) -> Scene:
     ck.keys("table", table, ("size", "center", "colour"), ("size",))
     robot = data.get("robot", {})
     ck.keys("robot", robot, ROBOT_KEYS, ROBOT_KEYS)
-    poses: dict[str, dict[str, float]] = {}
-    for pose_name, joints in data.get("poses", {}).items():
-        if not isinstance(joints, dict):
-            ck.fail(f"poses.{pose_name}", "must map joint names to degrees")
-            continue
-        poses[pose_name] = {j: ck.number(f"poses.{pose_name}.{j}", v, positive=False) for j, v in joints.items()}
-    objects = []
-    seen: set[str] = set()
-    for i, body in enumerate(data.get("objects", [])):
-        if not isinstance(body, dict):
-            ck.fail(f"objects[{i}]", "must be a table")
-            continue
-        obj = _object(ck, i, body)
-        if obj is not None:
-            if obj.key in seen:
-                ck.fail(f"objects[{i}].key", f"'{obj.key}' appears twice")
-            seen.add(obj.key)
-            objects.append(obj)
+    poses = _poses(ck, data.get("poses", {}))
+    objects = _objects(ck, data.get("objects", []))
     cameras = {n: _camera(ck, n, b) for n, b in data.get("cameras", {}).items() if isinstance(b, dict)}
     size = ck.vector("table.size", table.get("size"), 3, positive=True)
     center = ck.vector("table.center", table.get("center", [0.4, 0.0]), 2)

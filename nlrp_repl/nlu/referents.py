@@ -7,10 +7,10 @@ and the clause's context.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
-from nlrp_repl.domain import Quantity
+from nlrp_repl.domain import SDC, Quantity
 from nlrp_repl.lexicon.model import phrase_key
 from nlrp_repl.nlu.mentions import Clause, Mention
 from nlrp_repl.nlu.numbers import parse_ordinal
@@ -163,11 +163,22 @@ class Referents(Readings):
                 st.note(extra.text, "ignored", f"a second object ({extra_key}); one object per clause")
         return obj_key, obj_text, obj_kind, joint
 
-    def _conjoined(self, objects: list[tuple[Mention, str]]) -> bool:
-        if len(objects) < 2:
-            return False
-        between = self.doc[objects[0][0].end : objects[1][0].start]
-        return any(t.lower_ in ("and", ",", "&", "plus") for t in between)
+    def _more_clauses(self, sdc: SDC, c: Clause, objects: list[tuple[Mention, str]]) -> tuple[SDC, list[SDC]]:
+        """The clause's SDC and one more for each further thing it names, of the same sort.
+
+        "grab the bear and the bottle" (conjoined objects), "the red and the blue blocks" (a plural noun's
+        describing words listed: one clause each).
+        """
+        between = self.doc[objects[0][0].end : objects[1][0].start] if len(objects) > 1 else ()
+        if any(t.lower_ in ("and", ",", "&", "plus") for t in between):
+            things = ("scene", "container", "any")
+            sort = self._kind(objects[0][1]) in things
+            more = [(m, k) for m, k in objects[1:] if (self._kind(k) in things) == sort]
+            return sdc, [replace(sdc, object=k, object_text=m.text) for m, k in more]
+        if objects and len(sdc.attributes) > 1 and _listed(self.doc, c, objects[0][0]):
+            one, *others = sdc.attributes
+            return replace(sdc, attributes=(one,)), [replace(sdc, attributes=(a,)) for a in others]
+        return sdc, []
 
     def _antecedent(self, recent: list[str], entry: Any) -> str | None:
         """What "it" means for this event: the latest object it can act on, else its default object."""
@@ -268,3 +279,13 @@ class Referents(Readings):
                 self._joint_text = self.doc[k : obj_m.end].text
                 return ordinal
         return None
+
+
+def _listed(doc: Any, c: Clause, obj_m: Mention) -> bool:
+    """Whether a plural noun's describing words are a list, one thing each ("the red and the blue blocks")."""
+    first = min((m.start for m in c.mentions if m.role == "attribute" and m.end <= obj_m.start), default=None)
+    return (
+        first is not None
+        and doc[obj_m.end - 1].tag_ in ("NNS", "NNPS")
+        and any(doc[k].pos_ == "CCONJ" for k in range(first, obj_m.start))
+    )

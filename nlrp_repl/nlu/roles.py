@@ -139,21 +139,8 @@ class RoleFiller(Scanning):
         sdc = self._defaults(sdc, entry)
         if not self._check(sdc, entry, c, taken | {i for m in c.mentions for i in range(m.start, m.end)}):
             return None
-        self.extra = self._conjoined_clauses(sdc, objects)
-        if not self.extra and objects and len(attributes) > 1 and self._listed(c, objects[0][0]):
-            self.extra = [replace(sdc, attributes=(a,)) for a in attributes[1:]]  # "the red and the blue blocks"
-            sdc = replace(sdc, attributes=attributes[:1])
+        sdc, self.extra = self._more_clauses(sdc, c, objects)
         return sdc
-
-    def _listed(self, c: Clause, obj_m: Mention) -> bool:
-        """Whether a plural noun's describing words are a list, one thing each ("the red and the blue blocks")."""
-        doc = self.doc
-        first = min((m.start for m in c.mentions if m.role == "attribute" and m.end <= obj_m.start), default=None)
-        return (
-            first is not None
-            and doc[obj_m.end - 1].tag_ in ("NNS", "NNPS")
-            and any(doc[k].pos_ == "CCONJ" for k in range(first, obj_m.start))
-        )
 
     def _event_of(self, c: Clause, recent: list[str]) -> tuple[Mention, bool] | None:
         """The clause's event mention and whether it carries on the previous clause's; None if it has none.
@@ -228,14 +215,6 @@ class RoleFiller(Scanning):
         if implied_place:
             self.state.note(ev_m.text, "place", f"{implied_place}: implied by the verb '{ev_m.text}'")
         return implied_place, None, None
-
-    def _conjoined_clauses(self, sdc: SDC, objects: list[tuple[Mention, str]]) -> list[SDC]:
-        """Clauses for further conjoined objects of the same sort ("grab the bear and the bottle")."""
-        if not self._conjoined(objects):
-            return []
-        things = ("scene", "container", "any")
-        sort = self._kind(objects[0][1]) in things
-        return [replace(sdc, object=k, object_text=m.text) for m, k in objects[1:] if (self._kind(k) in things) == sort]
 
     def _defaults(self, sdc: SDC, entry: Any) -> SDC:
         defaults = entry.get("default_path") or {}
