@@ -25,6 +25,7 @@ BLIND5 = DEVSET.with_name("blind5-commands.jsonl")
 BLIND6 = DEVSET.with_name("blind6-commands.jsonl")
 BLIND7 = DEVSET.with_name("blind7-commands.jsonl")
 BLIND8 = DEVSET.with_name("blind8-commands.jsonl")
+BLIND9 = DEVSET.with_name("blind9-commands.jsonl")
 """Written blind (by someone who had not read the parser or the lexicon), then used for development too."""
 FIELDS = ("event", "object", "place", "relation", "path")
 SI = {

@@ -78,6 +78,7 @@ def run() -> list[tuple[str, str]]:
         ("sixth blind set", devset.BLIND6),
         ("seventh blind set", devset.BLIND7),
         ("eighth blind set", devset.BLIND8),
+        ("ninth blind set", devset.BLIND9),
     )
     for name, path in sets:
         lines = devset.load(path)

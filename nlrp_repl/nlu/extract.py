@@ -128,6 +128,15 @@ def _fill_all(doc: Any, clauses: list[Clause], filler: RoleFiller, recent: list[
             if s.event == "Place" and s.object is None and sdcs and sdcs[-1].event == "Grab" and sdcs[-1].object:
                 # "take the ball and put to basket": what is put is what was just taken
                 s = replace(s, object=sdcs[-1].object, object_text=sdcs[-1].object_text)
+            if (
+                s.event == "Grab"
+                and s.path is not None
+                and sdcs
+                and sdcs[-1].event == "Grab"
+                and sdcs[-1].object == s.object
+            ):
+                state.note(s.path_text or "", "event", f"Move: the {s.object} is held, so raising it moves the hand up")
+                s = replace(s, event="Move", level="operational", object=None, object_text=None, place="Up")
             opened = next((d.object for d in reversed(sdcs) if d.event == "Open" and d.object), None)
             opened = opened if opened and filler._kind(opened) not in ("robot", "joint") else None
             if s.event == "Grab" and s.place is None and opened and _taken_out(doc, c):

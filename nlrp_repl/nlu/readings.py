@@ -96,6 +96,18 @@ class Readings:
                     return speed
         return None
 
+    def _action_given(self, c: Clause, ev_m: Mention) -> str | None:
+        """The motion named by a noun that "give" takes with its object: "give the bowl half a turn"."""
+        for k in range(ev_m.end, c.end):
+            tok = self.doc[k]
+            if tok.pos_ != "NOUN" or not any(ch.lower_ in ("a", "an", "another") for ch in tok.children):
+                continue
+            events = {key for cat, key in self.lex.index.get((tok.lemma_.lower(),), ()) if cat == "events"}
+            found = events & {"Rotate", "Push"}
+            if found:
+                return found.pop()
+        return None
+
     def _reinterpret(self, sdc: SDC, entry: Any, c: Clause, ev_m: Mention) -> tuple[SDC, Any]:
         """Readings that depend on the whole clause: a hand-over, a reach, a take-to, a region as a place."""
         doc, lex, st = self.doc, self.lex, self.state
@@ -103,6 +115,12 @@ class Readings:
         kind = self._kind(sdc.object) if sdc.object else None
         thing = kind in ("scene", "container", "any")
         lemma = doc[ev_m.start].lemma_.lower()
+        action = self._action_given(c, ev_m) if sdc.event == "Give" and sdc.object else None
+        if action is not None:  # "give the bottle a spin", "give the box a push"
+            st.note(ev_m.text, "event", f"{action}: '{ev_m.text}' the {sdc.object} a {action.lower()}")
+            entry = lex.entry("events", action)
+            level = (entry.get("object_levels") or {}).get(kind or "") or entry.get("level")
+            return replace(sdc, event=action, level="task" if action == "Push" else level), entry
         here = "here" in words and lemma in ("bring", "fetch", "get", "pass", "hand", "give", "carry")
         to_me = (bool(words & {"me", "us"}) or here) and sdc.event in ("Grab", "Place", "Give", "Move")
         if to_me and thing and (sdc.place is None or sdc.relation in ("To", None)):
@@ -132,10 +150,10 @@ class Readings:
             return replace(sdc, event="Place", level="task"), lex.entry("events", "Place")
         home = next((m for m in c.mentions if m.has("events") and m.key("events") == "Home" and m is not ev_m), None)
         if (
-            sdc.event == "Move"
+            sdc.event in ("Move", "Recover")
             and home is not None
-            and doc[home.start - 1].lower_ in ("to", "the", "your", "its", "my")
-        ):
+            and (doc[home.start - 1].lower_ in ("to", "the", "your", "its", "my") or home.start == ev_m.end)
+        ):  # "go to your home pose", "head back to the start", "reset yourself to the starting position"
             st.note(home.text, "event", "Home: going to the home position")  # "go to your home pose"
             return SDC("Home", "action"), lex.entry("events", "Home")
         region = REGION_OF_SIDE.get(sdc.relation or "") if sdc.place == "Table" else None

@@ -105,6 +105,9 @@ class RoleFiller(Scanning):
         path = self._path_of(entry, obj_kind == "joint", roles.path, bare_numbers)
         if bare_numbers:
             return None
+        if obj_key is None and previous_object and {"it", "them"} & set(ev_m.text.lower().split()):
+            obj_key, obj_text = previous_object, "it"  # "grab the orange and hand it over"
+            self.state.note(ev_m.text, "object", f"{obj_key}: 'it' in '{ev_m.text}' is the latest thing named")
         if obj_key is None and entry.get("default_object"):
             obj_key = entry.get("default_object")
             self.state.note("", "object", f"{obj_key}: the default object of {event}")

@@ -268,6 +268,10 @@ class Scanning(Referents):
             return False
         tok, ev_m, st = self.doc[m.start], s.ev_m, self.state
         needs = s.entry.get("needs") or ()
+        if tok.lower_ == "back" and any(x.start == m.end and x.has("directions") for x in s.c.mentions):
+            m.role = "ignored"  # "put it back down": again, not backwards
+            st.note(m.text, "ignored", "'back' before another direction means again")
+            return True
         if tok.dep_ == "prt" and tok.head.i == ev_m.start and "place" not in needs and s.entry.key != "Move":
             m.role = "ignored"
             st.note(m.text, "ignored", f"particle of '{ev_m.text}'")

@@ -83,6 +83,8 @@ def tag(doc: Any, lexicon: Lexicon) -> list[Mention]:
         ):
             i += 1  # "that cup": a determiner of the noun after it; "this is odd": a subject, not an object
             continue
+        readings = _describing(lexicon, doc[i], readings) if length == 1 else readings
+        length = length if readings else 0
         filler = _filler_at(lexicon, lowers, i)
         if filler > max(length, 1):
             i += filler  # "stop right now": padding, however its words read alone
@@ -99,8 +101,10 @@ def tag(doc: Any, lexicon: Lexicon) -> list[Mention]:
             if not readings:
                 i += 1
                 continue
-        stated = _noun_use(doc[i]) or doc[i].dep_ == "acomp" or _stated(doc[i]) or _modifier(doc, i)
-        if length == 1 and stated and all(c == "events" for c, _ in readings):
+        stated = (length == 1 and (_noun_use(doc[i]) or doc[i].dep_ == "acomp" or _modifier(doc, i))) or (
+            length > 0 and _stated(doc[i])
+        )
+        if stated and all(c == "events" for c, _ in readings):
             readings = ()  # "the slide", "your turn", "the error is gone": an action word used as a noun or a state
             length = 0
         if length and any(c == "events" for c, _ in readings):
@@ -165,6 +169,21 @@ def _noun_use(tok: Any) -> bool:
     )
 
 
+def _describing(lexicon: Lexicon, tok: Any, readings: tuple[Reading, ...]) -> tuple[Reading, ...]:
+    """The readings of a known thing's word without the thing when it only describes the noun after it.
+
+    "the cup holder", "the bottle cap": the holder and the cap are what is meant (English puts the head
+    last), whether or not the lexicon knows the head; a colour stays a colour ("the orange block").
+    """
+    head = tok.head
+    if tok.dep_ != "compound" or head.i <= tok.i or not any(c == "objects" for c, _ in readings):
+        return readings
+    known = [c for k in ((head.lower_,), (head.lemma_.lower(),)) for c, _ in lexicon.index.get(k, ())]
+    if ("objects" not in known) if known else not _unknown_object_noun(head, lexicon):
+        return readings
+    return tuple(r for r in readings if r[0] != "objects")
+
+
 def _modifier(doc: Any, i: int) -> bool:
     """Whether an action word describes the noun after it: "the opened drawer", "your closed hand"."""
     tok = doc[i]
@@ -179,9 +198,12 @@ def _modifier(doc: Any, i: int) -> bool:
 def _stated(tok: Any) -> bool:
     """Whether a verb tells how something is rather than what to do: "the error is gone", "the cup has fallen".
 
-    A past participle after "is" or "has" whose subject is a thing, not the one spoken to.
+    A past participle after "is" or "has" whose subject is a thing, not the one spoken to; or any verb
+    whose subject is someone else ("I knocked it over", "they put it there").
     """
     subject = next((ch for ch in tok.children if ch.dep_ in ("nsubj", "nsubjpass")), None)
+    if subject is not None and subject.lower_ in ("i", "we", "he", "she", "they"):
+        return True  # "oops, I just knocked my cup over": what someone did, not what to do
     return (
         tok.tag_ == "VBN"
         and any(ch.dep_ in ("aux", "auxpass") and ch.lemma_ in ("be", "have") for ch in tok.children)
