@@ -43,43 +43,7 @@ def split(doc: Any, mentions: list[Mention]) -> list[Clause]:
         clauses[0].leading = leading
     merged: list[Clause] = []
     for c in clauses:
-        if not c.mentions and merged:
-            continue  # a trailing "then" or a doubled comma
-        if merged and not _has_event(c.mentions) and not _opens_with_verb(doc, c):
-            previous = merged[-1]
-            own_place = (
-                any(m.has("relations") or m.has("regions") for m in c.mentions)
-                and any(m.has("objects") or ("trigger", "anaphora") in m.readings for m in c.mentions)
-                and any(m.has("relations") or m.has("regions") for m in previous.mentions)
-            )  # "put the apple in the bowl and the banana (the other one) on the plate"; not "put the bear and the
-            # bottle in the box"
-            only_amount = all(m.has("number") or m.has("units") or m.has("vague") for m in c.mentions)
-            if only_amount and previous.mentions:
-                # "move up a little, perhaps two centimetres": the amount belongs to the clause before
-                previous.end = c.end
-                previous.mentions.extend(c.mentions)
-                continue
-            another = c.connector is not None and any(m.text.lower() == "one" for m in c.mentions)  # "then the red one"
-            if (
-                own_place
-                or another
-                or any(m.has("directions") or m.has("number") or m.has("vague") for m in c.mentions)
-            ):
-                c.inherit_event = previous.inherit_event or next(
-                    (m for m in previous.mentions if m.has("events")), None
-                )
-                bare_pair = (
-                    c.inherit_event is None
-                    and not _has_event(previous.mentions)
-                    and all(any(m.has("directions") for m in x.mentions) for x in (previous, c))
-                )  # "up 5 cm and left 3 cm": two moves, each by its direction
-                if c.inherit_event is not None or bare_pair:
-                    merged.append(c)
-                    continue
-            previous.end = c.end
-            previous.mentions.extend([*([c.connector] if c.connector else []), *c.mentions])
-            continue
-        merged.append(c)
+        _merge(doc, merged, c)
     if (
         merged
         and not _has_event(merged[0].mentions)
@@ -92,6 +56,46 @@ def split(doc: Any, mentions: list[Mention]) -> list[Clause]:
         merged[0].start = first.start
         merged[0].leading = first.leading
     return merged or [Clause(0, len(doc), [])]
+
+
+def _merge(doc: Any, merged: list[Clause], c: Clause) -> None:
+    """Add clause c to the clauses so far: as its own clause, or into the one before when it has no event.
+
+    Without an event it carries the previous event on when it has its own place, direction or amount
+    ("put the apple in the bowl and the banana on the plate", "up 5 cm and left 3 cm"); otherwise its
+    words join the previous clause ("grab the bear and the bottle").
+    """
+    if not c.mentions and merged:
+        return  # a trailing "then" or a doubled comma
+    if not merged or _has_event(c.mentions) or _opens_with_verb(doc, c):
+        merged.append(c)
+        return
+    previous = merged[-1]
+    own_place = (
+        any(m.has("relations") or m.has("regions") for m in c.mentions)
+        and any(m.has("objects") or ("trigger", "anaphora") in m.readings for m in c.mentions)
+        and any(m.has("relations") or m.has("regions") for m in previous.mentions)
+    )  # "put the apple in the bowl and the banana (the other one) on the plate"; not "put the bear and the
+    # bottle in the box"
+    only_amount = all(m.has("number") or m.has("units") or m.has("vague") for m in c.mentions)
+    if only_amount and previous.mentions:
+        # "move up a little, perhaps two centimetres": the amount belongs to the clause before
+        previous.end = c.end
+        previous.mentions.extend(c.mentions)
+        return
+    another = c.connector is not None and any(m.text.lower() == "one" for m in c.mentions)  # "then the red one"
+    if own_place or another or any(m.has("directions") or m.has("number") or m.has("vague") for m in c.mentions):
+        c.inherit_event = previous.inherit_event or next((m for m in previous.mentions if m.has("events")), None)
+        bare_pair = (
+            c.inherit_event is None
+            and not _has_event(previous.mentions)
+            and all(any(m.has("directions") for m in x.mentions) for x in (previous, c))
+        )  # "up 5 cm and left 3 cm": two moves, each by its direction
+        if c.inherit_event is not None or bare_pair:
+            merged.append(c)
+            return
+    previous.end = c.end
+    previous.mentions.extend([*([c.connector] if c.connector else []), *c.mentions])
 
 
 def _in_a_list(doc: Any, mentions: list[Mention], k: int) -> bool:

@@ -96,16 +96,18 @@ class Readings:
                     return speed
         return None
 
-    def _action_given(self, c: Clause, ev_m: Mention) -> str | None:
+    def _action_given(self, sdc: SDC, c: Clause, ev_m: Mention, kind: str | None) -> tuple[SDC, Any] | None:
         """The motion named by a noun that "give" takes with its object: "give the bowl half a turn"."""
         for k in range(ev_m.end, c.end):
             tok = self.doc[k]
             if tok.pos_ != "NOUN" or not any(ch.lower_ in ("a", "an", "another") for ch in tok.children):
                 continue
             events = {key for cat, key in self.lex.index.get((tok.lemma_.lower(),), ()) if cat == "events"}
-            found = events & {"Rotate", "Push"}
-            if found:
-                return found.pop()
+            for action in sorted(events & {"Rotate", "Push"}):
+                self.state.note(ev_m.text, "event", f"{action}: '{ev_m.text}' the {sdc.object} a {tok.text}")
+                entry = self.lex.entry("events", action)
+                level = (entry.get("object_levels") or {}).get(kind or "") or entry.get("level")
+                return replace(sdc, event=action, level="task" if action == "Push" else level), entry
         return None
 
     def _reinterpret(self, sdc: SDC, entry: Any, c: Clause, ev_m: Mention) -> tuple[SDC, Any]:
@@ -115,12 +117,9 @@ class Readings:
         kind = self._kind(sdc.object) if sdc.object else None
         thing = kind in ("scene", "container", "any")
         lemma = doc[ev_m.start].lemma_.lower()
-        action = self._action_given(c, ev_m) if sdc.event == "Give" and sdc.object else None
-        if action is not None:  # "give the bottle a spin", "give the box a push"
-            st.note(ev_m.text, "event", f"{action}: '{ev_m.text}' the {sdc.object} a {action.lower()}")
-            entry = lex.entry("events", action)
-            level = (entry.get("object_levels") or {}).get(kind or "") or entry.get("level")
-            return replace(sdc, event=action, level="task" if action == "Push" else level), entry
+        given = self._action_given(sdc, c, ev_m, kind) if sdc.event == "Give" and sdc.object else None
+        if given is not None:  # "give the bottle a spin", "give the box a push"
+            return given
         here = "here" in words and lemma in ("bring", "fetch", "get", "pass", "hand", "give", "carry")
         to_me = (bool(words & {"me", "us"}) or here) and sdc.event in ("Grab", "Place", "Give", "Move")
         if to_me and thing and (sdc.place is None or sdc.relation in ("To", None)):

@@ -105,12 +105,8 @@ class RoleFiller(Scanning):
         path = self._path_of(entry, obj_kind == "joint", roles.path, bare_numbers)
         if bare_numbers:
             return None
-        if obj_key is None and previous_object and {"it", "them"} & set(ev_m.text.lower().split()):
-            obj_key, obj_text = previous_object, "it"  # "grab the orange and hand it over"
-            self.state.note(ev_m.text, "object", f"{obj_key}: 'it' in '{ev_m.text}' is the latest thing named")
-        if obj_key is None and entry.get("default_object"):
-            obj_key = entry.get("default_object")
-            self.state.note("", "object", f"{obj_key}: the default object of {event}")
+        if obj_key is None:
+            obj_key, obj_text = self._unnamed_object(ev_m, entry, previous_object)
         if obj_kind == "joint" and event not in ("Move", "Rotate"):
             self.state.note(ev_m.text, "event", f"Move: '{ev_m.text}' a joint moves it")  # "set the wrist to 90°"
             event, entry = "Move", self.lex.entry("events", "Move")
@@ -144,6 +140,16 @@ class RoleFiller(Scanning):
             return None
         sdc, self.extra = self._more_clauses(sdc, c, objects)
         return sdc
+
+    def _unnamed_object(self, ev_m: Mention, entry: Any, previous_object: str | None) -> tuple[str | None, str | None]:
+        """(key, words) of the object a clause does not name: "it" inside the action's own phrase, else the default."""
+        if previous_object and {"it", "them"} & set(ev_m.text.lower().split()):
+            self.state.note(ev_m.text, "object", f"{previous_object}: 'it' in '{ev_m.text}' is the latest thing named")
+            return previous_object, "it"  # "grab the orange and hand it over"
+        default = entry.get("default_object")
+        if default:
+            self.state.note("", "object", f"{default}: the default object of {entry.key}")
+        return default, None
 
     def _event_of(self, c: Clause, recent: list[str]) -> tuple[Mention, bool] | None:
         """The clause's event mention and whether it carries on the previous clause's; None if it has none.

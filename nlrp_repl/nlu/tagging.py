@@ -55,6 +55,29 @@ def _unit_at(lexicon: Lexicon, doc: Any, lowers: Sequence[str], lemmas: Sequence
     return length if any(c == "units" for c, _ in readings) else 0
 
 
+def _number_at(
+    lexicon: Lexicon, doc: Any, lowers: Sequence[str], lemmas: Sequence[str], i: int, mentions: list[Mention]
+) -> Mention | None:
+    """The number starting at token i, if one is meant ("a" and "one" only before a unit or after a joint)."""
+    number = parse_number(lowers, i)
+    if number is None:
+        return None
+    value, length = number
+    unit_len = _unit_at(lexicon, doc, lowers, lemmas, i + length)
+    after_joint = bool(mentions) and mentions[-1].end == i and numbered(lexicon, mentions[-1])
+    bare_article = length == 1 and lowers[i] in ("a", "an", "one")
+    if unit_len or after_joint or not bare_article:
+        return Mention(i, i + length, (("number", "number"),), doc[i : i + length].text, value)
+    return None
+
+
+def _pronoun(doc: Any, lowers: Sequence[str], i: int) -> bool:
+    """Whether "it", "that", "one" ... at token i stands for a thing (not "that cup", "this is odd", "one of the")."""
+    one_of = lowers[i] == "one" and i + 1 < len(lowers) and lowers[i + 1] == "of"  # "one of the pens": a pen
+    determiner = doc[i].dep_ == "det" and doc[i].head.i > i
+    return not (determiner or doc[i].dep_ in ("nsubj", "nsubjpass", "expl") or one_of)
+
+
 def tag(doc: Any, lexicon: Lexicon) -> list[Mention]:
     """Pass 1: every lexicon phrase, number and trigger in the sentence, left to right."""
     lowers = [t.lower_ for t in doc]
@@ -62,25 +85,13 @@ def tag(doc: Any, lexicon: Lexicon) -> list[Mention]:
     mentions: list[Mention] = []
     i, n = 0, len(lowers)
     while i < n:
-        number = parse_number(lowers, i)
+        number = _number_at(lexicon, doc, lowers, lemmas, i, mentions)
         if number is not None:
-            value, length = number
-            unit_len = _unit_at(lexicon, doc, lowers, lemmas, i + length)
-            after_joint = bool(mentions) and mentions[-1].end == i and numbered(lexicon, mentions[-1])
-            bare_article = length == 1 and lowers[i] in ("a", "an", "one")
-            if unit_len or after_joint or not bare_article:
-                mentions.append(Mention(i, i + length, (("number", "number"),), doc[i : i + length].text, value))
-                i += length
-                continue
+            mentions.append(number)
+            i = number.end
+            continue
         length, readings = _lookup(lexicon, lowers, lemmas, i)
-        one_of = lowers[i] == "one" and i + 1 < n and lowers[i + 1] == "of"  # "one of the pens": a pen
-        if (
-            readings == (("trigger", "anaphora"),)
-            and length == 1
-            and (
-                (doc[i].dep_ == "det" and doc[i].head.i > i) or doc[i].dep_ in ("nsubj", "nsubjpass", "expl") or one_of
-            )
-        ):
+        if readings == (("trigger", "anaphora"),) and length == 1 and not _pronoun(doc, lowers, i):
             i += 1  # "that cup": a determiner of the noun after it; "this is odd": a subject, not an object
             continue
         readings = _describing(lexicon, doc[i], readings) if length == 1 else readings
