@@ -79,6 +79,7 @@ def run() -> list[tuple[str, str]]:
         ("seventh blind set", devset.BLIND7),
         ("eighth blind set", devset.BLIND8),
         ("ninth blind set", devset.BLIND9),
+        ("tenth blind set", devset.BLIND10),
     )
     for name, path in sets:
         lines = devset.load(path)

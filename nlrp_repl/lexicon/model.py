@@ -109,6 +109,27 @@ class Triggers:
     """"short = long" pairs: text-speak read as the words it stands for ("u = you", "fwd = forward")."""
 
 
+def _index(
+    entries: Mapping[str, Mapping[str, Entry]], triggers: Triggers, vague: Mapping[str, Any]
+) -> dict[tuple[str, ...], tuple[tuple[str, str], ...]]:
+    """Every phrase of the entries, the vague amounts and the triggers, to what it can mean."""
+    index: dict[tuple[str, ...], list[tuple[str, str]]] = {}
+    for category in CATEGORIES:
+        for entry in entries[category].values():
+            for word in (entry.key, *entry.words):
+                k = phrase_key(word)
+                if k and (category, entry.key) not in index.setdefault(k, []):
+                    index[k].append((category, entry.key))
+    for phrase in vague_phrases(vague):
+        index.setdefault(phrase_key(phrase), []).append(("vague", "vague"))
+    for trig_name in ("split", "reverse", "anaphora", "learn"):
+        for phrase in getattr(triggers, trig_name):
+            k = phrase_key(phrase)
+            if k and ("trigger", trig_name) not in index.setdefault(k, []):
+                index[k].append(("trigger", trig_name))
+    return {k: tuple(v) for k, v in index.items()}
+
+
 @dataclass(frozen=True)
 class Lexicon:
     """An immutable snapshot of base plus learned words; rebuild (don't mutate) after teaching."""
@@ -162,21 +183,7 @@ class Lexicon:
             rejected.extend(problems)
             numbered.sort(key=lambda item: item[0])  # the file's order, so snapshots compare with what is on disk
         learned = [lw for _, lw in numbered]
-        index: dict[tuple[str, ...], list[tuple[str, str]]] = {}
-        for category in CATEGORIES:
-            for entry in merged[category].values():
-                for word in (entry.key, *entry.words):
-                    k = phrase_key(word)
-                    if k and (category, entry.key) not in index.setdefault(k, []):
-                        index[k].append((category, entry.key))
-        for phrase in vague_phrases(vague):
-            index.setdefault(phrase_key(phrase), []).append(("vague", "vague"))
-        for trig_name in ("split", "reverse", "anaphora", "learn"):
-            for phrase in getattr(triggers, trig_name):
-                k = phrase_key(phrase)
-                if k and ("trigger", trig_name) not in index.setdefault(k, []):
-                    index[k].append(("trigger", trig_name))
-        frozen = {k: tuple(v) for k, v in index.items()}
+        frozen = _index(merged, triggers, vague)
         longest = max((len(k) for k in frozen), default=1)
         return cls(
             entries=MappingProxyType({c: MappingProxyType(merged[c]) for c in CATEGORIES}),

@@ -50,6 +50,7 @@ def split(doc: Any, mentions: list[Mention]) -> list[Clause]:
         and len(merged) > 1
         and _has_event(merged[1].mentions)
         and not _opens_with_verb(doc, merged[0])  # "fly to the kitchen and grab the cup": an action it lacks
+        and not bare_put(doc, merged[0])  # "marker -> cup, then home"
     ):
         first = merged.pop(0)
         merged[0].mentions[:0] = first.mentions
@@ -96,6 +97,18 @@ def _merge(doc: Any, merged: list[Clause], c: Clause) -> None:
             return
     previous.end = c.end
     previous.mentions.extend([*([c.connector] if c.connector else []), *c.mentions])
+
+
+def bare_put(doc: Any, c: Clause) -> bool:
+    """Whether a clause with no verb says where to put something: a thing, a relation, a thing.
+
+    "cup -> box", "pen next to notebook" — opening with the thing and no determiner, so that "the cup on
+    the book" still answers "which cup?" rather than moving anything.
+    """
+    shape = [m for m in c.mentions if m.has("objects") or m.has("relations")][:3]
+    kinds = ["relations" if m.has("relations") else "objects" for m in shape]
+    opening = next((k for k in range(c.start, c.end) if not doc[k].is_punct), c.start)
+    return kinds == ["objects", "relations", "objects"] and shape[0].start == opening
 
 
 def _in_a_list(doc: Any, mentions: list[Mention], k: int) -> bool:

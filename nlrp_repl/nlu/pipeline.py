@@ -12,6 +12,8 @@ MAX_CHARS = 1000
 _SPACES = re.compile(r"\s+")
 _JOINT_SHORTHAND = re.compile(r"\b[Jj]([1-7])\b")
 _AXIS_SIGN = re.compile(r"(?<![\w.])([+-])([XxYyZz])\b")
+_AXIS_THEN_SIGN = re.compile(r"(?<![\w.])([XxYyZz])\s*([+-]|plus\b|minus\b)\s*(?=\d)", re.IGNORECASE)
+"""An axis and a signed amount as pendants show them ("x +30mm", "z -1 cm"): the sign is the axis' way."""
 _MARKER = re.compile(r"(?:(?<=^)|(?<=[\s.;,]))(?:step\s+)?(?P<n>\d{1,2})\s*[.):]\s+(?=[A-Za-z])", re.IGNORECASE)
 _HESITATION = r"(?:u+h+|u+m+|uhm|erm|ah|hmm+)"
 _LEADING_HESITATION = re.compile(rf"^{_HESITATION}\b[\s,]*", re.IGNORECASE)
@@ -21,6 +23,10 @@ _HESITATION_AFTER = re.compile(
 )
 """A hesitation after a function word ("in the uh blue bowl", "next to the like the bowl"): only there, for after
 a content word "er" or "um" may take it back ("right er left")."""
+_ABBREVIATED_END = re.compile(r"\b([A-Za-z]|mm|cm|deg|rad)\.(?=\s|$)")
+"""A letter or a unit before a full stop ("in Y.", "by 3 cm."), which the tokenizer would read as an abbreviation."""
+_ARROW = re.compile(r"\s*(?:->|=>|→)\s*")
+"""An arrow between two things ("cup -> box"): the first goes to the second."""
 _DOUBLED = re.compile(r"\b(the|a|an|to|in|on|of)\s+\1\b", re.IGNORECASE)
 _GLUED_UNIT = re.compile(r"(?<=\d)(?=(?:mm|cm|m|deg|rad|in|ft|°)\b)", re.IGNORECASE)
 
@@ -63,7 +69,9 @@ def clean(text: str) -> str:
         text = text.lower()
     text = _JOINT_SHORTHAND.sub(r"joint \1", text)  # "J4" as robot programmers write it
     text = _AXIS_SIGN.sub(lambda m: f"{'plus' if m.group(1) == '+' else 'minus'} {m.group(2).lower()} ", text)
+    text = _AXIS_THEN_SIGN.sub(lambda m: f"{'minus' if m.group(2)[0] in '-mM' else 'plus'} {m.group(1).lower()} ", text)
     text = _DOUBLED.sub(r"\1", _HESITATION_AFTER.sub(r"\1 ", _LEADING_HESITATION.sub("", text)))
+    text = _ABBREVIATED_END.sub(r"\1 .", _ARROW.sub(" to ", text))
     return _SPACES.sub(" ", _GLUED_UNIT.sub(" ", _list_markers(text))).strip()
 
 

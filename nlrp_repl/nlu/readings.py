@@ -156,6 +156,9 @@ class Readings:
             st.note(home.text, "event", "Home: going to the home position")  # "go to your home pose"
             return SDC("Home", "action"), lex.entry("events", "Home")
         region = REGION_OF_SIDE.get(sdc.relation or "") if sdc.place == "Table" else None
+        said = (sdc.place_text or "").lower()
+        if region is not None and ("near" in said or "this side" in said or "far" in said):
+            region = "TableFront" if "far" in said else "TableBack"  # "the near side of the table": by the robot
         if region is not None:  # "on the left side of the table"
             sdc = replace(sdc, place=region, relation="At")
         if sdc.place in lex.category("regions"):

@@ -13,6 +13,7 @@ from typing import Any
 from nlrp_repl.domain import SDC, Level, Quantity
 from nlrp_repl.errors import listing
 from nlrp_repl.lexicon.model import Lexicon, phrase_key
+from nlrp_repl.nlu.clauses import bare_put
 from nlrp_repl.nlu.mentions import Clause, Mention, State, numbered, trigger_keys
 from nlrp_repl.nlu.scan import Scanning
 from nlrp_repl.nlu.wordnet import elsewhere
@@ -106,7 +107,7 @@ class RoleFiller(Scanning):
         if bare_numbers:
             return None
         if obj_key is None:
-            obj_key, obj_text = self._unnamed_object(ev_m, entry, previous_object)
+            obj_key, obj_text = self._unnamed_object(ev_m, entry, previous_object, inherited)
         if obj_kind == "joint" and event not in ("Move", "Rotate"):
             self.state.note(ev_m.text, "event", f"Move: '{ev_m.text}' a joint moves it")  # "set the wrist to 90°"
             event, entry = "Move", self.lex.entry("events", "Move")
@@ -141,11 +142,20 @@ class RoleFiller(Scanning):
         sdc, self.extra = self._more_clauses(sdc, c, objects)
         return sdc
 
-    def _unnamed_object(self, ev_m: Mention, entry: Any, previous_object: str | None) -> tuple[str | None, str | None]:
-        """(key, words) of the object a clause does not name: "it" inside the action's own phrase, else the default."""
+    def _unnamed_object(
+        self, ev_m: Mention, entry: Any, previous_object: str | None, inherited: bool
+    ) -> tuple[str | None, str | None]:
+        """(key, words) of the object a clause does not name.
+
+        "it" inside the action's own phrase ("hand it over"), the previous clause's object when its action
+        carries on ("push the box left 5 cm, then right 3 cm"), else the event's default.
+        """
         if previous_object and {"it", "them"} & set(ev_m.text.lower().split()):
             self.state.note(ev_m.text, "object", f"{previous_object}: 'it' in '{ev_m.text}' is the latest thing named")
             return previous_object, "it"  # "grab the orange and hand it over"
+        if previous_object and inherited and "object" in (entry.get("needs") or ()):
+            self.state.note("", "object", f"{previous_object}: the previous clause's, as its action carries on")
+            return previous_object, None
         default = entry.get("default_object")
         if default:
             self.state.note("", "object", f"{default}: the default object of {entry.key}")
@@ -160,6 +170,10 @@ class RoleFiller(Scanning):
         inherited = ev_m is None and c.inherit_event is not None
         if ev_m is None:
             ev_m = c.inherit_event if c.inherit_event is not None else self._bare_event(c)
+        if inherited and ev_m is not None and not self.lex.entry("events", ev_m.key("events")).get("default_path"):
+            bare = self._bare_event(c)  # "close the gripper, then up 4 cm": closing goes no way, moving does
+            if bare is not None and any(m.has("directions") for m in c.mentions):
+                ev_m, inherited = bare, False
         if ev_m is None:
             self._no_event(c)
             return None
@@ -280,18 +294,25 @@ class RoleFiller(Scanning):
         return None
 
     def _bare_event(self, c: Clause) -> Mention | None:
-        """Give a clause like "up a bit" (a direction, no verb, no unknown word) the bare event."""
-        # a clause with a direction, no verb and no unknown word gets the bare event."""
+        """The event of a clause with no verb and no unknown word: a direction's ("up a bit"), or a put's.
+
+        A thing, a relation and another thing ("cup -> box", "pen next to notebook") say where to put it.
+        """
+        if self._candidate_verb(c) is not None:
+            return None
         direction = next((m for m in c.mentions if m.has("directions")), None)
         joint = next((m for m in c.mentions if m.has("objects") and numbered(self.lex, m)), None)
         if direction is None and joint is not None and any(m.has("number") for m in c.mentions):
             direction = joint  # "joint 6 to minus 90 degrees"
-        if direction is None or self._candidate_verb(c) is not None:
+        events = self.lex.category("events")
+        if direction is not None:
+            event = next((k for k, e in events.items() if e.get("bare")), None)
+        elif bare_put(self.doc, c):
+            event = next((k for k, e in events.items() if "place" in (e.get("needs") or ())), None)
+        else:
             return None
-        bare = next((k for k, e in self.lex.category("events").items() if e.get("bare")), None)
-        if bare is None:
-            return None
-        return Mention(direction.start, direction.start, (("events", bare),), "", role="event:bare")
+        start = (direction or c.mentions[0]).start
+        return None if event is None else Mention(start, start, (("events", event),), "", role="event:bare")
 
     def _no_event(self, c: Clause) -> None:
         candidate = self._candidate_verb(c)

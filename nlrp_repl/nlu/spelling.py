@@ -126,6 +126,14 @@ def _swapped_function_word(word: str) -> str | None:
     return None
 
 
+_AXIS_BEFORE = re.compile(r"(?:plus|minus|positive|negative|along|in|the|[+-])\s*$", re.IGNORECASE)
+
+
+def _axis(text: str, match: re.Match[str]) -> bool:
+    """Whether a single letter x, y or z names an axis here ("along -y", "minus y", "in Y"), not text-speak."""
+    return match.group(0).lower() in ("x", "y", "z") and bool(_AXIS_BEFORE.search(text[: match.start()]))
+
+
 def correct(text: str, lexicon: Lexicon) -> tuple[str, tuple[Inference, ...]]:
     """The text with unambiguous slips corrected, and what was read as what."""
     vocab = _vocabulary(lexicon.index)
@@ -139,7 +147,7 @@ def correct(text: str, lexicon: Lexicon) -> tuple[str, tuple[Inference, ...]]:
         lower = word.lower()
         if text[match.end() : match.end() + 2] in ("'t", "’t"):
             return word  # "shouldn't", "mustn't": the word before the apostrophe is no slip
-        if lower in short:
+        if lower in short and not _axis(text, match):
             fixes.append(Inference(word, short[lower], "spelling"))
             return short[lower]
         if _STRETCHED.search(lower):  # "pleeease", "stoppp": a word we know with one letter of the run, or two

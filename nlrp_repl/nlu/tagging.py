@@ -101,6 +101,10 @@ def tag(doc: Any, lexicon: Lexicon) -> list[Mention]:
             i += filler  # "stop right now": padding, however its words read alone
             continue
         after_det = i > 0 and (doc[i - 1].pos_ in ("DET", "ADJ", "NUM") or doc[i - 1].dep_ == "amod")
+        thing_to = bool(mentions) and mentions[-1].end == i and mentions[-1].has("relations") and len(mentions) > 1
+        if thing_to and mentions[-2].has("objects") and any(c == "objects" for c, _ in readings):
+            readings = tuple(r for r in readings if r[0] != "events")  # "cup -> box": the box is a thing
+            after_det = True
         if (
             length == 1
             and doc[i].pos_ in ("AUX", "VERB", "ADP")

@@ -170,6 +170,29 @@ def prior(data: Rendered, weights: torch.Tensor, rng: np.random.Generator, sampl
     return [round(float(f), 5) for f in factor / factor.mean()]
 
 
+def fit(
+    model: UNet, data: Rendered, loss_fn: nn.Module, epochs: int, rng: np.random.Generator, tick: Callable[[], None]
+) -> None:
+    """AdamW with a one-cycle schedule over random crops of the images, brightness jittered; the model left in eval."""
+    optimiser = torch.optim.AdamW(model.parameters(), lr=LEARNING_RATE, weight_decay=1e-4)
+    batches = int(np.ceil(len(data.rgb) / BATCH))
+    schedule = torch.optim.lr_scheduler.OneCycleLR(optimiser, LEARNING_RATE, total_steps=epochs * batches)
+    for _ in range(epochs):
+        model.train()
+        order = rng.permutation(len(data.rgb))
+        for b in range(batches):
+            rgb, height, labels = crops(data, order[b * BATCH : (b + 1) * BATCH], rng)
+            if rng.random() < 0.5:  # brightness / contrast jitter on top of the rendered lighting
+                rgb = np.clip(rgb * rng.uniform(0.8, 1.2) + rng.uniform(-20, 20), 0, 255).astype(np.uint8)
+            loss = loss_fn(model(to_input(rgb, height)), torch.from_numpy(labels))
+            optimiser.zero_grad()
+            loss.backward()
+            optimiser.step()
+            schedule.step()
+            tick()
+    model.eval()
+
+
 def train(
     scenes: Sequence[str] = TRAINING_SCENES,
     images: int = 1500,
@@ -195,24 +218,7 @@ def train(
     sample = np.random.default_rng(seed + 2)  # apart from rng, so that the training draws stay as they were
     weights = class_weights(crops(data, sample.integers(0, len(data.rgb), 2000), sample)[2], len(classes))
     prior_factor = prior(data, weights, sample)
-    loss_fn = nn.CrossEntropyLoss(weight=weights)
-    optimiser = torch.optim.AdamW(model.parameters(), lr=LEARNING_RATE, weight_decay=1e-4)
-    batches = int(np.ceil(len(data.rgb) / BATCH))
-    schedule = torch.optim.lr_scheduler.OneCycleLR(optimiser, LEARNING_RATE, total_steps=epochs * batches)
-    for _ in range(epochs):
-        model.train()
-        order = rng.permutation(len(data.rgb))
-        for b in range(batches):
-            rgb, height, labels = crops(data, order[b * BATCH : (b + 1) * BATCH], rng)
-            if rng.random() < 0.5:  # brightness / contrast jitter on top of the rendered lighting
-                rgb = np.clip(rgb * rng.uniform(0.8, 1.2) + rng.uniform(-20, 20), 0, 255).astype(np.uint8)
-            loss = loss_fn(model(to_input(rgb, height)), torch.from_numpy(labels))
-            optimiser.zero_grad()
-            loss.backward()
-            optimiser.step()
-            schedule.step()
-            step("train", 1)
-    model.eval()
+    fit(model, data, nn.CrossEntropyLoss(weight=weights), epochs, rng, lambda: step("train", 1))
     # the checkpoint keeps half precision: measure and export those weights, so that ONNX and torch agree
     model.load_state_dict({k: v.half().float() if v.is_floating_point() else v for k, v in model.state_dict().items()})
     strength, ious = prior_strength(model, check, prior_factor)
