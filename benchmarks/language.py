@@ -80,6 +80,7 @@ def run() -> list[tuple[str, str]]:
         ("eighth blind set", devset.BLIND8),
         ("ninth blind set", devset.BLIND9),
         ("tenth blind set", devset.BLIND10),
+        ("eleventh blind set", devset.BLIND11),
     )
     for name, path in sets:
         lines = devset.load(path)

@@ -12,6 +12,8 @@ from typing import Any
 from nlrp_repl.lexicon.model import phrase_key
 from nlrp_repl.nlu.mentions import Clause, Mention, State
 
+_NEVER = ("never", "not", "don't", "dont", "n't")
+
 
 def _is_connector(m: Mention) -> bool:
     return ("trigger", "split") in m.readings or ("trigger", "reverse") in m.readings
@@ -29,7 +31,8 @@ def split(doc: Any, mentions: list[Mention]) -> list[Clause]:
     leading: Mention | None = None
     for k, m in enumerate(mentions):
         if _is_connector(m) and not m.has("events") and not m.has("relations") and not _in_a_list(doc, mentions, k):
-            if not current and not clauses:
+            forbids = any(doc[j].dep_ == "neg" or doc[j].lower_ in _NEVER for j in range(start, m.start))
+            if not current and not clauses and not forbids:  # "never, ever grab it" keeps its "never"
                 leading = m  # "Before you grab it, ..." / "After that ..."
                 start = m.end
                 continue

@@ -94,7 +94,10 @@ def question(doc: Any, lexicon: Lexicon) -> Question | None:
     asked = doc.text.rstrip().endswith("?")
     first = words[0]
     lemmas = {t.lemma_.lower() for t in doc}
-    polite = first in MODALS and len(words) > 2 and words[1] == "you"
+    if _suggested(words, [t.lemma_.lower() for t in doc if not t.is_punct], lexicon):
+        return None  # "why don't you close the drawer", "how about you grab the apple": a request
+    words = _without_nt(words)
+    polite = first in MODALS | {"ca", "wo"} and len(words) > 2 and words[1] == "you"
     if not polite and any(c == "events" for c, _ in lexicon.index.get((first,), ())) and doc[0].pos_ == "VERB":
         return None  # "grab the bottle?": a command, however it ends
     wh_asked = first in WH_WORDS and first != "when"  # "how much can you lift?"; "when you can, stop" asks nothing
@@ -102,6 +105,8 @@ def question(doc: Any, lexicon: Lexicon) -> Question | None:
         return None  # "please, when you have a moment, could you stop ...?", "would it be possible to go home?"
     if polite:
         verb = words[3] if words[2] in ("please", "kindly", "just") and len(words) > 3 else words[2]
+        if _generic(doc):
+            return Question("abilities")  # "can you hand things to people?": what it can do, in general
         if verb not in CAPABILITY_VERBS and not (verb == "tell" and "me" in words):
             return None  # "could you grab the cup?" is a request
     elif first in ("when", "once", "if") and not asked:
@@ -147,13 +152,48 @@ def question(doc: Any, lexicon: Lexicon) -> Question | None:
     return Question("chat")
 
 
+SUGGESTIONS = (("why", "do", "n't", "you"), ("why", "dont", "you"), ("why", "not"), ("how", "about"), ("what", "about"))
+"""Openings that suggest an action rather than ask ("why not put the fork next to the plate?")."""
+
+
+def _without_nt(words: list[str]) -> list[str]:
+    """The words with "n't" of "can't you ..." left out: a polite request ("can't you just grab it?")."""
+    if len(words) > 3 and words[0] in ("ca", "can", "could", "wo", "would") and words[1] == "n't" and words[2] == "you":
+        return [words[0], *words[2:]]
+    return words
+
+
+def _suggested(words: list[str], lemmas: list[str], lexicon: Lexicon) -> bool:
+    """Whether the sentence suggests an action: "why don't you ...", "how about turning ...", "mind handing ..."."""
+    opening = next((o for o in SUGGESTIONS if tuple(words[: len(o)]) == o), ("mind",) if words[0] == "mind" else None)
+    if opening is None:
+        return False
+    after = [k for k in range(len(opening), min(len(words), len(opening) + 3)) if words[k] not in _SOFTENERS]
+    return bool(after) and any(
+        c == "events" for w in (words[after[0]], lemmas[after[0]]) for c, _ in lexicon.index.get((w,), ())
+    )
+
+
+_SOFTENERS = ("you", "just", "we", "please")
+
+
+def _generic(doc: Any) -> bool:
+    """Whether what is asked about is a kind of thing in general ("glass objects", "things"), not one thing."""
+    for tok in doc:
+        if tok.pos_ == "NOUN" and tok.dep_ in ("dobj", "pobj") and tok.tag_ == "NNS":
+            return not any(ch.dep_ in ("det", "poss", "nummod", "predet") for ch in tok.children)
+    return False
+
+
 def _request_inside(words: list[str], lexicon: Lexicon) -> bool:
     """Whether a request is asked politely later in the sentence: "..., could you VERB", "possible to VERB"."""
     fillers = {"please", "kindly", "just", "perhaps", "maybe"}
     for k in range(len(words) - 2):
         after = [w for w in words[k + 2 : k + 5] if w not in fillers]
-        asks = (words[k] in MODALS and words[k + 1] == "you") or (
-            words[k] in ("possible", "trouble", "ok", "okay", "alright", "able") and words[k + 1] in ("to", "for")
+        asks = (
+            (words[k] in MODALS and words[k + 1] == "you")
+            or (words[k] == "you" and words[k + 1] in MODALS)
+            or (words[k] in ("possible", "trouble", "ok", "okay", "alright", "able") and words[k + 1] in ("to", "for"))
         )
         if asks and after and after[0] == "you" and len(after) > 1:
             after = after[1:]  # "possible for you to"

@@ -51,6 +51,10 @@ class Understanding:
     """For "forget WORD": the word to forget (the engine applies it)."""
 
 
+_CANCEL = re.compile(r"\b(?:never\s*mind|scratch that|forget (?:it|that))\b", re.IGNORECASE)
+"""Words that take back everything said before them."""
+
+
 class Parser:
     """Parses text against one immutable lexicon snapshot; make a new Parser after teaching."""
 
@@ -100,6 +104,9 @@ class Parser:
             category = found[0][0] if found else "events"
             return Understanding(ParseResult(raw, "teach", taught=Taught(word, None, category)), forget=word)
         text, fixes = correct(text, self.lexicon)
+        cancelled = list(_CANCEL.finditer(text))
+        if cancelled:  # "I was going to ask you to open the drawer, but never mind": what came before is taken back
+            text = text[cancelled[-1].end() :].strip(" ,.;:!")
         doc = pipeline.nlp()(text)
         can = modal_as_noun(doc, self.lexicon)
         if can is not None:  # "slide the red can forward": spaCy reads a modal verb; the parse of a tin is right
@@ -111,13 +118,16 @@ class Parser:
             result = ParseResult(raw, "question", question=asked, tree=tree_tokens(doc, ()), inferred=fixes)
             return Understanding(result, doc)
         out = extract(doc, self.lexicon, raw, previous_object)
-        if out.result.kind == "not_understood" and out.unknown_word:
+        set_aside = out.unknown_word is not None and any(
+            self.lexicon.lookup(t.lemma_) for t in doc if t.lower_ == out.unknown_word
+        )  # "you already closed the drawer": the rules set a known action aside; no synonym is meant either
+        if out.result.kind == "not_understood" and out.unknown_word and not set_aside:
             inferred = self._same_sense(text, out.unknown_word, raw, previous_object, fixes)
             if inferred is not None:
                 return inferred
         result = replace(out.result, inferred=fixes) if fixes else out.result
         if result.kind == "not_understood" and out.unknown_word:
-            result = self._suggest(result, out.unknown_word)
+            result = self._suggest(result, out.unknown_word, set_aside)
         return Understanding(result, doc, out.last_object)
 
     def _same_sense(
@@ -156,11 +166,11 @@ class Parser:
             return ParseResult(raw, "teach", taught=Taught(clean_word(word), None, PROCEDURES, steps=steps))
         return ParseResult(raw, "teach", taught=Taught(clean_word(word), key, category))
 
-    def _suggest(self, result: ParseResult, word: str) -> ParseResult:
+    def _suggest(self, result: ParseResult, word: str, set_aside: bool = False) -> ParseResult:
         """Add a WordNet relation and close spellings for an unknown action word."""
         from nlrp_repl.nlu.wordnet import related_category
 
-        if self.lexicon.lookup(word):  # "that was close": a known word, not used as an action here
+        if set_aside or self.lexicon.lookup(word):  # "that was close": a known word, not used as an action here
             return replace(result, reason=f"'{word}' is not used as an action here, so there is nothing to do")
 
         hints: list[str] = []

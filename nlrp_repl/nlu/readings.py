@@ -1,8 +1,9 @@
 """Readings that depend on the whole clause, not on one word.
 
-Which of a word's events is meant, whether the clause is forbidden ("don't ..."), how fast, and what
-the clause amounts to (a hand-over, a reach, a take-to, a part of the table).  A mixin of the role
-filler: it shares the filler's doc, lexicon and state.
+Which of a word's events is meant, the event of a clause with no verb ("up a bit", "cup -> box") or
+why there is none, whether the clause is forbidden ("don't ..."), how fast, and what the clause amounts
+to (a hand-over, a reach, a take-to, a part of the table).  A mixin of the role filler: it shares the
+filler's doc, lexicon and state.
 """
 
 from __future__ import annotations
@@ -11,15 +12,40 @@ from dataclasses import replace
 from typing import Any
 
 from nlrp_repl.domain import SDC
+from nlrp_repl.errors import listing
 from nlrp_repl.lexicon.model import Lexicon
-from nlrp_repl.nlu.mentions import Clause, Mention, State, kind_of, trigger_keys
+from nlrp_repl.nlu.clauses import bare_put
+from nlrp_repl.nlu.mentions import Clause, Mention, State, kind_of, numbered, trigger_keys
 
 REGION_OF_SIDE = {"LeftOf": "TableLeft", "RightOf": "TableRight", "InFrontOf": "TableFront", "Behind": "TableBack"}
 """A side of the table named as a relation to it ("to the left of the table") is that part of the table."""
 
 
+_CONTENT_POS = {"VERB", "NOUN", "PROPN", "ADJ", "X", "INTJ"}
 _NOT_PROHIBITIONS = {"mind", "forget", "hesitate", "worry", "fail"}
 """Verbs whose negation asks for something rather than forbidding it ("don't forget to close the gripper")."""
+
+
+def _correction(doc: Any, k: int, event: int) -> bool:
+    """Whether the negation at token k takes back a thing rather than the action: "no, ...", "not the mug, ..."."""
+    comma = next((j for j in range(k + 1, event) if doc[j].is_punct), None)
+    if comma is None:
+        return False
+    if doc[k].lower_ in ("no", "nothing"):
+        return all(doc[j].lower_ in ("no", "nothing") for j in range(k, comma))  # "no, ...", "no no no, stop"
+    thing = [doc[j] for j in range(k + 1, comma)]  # "not the mug": a thing, no verb, before the comma
+    return (
+        doc[k].lower_ == "not"
+        and bool(thing)
+        and all(t.pos_ in ("DET", "ADJ", "NOUN", "PROPN", "PRON", "NUM") for t in thing)
+    )
+
+
+def _rhetorical(doc: Any, k: int) -> bool:
+    """Whether the negation at token k asks for the action: after "why", or in "can't you", "won't you"."""
+    before = [doc[j].lower_ for j in range(max(0, k - 2), k)]
+    after = doc[k + 1].lower_ if k + 1 < len(doc) else ""
+    return "why" in before or (after == "you" and before[-1:] in (["ca"], ["can"], ["could"], ["wo"], ["would"]))
 
 
 class Readings:
@@ -29,6 +55,7 @@ class Readings:
     lex: Lexicon
     state: State
     _recent: list[str]
+    unknown_word: str | None
 
     def _kind(self, key: str) -> str:
         return kind_of(self.lex, key)
@@ -43,12 +70,18 @@ class Readings:
             tok = doc[k]
             if tok.head.lemma_.lower() in _NOT_PROHIBITIONS and tok.head.i != verb.i:
                 continue  # "if you don't mind", "don't forget to ...": politeness and reminders, not "don't"
+            if _rhetorical(doc, k):
+                continue  # "why don't you close it", "why not put it there", "can't you just grab it"
             if tok.dep_ == "neg" and tok.head.i in heads:
                 return tok.text
-            if k < ev_m.start and ((tok.lower_,) in negation or (tok.lemma_.lower(),) in negation):
-                if tok.lower_ in ("no", "nothing") and k + 1 < len(doc) and doc[k + 1].is_punct:
-                    continue  # "no, grab the cup": a correction, not a prohibition
-                return tok.text
+            said = next((n for n in negation if tuple(t.lower_ for t in doc[k : k + len(n)]) == n), None)
+            longer = said is not None and k == ev_m.start and len(said) > ev_m.end - ev_m.start  # "hold off on ..."
+            if (k < ev_m.start or longer) and (said is not None or (tok.lemma_.lower(),) in negation):
+                if _correction(doc, k, ev_m.start):
+                    continue  # "no, grab the cup", "not the mug, pick up the glass": a correction, not a prohibition
+                return doc[k : k + len(said or (tok.lower_,))].text
+        if verb.lemma_ == "leave" and any(doc[k].lower_ == "alone" for k in range(ev_m.end, c.end)):
+            return "leave ... alone"  # "leave the bottle alone"
         stops = trigger_keys(self.lex.triggers, "stop")
         if ev_m.key("events") == "Stop":
             gerund = next((t for t in verb.children if t.tag_ == "VBG" and t.dep_ in ("xcomp", "dobj", "ccomp")), None)
@@ -110,6 +143,16 @@ class Readings:
                 return replace(sdc, event=action, level="task" if action == "Push" else level), entry
         return None
 
+    def _table_part(self, sdc: SDC) -> SDC:
+        """A side of the table named as a relation to it ("on the left side of the table") is that part of it."""
+        region = REGION_OF_SIDE.get(sdc.relation or "") if sdc.place == "Table" else None
+        said = (sdc.place_text or "").lower()
+        if region is not None and ("near" in said or "this side" in said or "far" in said):
+            region = "TableFront" if "far" in said else "TableBack"  # "the near side of the table": by the robot
+        if region is not None:
+            sdc = replace(sdc, place=region, relation="At")
+        return replace(sdc, relation="At") if sdc.place in self.lex.category("regions") else sdc
+
     def _reinterpret(self, sdc: SDC, entry: Any, c: Clause, ev_m: Mention) -> tuple[SDC, Any]:
         """Readings that depend on the whole clause: a hand-over, a reach, a take-to, a region as a place."""
         doc, lex, st = self.doc, self.lex, self.state
@@ -155,14 +198,7 @@ class Readings:
         ):  # "go to your home pose", "head back to the start", "reset yourself to the starting position"
             st.note(home.text, "event", "Home: going to the home position")  # "go to your home pose"
             return SDC("Home", "action"), lex.entry("events", "Home")
-        region = REGION_OF_SIDE.get(sdc.relation or "") if sdc.place == "Table" else None
-        said = (sdc.place_text or "").lower()
-        if region is not None and ("near" in said or "this side" in said or "far" in said):
-            region = "TableFront" if "far" in said else "TableBack"  # "the near side of the table": by the robot
-        if region is not None:  # "on the left side of the table"
-            sdc = replace(sdc, place=region, relation="At")
-        if sdc.place in lex.category("regions"):
-            sdc = replace(sdc, relation="At")
+        sdc = self._table_part(sdc)
         if sdc.event == "Place" and sdc.relation == "To" and sdc.place and self._kind(sdc.place) == "container":
             sdc = replace(sdc, relation="In")  # "put it to the basket"
         thing_moved = sdc.object is not None and self._kind(sdc.object) in ("scene", "container", "any")
@@ -173,3 +209,52 @@ class Readings:
         if sdc.event in ("Reach", "Give", "Push") and sdc.object is not None:
             sdc = replace(sdc, level="task")
         return sdc, entry
+
+    def _candidate_verb(self, c: Clause) -> Any:
+        """The first content word of a clause that the lexicon does not know (the likely verb)."""
+        doc, lex = self.doc, self.lex
+        fillers = trigger_keys(lex.triggers, "filler")
+        taken = {i for m in c.mentions for i in range(m.start, m.end)}
+        for k in range(c.start, c.end):
+            tok = doc[k]
+            if k in taken or (tok.lower_,) in fillers or not tok.is_alpha:
+                continue
+            if tok.pos_ in _CONTENT_POS:
+                return tok
+        return None
+
+    def _bare_event(self, c: Clause) -> Mention | None:
+        """The event of a clause with no verb and no unknown word: a direction's ("up a bit"), or a put's.
+
+        A thing, a relation and another thing ("cup -> box", "pen next to notebook") say where to put it.
+        """
+        if self._candidate_verb(c) is not None:
+            return None
+        direction = next((m for m in c.mentions if m.has("directions")), None)
+        joint = next((m for m in c.mentions if m.has("objects") and numbered(self.lex, m)), None)
+        if direction is None and joint is not None and any(m.has("number") for m in c.mentions):
+            direction = joint  # "joint 6 to minus 90 degrees"
+        events = self.lex.category("events")
+        if direction is not None:
+            event = next((k for k, e in events.items() if e.get("bare")), None)
+        elif bare_put(self.doc, c):
+            event = next((k for k, e in events.items() if "place" in (e.get("needs") or ())), None)
+        else:
+            return None
+        start = (direction or c.mentions[0]).start
+        return None if event is None else Mention(start, start, (("events", event),), "", role="event:bare")
+
+    def _no_event(self, c: Clause) -> None:
+        candidate = self._candidate_verb(c)
+        actions = listing(self.lex.category("events"))
+        if candidate is None:
+            words = self.doc[c.start : c.end].text.strip()
+            self.state.fail(
+                f"no action word in '{words}'; known actions: {actions}"
+                if words
+                else "nothing to do: the command is empty; try e.g. 'move forward 10 cm'",
+                ["move forward 10 cm", "grab the teddy bear"],
+            )
+            return
+        self.state.fail(f"'{candidate.text}' is not an action I know; known actions: {actions}")
+        self.unknown_word = candidate.lower_

@@ -13,12 +13,9 @@ from typing import Any
 from nlrp_repl.domain import SDC, Level, Quantity
 from nlrp_repl.errors import listing
 from nlrp_repl.lexicon.model import Lexicon, phrase_key
-from nlrp_repl.nlu.clauses import bare_put
-from nlrp_repl.nlu.mentions import Clause, Mention, State, numbered, trigger_keys
+from nlrp_repl.nlu.mentions import Clause, Mention, State
 from nlrp_repl.nlu.scan import Scanning
 from nlrp_repl.nlu.wordnet import elsewhere
-
-_CONTENT_POS = {"VERB", "NOUN", "PROPN", "ADJ", "X", "INTJ"}
 
 
 def _event_mention(doc: Any, c: Clause) -> Mention | None:
@@ -279,52 +276,3 @@ class RoleFiller(Scanning):
     def _example(self, event: str) -> str:
         words = self.lex.entry("events", event).words
         return f"{words[0] if words else event.lower()} the cup"
-
-    def _candidate_verb(self, c: Clause) -> Any:
-        """The first content word of a clause that the lexicon does not know (the likely verb)."""
-        doc, lex = self.doc, self.lex
-        fillers = trigger_keys(lex.triggers, "filler")
-        taken = {i for m in c.mentions for i in range(m.start, m.end)}
-        for k in range(c.start, c.end):
-            tok = doc[k]
-            if k in taken or (tok.lower_,) in fillers or not tok.is_alpha:
-                continue
-            if tok.pos_ in _CONTENT_POS:
-                return tok
-        return None
-
-    def _bare_event(self, c: Clause) -> Mention | None:
-        """The event of a clause with no verb and no unknown word: a direction's ("up a bit"), or a put's.
-
-        A thing, a relation and another thing ("cup -> box", "pen next to notebook") say where to put it.
-        """
-        if self._candidate_verb(c) is not None:
-            return None
-        direction = next((m for m in c.mentions if m.has("directions")), None)
-        joint = next((m for m in c.mentions if m.has("objects") and numbered(self.lex, m)), None)
-        if direction is None and joint is not None and any(m.has("number") for m in c.mentions):
-            direction = joint  # "joint 6 to minus 90 degrees"
-        events = self.lex.category("events")
-        if direction is not None:
-            event = next((k for k, e in events.items() if e.get("bare")), None)
-        elif bare_put(self.doc, c):
-            event = next((k for k, e in events.items() if "place" in (e.get("needs") or ())), None)
-        else:
-            return None
-        start = (direction or c.mentions[0]).start
-        return None if event is None else Mention(start, start, (("events", event),), "", role="event:bare")
-
-    def _no_event(self, c: Clause) -> None:
-        candidate = self._candidate_verb(c)
-        actions = listing(self.lex.category("events"))
-        if candidate is None:
-            words = self.doc[c.start : c.end].text.strip()
-            self.state.fail(
-                f"no action word in '{words}'; known actions: {actions}"
-                if words
-                else "nothing to do: the command is empty; try e.g. 'move forward 10 cm'",
-                ["move forward 10 cm", "grab the teddy bear"],
-            )
-            return
-        self.state.fail(f"'{candidate.text}' is not an action I know; known actions: {actions}")
-        self.unknown_word = candidate.lower_

@@ -116,14 +116,8 @@ def tag(doc: Any, lexicon: Lexicon) -> list[Mention]:
             if not readings:
                 i += 1
                 continue
-        stated = (length == 1 and (_noun_use(doc[i]) or doc[i].dep_ == "acomp" or _modifier(doc, i))) or (
-            length > 0 and _stated(doc[i])
-        )
-        if stated and all(c == "events" for c, _ in readings):
-            readings = ()  # "the slide", "your turn", "the error is gone": an action word used as a noun or a state
-            length = 0
         if length and any(c == "events" for c, _ in readings):
-            readings = _not_another_verb(lexicon, doc, i + length, readings)
+            readings = _as_action(lexicon, doc, i, length, readings)
             length = length if readings else 0
         if length:
             after_number = bool(mentions) and mentions[-1].has("number") and mentions[-1].end == i
@@ -140,6 +134,18 @@ def tag(doc: Any, lexicon: Lexicon) -> list[Mention]:
         if m.has("attributes") and m.has("objects") and nxt.start == m.end and nxt.has("objects"):
             m.readings = tuple(r for r in m.readings if r[0] != "objects")  # "the orange block": a colour, no fruit
     return mentions
+
+
+def _as_action(lexicon: Lexicon, doc: Any, i: int, length: int, readings: tuple[Reading, ...]) -> tuple[Reading, ...]:
+    """An action word's readings, without the action where it names none here.
+
+    A noun ("the slide"), a state ("the error is gone"), a report ("you already closed it"), a describing
+    word ("the opened drawer"), or another verb's particle (`_not_another_verb`).
+    """
+    stated = (length == 1 and (_noun_use(doc[i]) or doc[i].dep_ == "acomp" or _modifier(doc, i))) or _stated(doc[i])
+    if stated:
+        return tuple(r for r in readings if r[0] != "events")
+    return _not_another_verb(lexicon, doc, i + length, readings)
 
 
 def _robot_part(lexicon: Lexicon, tok: Any, readings: tuple[Reading, ...]) -> bool:
@@ -164,8 +170,8 @@ def _not_another_verb(lexicon: Lexicon, doc: Any, after: int, readings: tuple[Re
 def _filler_at(lexicon: Lexicon, lowers: Sequence[str], i: int) -> int:
     """The length of the longest filler phrase of two words or more at token i, else 0."""
     fillers = _fillers(lexicon.triggers)
-    for length in range(min(6, len(lowers) - i), 1, -1):
-        if tuple(lowers[i : i + length]) in fillers:
+    for length in range(min(8, len(lowers) - i), 1, -1):
+        if phrase_key(" ".join(lowers[i : i + length])) in fillers:  # "i 'd" as the lexicon's "i'd"
             return length
     return 0
 
@@ -219,12 +225,22 @@ def _stated(tok: Any) -> bool:
     subject = next((ch for ch in tok.children if ch.dep_ in ("nsubj", "nsubjpass")), None)
     if subject is not None and subject.lower_ in ("i", "we", "he", "she", "they"):
         return True  # "oops, I just knocked my cup over": what someone did, not what to do
+    main = tok.dep_ in ("ROOT", "conj") and not any(ch.dep_ == "mark" for ch in tok.children)  # not "after you ..."
+    if main and subject is not None and subject.lower_ == "you" and (tok.tag_ == "VBD" or _perfect(tok)):
+        return True  # "you already closed the drawer", "could you have pushed it further?": what was done
+    if tok.tag_ == "VBG" and tok.dep_ in ("acl", "advcl") and tok.head.pos_ in ("NOUN", "PROPN", "ADJ"):
+        return True  # "good job picking up the mug"
     return (
         tok.tag_ == "VBN"
         and any(ch.dep_ in ("aux", "auxpass") and ch.lemma_ in ("be", "have") for ch in tok.children)
         and subject is not None
         and subject.pos_ in ("NOUN", "PROPN")
     )
+
+
+def _perfect(tok: Any) -> bool:
+    """Whether a verb is a past participle after "have" ("you have put", "could have pushed")."""
+    return tok.tag_ == "VBN" and any(ch.dep_ == "aux" and ch.lemma_ == "have" for ch in tok.children)
 
 
 def _unknown_object_noun(tok: Any, lexicon: Lexicon) -> bool:

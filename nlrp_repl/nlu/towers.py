@@ -99,10 +99,12 @@ def tower(doc: object, mentions: Sequence[Mention], lexicon: Lexicon, state: Sta
 
     Too few pieces (or too many) is a problem recorded in `state`, and an empty list comes back.
     """
-    words = {t.lower_ for t in doc}  # type: ignore[attr-defined]
-    negation = {w for n in lexicon.triggers.negation for w in phrase_key(n)}
-    if words & negation:
-        return None  # "don't stack them": a prohibition, the usual rules say so
+    lowers = [t.lower_ for t in doc]  # type: ignore[attr-defined]
+    words = set(lowers)
+    negation = [phrase_key(n) for n in lexicon.triggers.negation]
+    said = any(tuple(lowers[k : k + len(n)]) == n for n in negation for k in range(len(lowers)))
+    if said or any(t.dep_ == "neg" for t in doc):  # type: ignore[attr-defined]
+        return None  # "don't stack them", "never build a tower": a prohibition, the usual rules say so
     start = _start_of_list(doc, mentions, lexicon)
     if start is None:
         return None
