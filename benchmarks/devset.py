@@ -28,6 +28,8 @@ BLIND8 = DEVSET.with_name("blind8-commands.jsonl")
 BLIND9 = DEVSET.with_name("blind9-commands.jsonl")
 BLIND10 = DEVSET.with_name("blind10-commands.jsonl")
 BLIND11 = DEVSET.with_name("blind11-commands.jsonl")
+BLIND12 = DEVSET.with_name("blind12-commands.jsonl")
+BLIND13 = DEVSET.with_name("blind13-commands.jsonl")
 """Written blind (by someone who had not read the parser or the lexicon), then used for development too."""
 FIELDS = ("event", "object", "place", "relation", "path")
 SI = {

@@ -81,6 +81,8 @@ def run() -> list[tuple[str, str]]:
         ("ninth blind set", devset.BLIND9),
         ("tenth blind set", devset.BLIND10),
         ("eleventh blind set", devset.BLIND11),
+        ("twelfth blind set", devset.BLIND12),
+        ("thirteenth blind set", devset.BLIND13),
     )
     for name, path in sets:
         lines = devset.load(path)

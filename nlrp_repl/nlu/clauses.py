@@ -75,6 +75,12 @@ def _merge(doc: Any, merged: list[Clause], c: Clause) -> None:
         merged.append(c)
         return
     previous = merged[-1]
+    bare_verb = len(previous.mentions) == 1 and previous.mentions[0].has("events")
+    comma_only = c.connector is not None and all(doc[k].is_punct for k in range(c.connector.start, c.connector.end))
+    if bare_verb and comma_only and any(m.has("objects") for m in c.mentions):  # "push,, the cube 2cm right"
+        previous.end = c.end
+        previous.mentions.extend(c.mentions)
+        return
     own_place = (
         any(m.has("relations") or m.has("regions") for m in c.mentions)
         and any(m.has("objects") or ("trigger", "anaphora") in m.readings for m in c.mentions)

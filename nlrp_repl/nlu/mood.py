@@ -92,6 +92,11 @@ def question(doc: Any, lexicon: Lexicon) -> Question | None:
     if not words:
         return None
     asked = doc.text.rstrip().endswith("?")
+    lead = next((k for k, w in enumerate(words) if w not in _LEAD_FILLERS), 0)
+    if lead and words[lead] in AUX_OPENERS:
+        words = words[lead:]  # "so did you drop the block or not": the question after the filler
+    else:
+        lead = 0
     first = words[0]
     lemmas = {t.lemma_.lower() for t in doc}
     if _suggested(words, [t.lemma_.lower() for t in doc if not t.is_punct], lexicon):
@@ -105,13 +110,13 @@ def question(doc: Any, lexicon: Lexicon) -> Question | None:
         return None  # "please, when you have a moment, could you stop ...?", "would it be possible to go home?"
     if polite:
         verb = words[3] if words[2] in ("please", "kindly", "just") and len(words) > 3 else words[2]
-        if _generic(doc):
-            return Question("abilities")  # "can you hand things to people?": what it can do, in general
+        if _generic(doc) or words[2] == "even":
+            return Question("abilities")  # "can you hand things to people?", "can you even ...?": what it can do
         if verb not in CAPABILITY_VERBS and not (verb == "tell" and "me" in words):
             return None  # "could you grab the cup?" is a request
     elif first in ("when", "once", "if") and not asked:
         return None  # "when you get a moment, pick up the cup": a command with a condition
-    elif not (asked or first in WH_WORDS or (first in AUX_OPENERS and _inverted(doc))):
+    elif not (asked or first in WH_WORDS or (first in AUX_OPENERS and _inverted(doc, lead))):
         fillers = trigger_keys(lexicon.triggers, "filler")
         if all(w in GREETINGS or (w,) in fillers for w in words):
             return Question("chat")
@@ -119,7 +124,7 @@ def question(doc: Any, lexicon: Lexicon) -> Question | None:
             pass  # "tell me what you see": a question in a command's clothes
         else:
             return None
-    if first in AUX_OPENERS and not asked and not _inverted(doc) and first not in WH_WORDS:
+    if first in AUX_OPENERS and not asked and not _inverted(doc, lead) and first not in WH_WORDS:
         return None
     objects = _objects(doc, lexicon)
     if lemmas & SEE_VERBS or (any(w in ("there", "visible", "table") for w in words) and "what" in words):
@@ -152,6 +157,8 @@ def question(doc: Any, lexicon: Lexicon) -> Question | None:
     return Question("chat")
 
 
+_LEAD_FILLERS = {"so", "okay", "ok", "um", "uh", "well", "and", "hey", "alright", "right", "oh"}
+"""Words a spoken question may open with before it asks ("so did you ...", "okay where is ...")."""
 SUGGESTIONS = (("why", "do", "n't", "you"), ("why", "dont", "you"), ("why", "not"), ("how", "about"), ("what", "about"))
 """Openings that suggest an action rather than ask ("why not put the fork next to the plate?")."""
 
@@ -209,9 +216,9 @@ def _request_inside(words: list[str], lexicon: Lexicon) -> bool:
     return False
 
 
-def _inverted(doc: Any) -> bool:
-    """Whether an opening auxiliary is followed by its subject ("is the cup ...", "are you ...")."""
-    toks = [t for t in doc if not t.is_punct]
+def _inverted(doc: Any, lead: int = 0) -> bool:
+    """Whether an opening auxiliary (after `lead` filler words) is followed by its subject ("is the cup ...")."""
+    toks = [t for t in doc if not t.is_punct][lead:]
     if len(toks) < 2:
         return False
     return toks[1].pos_ in ("PRON", "DET", "NOUN", "PROPN", "ADJ", "NUM") or toks[1].dep_ in ("nsubj", "expl")

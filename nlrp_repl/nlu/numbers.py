@@ -84,6 +84,10 @@ def parse_number(tokens: Sequence[str], i: int) -> tuple[float, int] | None:
         value, j = digits, j + 1
     elif t in ("a", "an") and j + 1 < n and tokens[j + 1] in FRACTIONS:  # "a quarter", "a half"
         value, j = FRACTIONS[tokens[j + 1]], j + 2
+    elif t in ("a", "an") and j + 1 < n and tokens[j + 1] in SCALES:  # "a hundred and twenty"
+        card = _cardinal(["one", *tokens[j + 1 :]], 0)
+        assert card is not None
+        value, j = card[0], j + card[1]
     elif (t in ("a", "an", "one") and j + 1 < n and tokens[j + 1] == "and") or t in ("a", "an"):
         value, j = 1.0, j + 1
     elif t in ("pi", "π"):  # "pi over 2 radians", "pi/4"

@@ -27,6 +27,8 @@ _ABBREVIATED_END = re.compile(r"\b([A-Za-z]|mm|cm|deg|rad)\.(?=\s|$)")
 """A letter or a unit before a full stop ("in Y.", "by 3 cm."), which the tokenizer would read as an abbreviation."""
 _ARROW = re.compile(r"\s*(?:->|=>|→)\s*")
 """An arrow between two things ("cup -> box"): the first goes to the second."""
+_NO_WAIT = re.compile(r"(?<=\w )(?:no,?\s+wait|wait,?\s+no)\b(?=,?\s+\w)", re.IGNORECASE)
+"""A spoken correction between words ("in the bowl no wait on the plate"): as "no" (alone it is a stop)."""
 _DOUBLED = re.compile(r"\b(the|a|an|to|in|on|of)\s+\1\b", re.IGNORECASE)
 _GLUED_UNIT = re.compile(r"(?<=\d)(?=(?:mm|cm|m|deg|rad|in|ft|°)\b)", re.IGNORECASE)
 
@@ -71,7 +73,7 @@ def clean(text: str) -> str:
     text = _AXIS_SIGN.sub(lambda m: f"{'plus' if m.group(1) == '+' else 'minus'} {m.group(2).lower()} ", text)
     text = _AXIS_THEN_SIGN.sub(lambda m: f"{'minus' if m.group(2)[0] in '-mM' else 'plus'} {m.group(1).lower()} ", text)
     text = _DOUBLED.sub(r"\1", _HESITATION_AFTER.sub(r"\1 ", _LEADING_HESITATION.sub("", text)))
-    text = _ABBREVIATED_END.sub(r"\1 .", _ARROW.sub(" to ", text))
+    text = _ABBREVIATED_END.sub(r"\1 .", _ARROW.sub(" to ", _NO_WAIT.sub("no", text)))
     return _SPACES.sub(" ", _GLUED_UNIT.sub(" ", _list_markers(text))).strip()
 
 

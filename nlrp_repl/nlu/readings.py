@@ -65,6 +65,7 @@ class Readings:
         doc = self.doc
         verb = doc[ev_m.start]
         negation = trigger_keys(self.lex.triggers, "negation")
+        lowers = [t.lower_ for t in doc]
         heads = {verb.i, verb.head.i} if verb.dep_ in ("xcomp", "conj") else {verb.i}
         for k in range(c.start, c.end):
             tok = doc[k]
@@ -74,7 +75,7 @@ class Readings:
                 continue  # "why don't you close it", "why not put it there", "can't you just grab it"
             if tok.dep_ == "neg" and tok.head.i in heads:
                 return tok.text
-            said = next((n for n in negation if tuple(t.lower_ for t in doc[k : k + len(n)]) == n), None)
+            said = next((n for n in negation if n[0] == tok.lower_ and tuple(lowers[k : k + len(n)]) == n), None)
             longer = said is not None and k == ev_m.start and len(said) > ev_m.end - ev_m.start  # "hold off on ..."
             if (k < ev_m.start or longer) and (said is not None or (tok.lemma_.lower(),) in negation):
                 if _correction(doc, k, ev_m.start):
@@ -133,13 +134,17 @@ class Readings:
         """The motion named by a noun that "give" takes with its object: "give the bowl half a turn"."""
         for k in range(ev_m.end, c.end):
             tok = self.doc[k]
-            if tok.pos_ != "NOUN" or not any(ch.lower_ in ("a", "an", "another") for ch in tok.children):
+            article = any(self.doc[j].lower_ in ("a", "an", "another") for j in range(max(ev_m.end, k - 3), k))
+            if tok.pos_ != "NOUN" or not article:  # "a spin", "a quarter turn"
                 continue
             events = {key for cat, key in self.lex.index.get((tok.lemma_.lower(),), ()) if cat == "events"}
             for action in sorted(events & {"Rotate", "Push"}):
                 self.state.note(ev_m.text, "event", f"{action}: '{ev_m.text}' the {sdc.object} a {tok.text}")
                 entry = self.lex.entry("events", action)
                 level = (entry.get("object_levels") or {}).get(kind or "") or entry.get("level")
+                way = next((a for a in sdc.attributes if a in self.lex.category("directions")), None)
+                if way is not None and sdc.place is None:  # "give the cup a nudge to the left": the way it goes
+                    sdc = replace(sdc, place=way, attributes=tuple(a for a in sdc.attributes if a != way))
                 return replace(sdc, event=action, level="task" if action == "Push" else level), entry
         return None
 
@@ -187,6 +192,11 @@ class Readings:
                 place_known=True,
             )
             return sdc, lex.entry("events", "Reach")
+        lifted = sdc.event == "Grab" and sdc.object is None and sdc.relation is None
+        if lifted and (sdc.path is not None or sdc.place in lex.category("directions")):
+            st.note(ev_m.text, "event", f"Move: '{ev_m.text}' with nothing named but a way or an amount moves the hand")
+            raised = replace(sdc, event="Move", level="operational", place=sdc.place or "Up")  # "lift up 10 cm"
+            return raised, lex.entry("events", "Move")
         if sdc.event == "Grab" and sdc.relation in ("In", "On", "To", "At") and doc[ev_m.start].lemma_ == "take":
             st.note(ev_m.text, "event", "Place: 'take' with a destination carries the object there")
             return replace(sdc, event="Place", level="task"), lex.entry("events", "Place")

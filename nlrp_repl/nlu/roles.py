@@ -77,6 +77,8 @@ class RoleFiller(Scanning):
         self._absolute = False
         self._place_other: str | None = None
         self._sides: list[str] = []
+        self._last_length_unit: str | None = None
+        """The length unit of the last amount said in this sentence ("... then forward five" reads it)."""
 
     def fill(self, c: Clause, recent: list[str]) -> SDC | None:
         """The clause's SDC, or None (a problem recorded in the state, or a prohibition dropped)."""
@@ -205,6 +207,13 @@ class RoleFiller(Scanning):
             assert b.value is not None
             path = (self.lex.si(b.value, "deg"), b.text)
             self.state.note(b.text, "path", f"{b.value:g}°: a number with no unit in a turn is read in degrees")
+        if bare_numbers and path is None and self._last_length_unit is not None:
+            b = bare_numbers.pop(0)  # "up two centimetres, then forward five": the unit said before
+            assert b.value is not None
+            path = (self.lex.si(b.value, self._last_length_unit), b.text)
+            self.state.note(b.text, "path", f"{path[0]}: a number with no unit, in the unit said before it")
+        if path is not None and path[0].unit == "m" and not bare_numbers:
+            self._last_length_unit = self._unit_of(path[1]) or self._last_length_unit
         if bare_numbers:
             b = bare_numbers[0]
             self.state.fail(
@@ -212,6 +221,11 @@ class RoleFiller(Scanning):
                 [f"{b.text} cm", f"{b.text} degrees"],
             )
         return path
+
+    def _unit_of(self, words: str) -> str | None:
+        """The length unit key a path's words end in ("2 cm" -> cm), if any."""
+        found = self.lex.index.get(phrase_key(words)[-1:], ())
+        return next((k for c, k in found if c == "units" and self.lex.si(1.0, k).unit == "m"), None)
 
     def _place_of(
         self,

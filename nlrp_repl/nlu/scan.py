@@ -272,7 +272,12 @@ class Scanning(Referents):
             m.role = "ignored"  # "put it back down": again, not backwards
             st.note(m.text, "ignored", "'back' before another direction means again")
             return True
-        if tok.dep_ == "prt" and tok.head.i == ev_m.start and "place" not in needs and s.entry.key != "Move":
+        if (
+            tok.dep_ == "prt"
+            and tok.head.i == ev_m.start
+            and "place" not in needs
+            and s.entry.key not in ("Move", "Push")  # "nudge the bottle back an inch": the particle is the way
+        ):
             m.role = "ignored"
             st.note(m.text, "ignored", f"particle of '{ev_m.text}'")
             return True

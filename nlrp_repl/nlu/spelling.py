@@ -163,8 +163,9 @@ def correct(text: str, lexicon: Lexicon) -> tuple[str, tuple[Inference, ...]]:
             return " ".join(joined) if joined in lexicon.index else word  # "pick-up"
         if lower in vocab or lower in FUNCTION_WORDS or len(lower) < 3 or (lower,) in lexicon.index:
             return word
-        for cut in range(2, len(lower) - 1):  # "pickup" -> "pick up"
-            if (lower[:cut], lower[cut:]) in lexicon.index:
+        for cut in range(2, len(lower) - 1):  # "pickup" -> "pick up"; "putthe" -> "put the"
+            glued = lower[:cut] in vocab and lower[cut:] in FUNCTION_WORDS and not _is_english(lower)
+            if (lower[:cut], lower[cut:]) in lexicon.index or glued:
                 fixes.append(Inference(word, f"{lower[:cut]} {lower[cut:]}", "spelling"))
                 return f"{lower[:cut]} {lower[cut:]}"
         found = _swapped_function_word(lower) or _closest(lower, vocab, verb_first=match.start() == first)

@@ -55,11 +55,17 @@ def _unit_at(lexicon: Lexicon, doc: Any, lowers: Sequence[str], lemmas: Sequence
     return length if any(c == "units" for c, _ in readings) else 0
 
 
+_SOUNDS_LIKE = {"to": 2.0, "too": 2.0, "for": 4.0, "ate": 8.0, "won": 1.0}
+"""Words a recogniser writes for a number it heard, read as that number only right before a unit."""
+
+
 def _number_at(
     lexicon: Lexicon, doc: Any, lowers: Sequence[str], lemmas: Sequence[str], i: int, mentions: list[Mention]
 ) -> Mention | None:
     """The number starting at token i, if one is meant ("a" and "one" only before a unit or after a joint)."""
     number = parse_number(lowers, i)
+    if number is None and lowers[i] in _SOUNDS_LIKE and _unit_at(lexicon, doc, lowers, lemmas, i + 1):
+        number = (_SOUNDS_LIKE[lowers[i]], 1)  # what speech wrote for a number: "left too centimetres", "ate mm"
     if number is None:
         return None
     value, length = number
@@ -170,10 +176,18 @@ def _not_another_verb(lexicon: Lexicon, doc: Any, after: int, readings: tuple[Re
 def _filler_at(lexicon: Lexicon, lowers: Sequence[str], i: int) -> int:
     """The length of the longest filler phrase of two words or more at token i, else 0."""
     fillers = _fillers(lexicon.triggers)
+    first = phrase_key(lowers[i])[:1]
+    if not first or first[0] not in _filler_starts(lexicon.triggers):
+        return 0
     for length in range(min(8, len(lowers) - i), 1, -1):
         if phrase_key(" ".join(lowers[i : i + length])) in fillers:  # "i 'd" as the lexicon's "i'd"
             return length
     return 0
+
+
+@lru_cache(maxsize=8)
+def _filler_starts(triggers: Triggers) -> frozenset[str]:
+    return frozenset(key[0] for key in _fillers(triggers) if key)
 
 
 def _fillers(triggers: Triggers) -> frozenset[tuple[str, ...]]:
@@ -228,8 +242,9 @@ def _stated(tok: Any) -> bool:
     main = tok.dep_ in ("ROOT", "conj") and not any(ch.dep_ == "mark" for ch in tok.children)  # not "after you ..."
     if main and subject is not None and subject.lower_ == "you" and (tok.tag_ == "VBD" or _perfect(tok)):
         return True  # "you already closed the drawer", "could you have pushed it further?": what was done
-    if tok.tag_ == "VBG" and tok.dep_ in ("acl", "advcl") and tok.head.pos_ in ("NOUN", "PROPN", "ADJ"):
-        return True  # "good job picking up the mug"
+    after_thing = tok.dep_ in ("acl", "advcl", "xcomp") and tok.head.pos_ in ("NOUN", "PROPN", "ADJ", "ADV")
+    if tok.tag_ == "VBG" and after_thing and tok.head.lemma_.lower() not in ("mind", "try", "keep", "start"):
+        return True  # "good job picking up the mug", "brb getting coffee"; not "mind handing me the tape?"
     return (
         tok.tag_ == "VBN"
         and any(ch.dep_ in ("aux", "auxpass") and ch.lemma_ in ("be", "have") for ch in tok.children)
