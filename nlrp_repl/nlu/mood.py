@@ -92,11 +92,8 @@ def question(doc: Any, lexicon: Lexicon) -> Question | None:
     if not words:
         return None
     asked = doc.text.rstrip().endswith("?")
-    lead = next((k for k, w in enumerate(words) if w not in _LEAD_FILLERS), 0)
-    if lead and words[lead] in AUX_OPENERS:
-        words = words[lead:]  # "so did you drop the block or not": the question after the filler
-    else:
-        lead = 0
+    lead = _lead(words)
+    words = words[lead:]
     first = words[0]
     lemmas = {t.lemma_.lower() for t in doc}
     if _suggested(words, [t.lemma_.lower() for t in doc if not t.is_punct], lexicon):
@@ -109,10 +106,9 @@ def question(doc: Any, lexicon: Lexicon) -> Question | None:
     if not polite and not wh_asked and _request_inside(words, lexicon):
         return None  # "please, when you have a moment, could you stop ...?", "would it be possible to go home?"
     if polite:
-        verb = words[3] if words[2] in ("please", "kindly", "just") and len(words) > 3 else words[2]
         if _generic(doc) or words[2] == "even":
             return Question("abilities")  # "can you hand things to people?", "can you even ...?": what it can do
-        if verb not in CAPABILITY_VERBS and not (verb == "tell" and "me" in words):
+        if _requested(words):
             return None  # "could you grab the cup?" is a request
     elif first in ("when", "once", "if") and not asked:
         return None  # "when you get a moment, pick up the cup": a command with a condition
@@ -161,6 +157,18 @@ _LEAD_FILLERS = {"so", "okay", "ok", "um", "uh", "well", "and", "hey", "alright"
 """Words a spoken question may open with before it asks ("so did you ...", "okay where is ...")."""
 SUGGESTIONS = (("why", "do", "n't", "you"), ("why", "dont", "you"), ("why", "not"), ("how", "about"), ("what", "about"))
 """Openings that suggest an action rather than ask ("why not put the fork next to the plate?")."""
+
+
+def _lead(words: list[str]) -> int:
+    """How many filler words open a spoken question ("so did you drop the block or not"), else 0."""
+    lead = next((k for k, w in enumerate(words) if w not in _LEAD_FILLERS), 0)
+    return lead if lead and words[lead] in AUX_OPENERS else 0
+
+
+def _requested(words: list[str]) -> bool:
+    """Whether "can you VERB ..." asks for the action, not whether it is able to ("can you see ...")."""
+    verb = words[3] if words[2] in ("please", "kindly", "just") and len(words) > 3 else words[2]
+    return verb not in CAPABILITY_VERBS and not (verb == "tell" and "me" in words)
 
 
 def _without_nt(words: list[str]) -> list[str]:

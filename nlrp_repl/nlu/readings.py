@@ -65,6 +65,7 @@ class Readings:
         doc = self.doc
         verb = doc[ev_m.start]
         negation = trigger_keys(self.lex.triggers, "negation")
+        longest_first = sorted(negation, key=lambda n: (-len(n), n))  # "hold off on" before "hold off", every run
         lowers = [t.lower_ for t in doc]
         heads = {verb.i, verb.head.i} if verb.dep_ in ("xcomp", "conj") else {verb.i}
         for k in range(c.start, c.end):
@@ -75,7 +76,7 @@ class Readings:
                 continue  # "why don't you close it", "why not put it there", "can't you just grab it"
             if tok.dep_ == "neg" and tok.head.i in heads:
                 return tok.text
-            said = next((n for n in negation if n[0] == tok.lower_ and tuple(lowers[k : k + len(n)]) == n), None)
+            said = next((n for n in longest_first if n[0] == tok.lower_ and tuple(lowers[k : k + len(n)]) == n), None)
             longer = said is not None and k == ev_m.start and len(said) > ev_m.end - ev_m.start  # "hold off on ..."
             if (k < ev_m.start or longer) and (said is not None or (tok.lemma_.lower(),) in negation):
                 if _correction(doc, k, ev_m.start):

@@ -101,7 +101,7 @@ def tower(doc: object, mentions: Sequence[Mention], lexicon: Lexicon, state: Sta
     """
     lowers = [t.lower_ for t in doc]  # type: ignore[attr-defined]
     words = set(lowers)
-    negation = [phrase_key(n) for n in lexicon.triggers.negation]
+    negation = [n for n in (phrase_key(w) for w in lexicon.triggers.negation) if n and n[0] in words]
     said = any(tuple(lowers[k : k + len(n)]) == n for n in negation for k in range(len(lowers)))
     if said or any(t.dep_ == "neg" for t in doc):  # type: ignore[attr-defined]
         return None  # "don't stack them", "never build a tower": a prohibition, the usual rules say so
