@@ -122,6 +122,12 @@ def question(doc: Any, lexicon: Lexicon) -> Question | None:
             return None
     if first in AUX_OPENERS and not asked and not _inverted(doc, lead) and first not in WH_WORDS:
         return None
+    return _topic(doc, lexicon, words, lemmas)
+
+
+def _topic(doc: Any, lexicon: Lexicon, words: list[str], lemmas: set[str]) -> Question:
+    """What a question is about: what is seen, held or reachable, where a thing is, how two things are."""
+    first = words[0]
     objects = _objects(doc, lexicon)
     if lemmas & SEE_VERBS or (any(w in ("there", "visible", "table") for w in words) and "what" in words):
         if not objects or (objects and objects[0][0] == "Table") or "what" in words:
