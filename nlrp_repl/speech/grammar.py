@@ -334,6 +334,11 @@ def trigram_arpa(corpus: Iterable[str], vocabulary: Iterable[str] = (), cutoff: 
     The words of `vocabulary` the corpus lacks are in the model as unigrams only (speakable, but never
     expected after anything in particular, nor at the start of a line); trigrams seen fewer than `cutoff`
     times are left out (their counts go to the backoff).
+
+    Why not pocketsphinx's own `pocketsphinx.lm.ArpaBoLM`: it has one fixed discount mass, keeps every
+    n-gram (no cutoff) and gives a word from its word file a count of at least 1 — the cutoff and the
+    vocabulary-only unigrams are what the README's speech figures were measured with (the cutoff cut the
+    espeak voices' errors); switching would need those figures measured again.
     """
     unigrams: Counter[str] = Counter({w: 0 for phrase in vocabulary for w in phrase.split()})
     bigrams: Counter[tuple[str, ...]] = Counter()
