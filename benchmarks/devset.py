@@ -30,6 +30,7 @@ BLIND10 = DEVSET.with_name("blind10-commands.jsonl")
 BLIND11 = DEVSET.with_name("blind11-commands.jsonl")
 BLIND12 = DEVSET.with_name("blind12-commands.jsonl")
 BLIND13 = DEVSET.with_name("blind13-commands.jsonl")
+BLIND14 = DEVSET.with_name("blind14-commands.jsonl")
 """Written blind (by someone who had not read the parser or the lexicon), then used for development too."""
 FIELDS = ("event", "object", "place", "relation", "path")
 SI = {

@@ -83,6 +83,7 @@ def run() -> list[tuple[str, str]]:
         ("eleventh blind set", devset.BLIND11),
         ("twelfth blind set", devset.BLIND12),
         ("thirteenth blind set", devset.BLIND13),
+        ("fourteenth blind set", devset.BLIND14),
     )
     for name, path in sets:
         lines = devset.load(path)

@@ -157,6 +157,16 @@ def _mistagged_verb(doc: Any, tok: Any) -> bool:
     )
 
 
+def _resulting_state(doc: Any, c: Clause, m: Mention) -> bool:
+    """Whether an action word ending the clause, with nothing of its own, is the state the thing is left in.
+
+    "push the drawer shut", "pull it open": one action, not two.
+    """
+    last = max((k for k in range(c.start, c.end) if not doc[k].is_punct), default=-1)
+    own = ("dobj", "prep", "prt", "npadvmod", "advmod")
+    return m.end - m.start == 1 and m.start == last and not any(ch.dep_ in own for ch in doc[m.start].children)
+
+
 def _split_at_second_verb(doc: Any, c: Clause) -> list[Clause]:
     """Split where a second event verb heads its own clause ("grab the bottle put it in the box")."""
     events = [m for m in c.mentions if m.has("events") and not m.has("objects")]
@@ -172,6 +182,7 @@ def _split_at_second_verb(doc: Any, c: Clause) -> list[Clause]:
             and m.start > 0
             and doc[m.start - 1].lower_ != "to"
             and any(x.has("objects") or x.has("directions") or x.has("number") for x in between)
+            and not _resulting_state(doc, c, m)
         ):
             return [
                 Clause(c.start, m.start, c.mentions[:k], c.connector),

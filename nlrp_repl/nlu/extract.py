@@ -118,7 +118,8 @@ def _fill_all(doc: Any, clauses: list[Clause], filler: RoleFiller, recent: list[
         done.append(c)
         sdc = filler.fill(c, [*recent, *ahead] if ahead else recent)
         if sdc is None and len(filler.negated) > negated and state.problem is None:
-            recent.extend(m.key("objects") for m in c.mentions if m.has("objects"))  # "don't push it, lift it"
+            thing = next((m.key("objects") for m in c.mentions if m.has("objects")), None)
+            recent.extend([thing] if thing else [])  # "don't put the cup on the plate, put it on the tray": the cup
             continue  # a prohibition: dropped, the rest goes on
         if sdc is None:
             break

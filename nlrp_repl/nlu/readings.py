@@ -131,6 +131,13 @@ class Readings:
                     return speed
         return None
 
+    def _ending_state(self, c: Clause, ev_m: Mention) -> str | None:
+        """Open or Close, when the clause ends with the state a push or pull leaves the thing in ("... shut")."""
+        last = max((k for k in range(c.start, c.end) if not self.doc[k].is_punct), default=None)
+        ends = [m for m in c.mentions if m.start > ev_m.start and m.end == (last or 0) + 1 and m.has("events")]
+        found = {k for m in ends for cat, k in m.readings if cat == "events"} & {"Open", "Close"}
+        return found.pop() if len(found) == 1 else None
+
     def _action_given(self, sdc: SDC, c: Clause, ev_m: Mention, kind: str | None) -> tuple[SDC, Any] | None:
         """The motion named by a noun that "give" takes with its object: "give the bowl half a turn"."""
         for k in range(ev_m.end, c.end):
@@ -166,6 +173,11 @@ class Readings:
         kind = self._kind(sdc.object) if sdc.object else None
         thing = kind in ("scene", "container", "any")
         lemma = doc[ev_m.start].lemma_.lower()
+        ending = self._ending_state(c, ev_m) if sdc.event in ("Push", "Move") and sdc.object else None
+        if ending is not None:  # "push the drawer shut", "pull the drawer open": the state it ends in
+            st.note(ev_m.text, "event", f"{ending}: '{ev_m.text}' the {sdc.object} until it is {ending.lower()}")
+            entry = lex.entry("events", ending)
+            return replace(sdc, event=ending, level=entry.get("level"), place=None, relation=None, path=None), entry
         given = self._action_given(sdc, c, ev_m, kind) if sdc.event == "Give" and sdc.object else None
         if given is not None:  # "give the bottle a spin", "give the box a push"
             return given

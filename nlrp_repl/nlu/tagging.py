@@ -239,6 +239,9 @@ def _stated(tok: Any) -> bool:
     subject = next((ch for ch in tok.children if ch.dep_ in ("nsubj", "nsubjpass")), None)
     if subject is not None and subject.lower_ in ("i", "we", "he", "she", "they"):
         return True  # "oops, I just knocked my cup over": what someone did, not what to do
+    head_subject = next((ch for ch in tok.head.children if ch.dep_ == "nsubj"), None) if tok.dep_ == "xcomp" else None
+    if head_subject is not None and head_subject.lower_ in ("i", "we") and tok.head.lemma_ == "go":
+        return True  # "I'm going to grab a coffee": what someone will do
     main = tok.dep_ in ("ROOT", "conj") and not any(ch.dep_ == "mark" for ch in tok.children)  # not "after you ..."
     if main and subject is not None and subject.lower_ == "you" and (tok.tag_ == "VBD" or _perfect(tok)):
         return True  # "you already closed the drawer", "could you have pushed it further?": what was done
