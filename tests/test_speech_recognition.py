@@ -14,7 +14,7 @@ from prompt_toolkit.input import create_pipe_input
 from prompt_toolkit.output import DummyOutput
 from rich.console import Console
 
-from benchmarks.speech import DATA, evaluate, is_stop, spoken_commands
+from benchmarks.speech import DATA, evaluate, is_stop, meaning, spoken_commands
 from nlrp_repl.engine import Session
 from nlrp_repl.replay import replay
 from nlrp_repl.shell import Shell
@@ -124,7 +124,14 @@ def test_console_hears_files_records_them_as_spoken_and_survives_no_microphone(
     assert "error:" in text and ("no microphone" in text or "PortAudio" in text or "heard nothing" in text)
     assert "no audio file" in text and "let go of the TeddyBear" in text
     turns = parse(record).turns
-    assert [(t.text, t.spoken) for t in turns] == [("pick up the teddy bear", True), ("open the gripper", True)]
+    assert [t.spoken for t in turns] == [True, True]
+    # what was heard is recorded, and means what was said (the exact words vary with the command model's draw:
+    # on 2026-12-17 "open the gripper" in this voice came out "open hundred turn", which is the same Open)
+    typed = Session(tmp_path / "typed")
+    assert [meaning(typed, t.text) for t in turns] == [
+        meaning(typed, w) for w in ("pick up the teddy bear", "open the gripper")
+    ]
+    typed.close()
     assert replay(record) == []  # replays without audio
 
 
