@@ -9,11 +9,12 @@ filler's doc, lexicon and state.
 from __future__ import annotations
 
 from dataclasses import replace
+from functools import lru_cache
 from typing import Any
 
 from nlrp_repl.domain import SDC
 from nlrp_repl.errors import listing
-from nlrp_repl.lexicon.model import Lexicon
+from nlrp_repl.lexicon.model import Lexicon, Triggers
 from nlrp_repl.nlu.clauses import bare_put
 from nlrp_repl.nlu.mentions import Clause, Mention, State, kind_of, numbered, trigger_keys
 
@@ -24,6 +25,12 @@ REGION_OF_SIDE = {"LeftOf": "TableLeft", "RightOf": "TableRight", "InFrontOf": "
 _CONTENT_POS = {"VERB", "NOUN", "PROPN", "ADJ", "X", "INTJ"}
 _NOT_PROHIBITIONS = {"mind", "forget", "hesitate", "worry", "fail"}
 """Verbs whose negation asks for something rather than forbidding it ("don't forget to close the gripper")."""
+
+
+@lru_cache(maxsize=8)
+def _longest_first(triggers: Triggers) -> tuple[tuple[str, ...], ...]:
+    """The negation phrases, longest first (in a fixed order: the set's order varies with the hash seed)."""
+    return tuple(sorted(trigger_keys(triggers, "negation"), key=lambda n: (-len(n), n)))
 
 
 def _correction(doc: Any, k: int, event: int) -> bool:
@@ -65,7 +72,7 @@ class Readings:
         doc = self.doc
         verb = doc[ev_m.start]
         negation = trigger_keys(self.lex.triggers, "negation")
-        longest_first = sorted(negation, key=lambda n: (-len(n), n))  # "hold off on" before "hold off", every run
+        longest_first = _longest_first(self.lex.triggers)  # "hold off on" before "hold off", every run
         lowers = [t.lower_ for t in doc]
         heads = {verb.i, verb.head.i} if verb.dep_ in ("xcomp", "conj") else {verb.i}
         for k in range(c.start, c.end):
@@ -131,6 +138,27 @@ class Readings:
                     return speed
         return None
 
+    def _another_action(self, sdc: SDC, c: Clause, ev_m: Mention, kind: str | None) -> tuple[SDC, Any] | None:
+        """The action a clause means though its verb names another, if one.
+
+        The state a push leaves ("push the drawer shut"), the motion "give" takes ("give the bottle a
+        spin"), a lift of nothing named ("lift up 10 cm").
+        """
+        lex, st = self.lex, self.state
+        ending = self._ending_state(c, ev_m) if sdc.event in ("Push", "Move") and sdc.object else None
+        if ending is not None:
+            st.note(ev_m.text, "event", f"{ending}: '{ev_m.text}' the {sdc.object} until it is {ending.lower()}")
+            entry = lex.entry("events", ending)
+            return replace(sdc, event=ending, level=entry.get("level"), place=None, relation=None, path=None), entry
+        if sdc.event == "Give" and sdc.object:
+            return self._action_given(sdc, c, ev_m, kind)
+        lifted = sdc.event == "Grab" and sdc.object is None and sdc.relation is None
+        if lifted and (sdc.path is not None or sdc.place in lex.category("directions")):
+            st.note(ev_m.text, "event", f"Move: '{ev_m.text}' with nothing named but a way or an amount moves the hand")
+            raised = replace(sdc, event="Move", level="operational", place=sdc.place or "Up")
+            return raised, lex.entry("events", "Move")
+        return None
+
     def _ending_state(self, c: Clause, ev_m: Mention) -> str | None:
         """Open or Close, when the clause ends with the state a push or pull leaves the thing in ("... shut")."""
         last = max((k for k in range(c.start, c.end) if not self.doc[k].is_punct), default=None)
@@ -173,14 +201,9 @@ class Readings:
         kind = self._kind(sdc.object) if sdc.object else None
         thing = kind in ("scene", "container", "any")
         lemma = doc[ev_m.start].lemma_.lower()
-        ending = self._ending_state(c, ev_m) if sdc.event in ("Push", "Move") and sdc.object else None
-        if ending is not None:  # "push the drawer shut", "pull the drawer open": the state it ends in
-            st.note(ev_m.text, "event", f"{ending}: '{ev_m.text}' the {sdc.object} until it is {ending.lower()}")
-            entry = lex.entry("events", ending)
-            return replace(sdc, event=ending, level=entry.get("level"), place=None, relation=None, path=None), entry
-        given = self._action_given(sdc, c, ev_m, kind) if sdc.event == "Give" and sdc.object else None
-        if given is not None:  # "give the bottle a spin", "give the box a push"
-            return given
+        other = self._another_action(sdc, c, ev_m, kind)
+        if other is not None:
+            return other
         here = "here" in words and lemma in ("bring", "fetch", "get", "pass", "hand", "give", "carry")
         to_me = (bool(words & {"me", "us"}) or here) and sdc.event in ("Grab", "Place", "Give", "Move")
         if to_me and thing and (sdc.place is None or sdc.relation in ("To", None)):
@@ -205,11 +228,6 @@ class Readings:
                 place_known=True,
             )
             return sdc, lex.entry("events", "Reach")
-        lifted = sdc.event == "Grab" and sdc.object is None and sdc.relation is None
-        if lifted and (sdc.path is not None or sdc.place in lex.category("directions")):
-            st.note(ev_m.text, "event", f"Move: '{ev_m.text}' with nothing named but a way or an amount moves the hand")
-            raised = replace(sdc, event="Move", level="operational", place=sdc.place or "Up")  # "lift up 10 cm"
-            return raised, lex.entry("events", "Move")
         if sdc.event == "Grab" and sdc.relation in ("In", "On", "To", "At") and doc[ev_m.start].lemma_ == "take":
             st.note(ev_m.text, "event", "Place: 'take' with a destination carries the object there")
             return replace(sdc, event="Place", level="task"), lex.entry("events", "Place")
