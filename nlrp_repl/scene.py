@@ -2,17 +2,18 @@
 
 from __future__ import annotations
 
-import math
 import re
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Annotated, Any, Literal
+
+from pydantic import Field, ValidationError
 
 from nlrp_repl.errors import SceneError, listing
 from nlrp_repl.paths import SCENES_DIR
+from nlrp_repl.tomlfiles import Loc, Shown, Strict, at, dotted, located
 
-SHAPES = ("box", "cylinder", "mesh")
 MAX_OPENING_M = 0.08
 
 
@@ -111,108 +112,197 @@ def descriptions(directory: Path = SCENES_DIR) -> dict[str, str]:
     return out
 
 
-class _Checker:
-    """Collects every problem of one scene file, each with the key where it is."""
-
-    def __init__(self, path: Path) -> None:
-        self.path = path
-        self.problems: list[str] = []
-
-    def fail(self, where: str, message: str) -> None:
-        self.problems.append(f"{self.path.name}: {where}: {message}")
-
-    def keys(self, where: str, table: dict[str, Any], allowed: tuple[str, ...], required: tuple[str, ...] = ()) -> None:
-        for k in table:
-            if k not in allowed:
-                self.fail(f"{where}.{k}" if where else k, f"unknown key; valid: {', '.join(allowed)}")
-        for k in required:
-            if k not in table:
-                self.fail(where or "(top)", f"missing '{k}'")
-
-    def vector(self, where: str, value: Any, n: int, positive: bool = False) -> tuple[float, ...]:
-        ok = isinstance(value, list) and len(value) == n and all(_finite(v) for v in value)
-        if ok and positive and any(v <= 0 for v in value):
-            ok = False
-        if not ok:
-            self.fail(where, f"must be {n} {'positive ' if positive else ''}finite numbers, not {value!r}")
-            return tuple([0.1] * n)
-        return tuple(float(v) for v in value)
-
-    def number(self, where: str, value: Any, positive: bool = True) -> float:
-        if not _finite(value) or (positive and value <= 0):
-            self.fail(where, f"must be a {'positive ' if positive else ''}finite number, not {value!r}")
-            return 0.1
-        return float(value)
+Finite = Annotated[float, Field(allow_inf_nan=False)]
+Positive = Annotated[float, Field(gt=0, allow_inf_nan=False, description="a positive finite number")]
+Share = Annotated[float, Field(ge=0, le=1)]
 
 
-OBJECT_KEYS = (
-    "key",
-    "of",
-    "shape",
-    "mass",
-    "colour",
-    "position",
-    "yaw_deg",
-    "size",
-    "radius",
-    "height",
-    "urdf",
-    "scale",
-    "fixed",
-    "friction",
-)
-CAMERA_KEYS = ("link", "offset", "eye", "target", "up", "fov_deg", "width", "height", "near", "far", "tilt_deg")
-ROBOT_KEYS = ("urdf", "tcp_link", "hand_link", "finger_joints", "finger_links")
+XY = Annotated[list[Finite], Field(min_length=2, max_length=2, description="two finite numbers [x, y] in metres")]
+XYZ = Annotated[list[Finite], Field(min_length=3, max_length=3, description="three finite numbers [x, y, z]")]
+Size = Annotated[
+    list[Positive], Field(min_length=3, max_length=3, description="three positive numbers [x, y, z] in metres")
+]
+Colour = Annotated[
+    list[Share], Field(min_length=4, max_length=4, description="four numbers from 0 to 1: [red, green, blue, alpha]")
+]
 
 
-def _object(ck: _Checker, i: int, body: dict[str, Any]) -> SceneObject | None:
-    where = f"objects[{i}]" + (f" ({body.get('key')})" if isinstance(body.get("key"), str) else "")
-    ck.keys(where, body, OBJECT_KEYS, ("key", "shape", "position"))
-    shape = body.get("shape")
-    if shape not in SHAPES:
-        ck.fail(f"{where}.shape", f"is {shape!r}; valid: {', '.join(SHAPES)}")
-        return None
-    size = radius = height = None
-    urdf: Path | None = None
-    graspable = not body.get("fixed", False)  # a fixed thing (a plate, a bowl) is put things on, never grasped
-    if shape == "box":
-        size = ck.vector(f"{where}.size", body.get("size"), 3, positive=True)
-        if graspable and min(size[0], size[1]) > MAX_OPENING_M:
-            ck.fail(
-                f"{where}.size", f"{size[0]:.3f} × {size[1]:.3f} m is wider than the 0.08 m gripper opening both ways"
+class ObjectTable(Strict):
+    """[[objects]]: one object on the table."""
+
+    key: str = Field(pattern=r"^[A-Za-z][A-Za-z0-9_]*$", description="a name of letters and digits, e.g. RedCup")
+    of: str | None = None
+    shape: Literal["box", "cylinder", "mesh"]
+    mass: Positive = 0.1
+    colour: Colour = Field(default_factory=lambda: [0.6, 0.6, 0.6, 1.0])
+    position: XY
+    yaw_deg: Finite = 0.0
+    size: Size | None = None
+    radius: Positive | None = None
+    height: Positive | None = None
+    urdf: str | None = None
+    scale: Positive = 1.0
+    fixed: bool = False
+    friction: Positive = 1.0
+
+
+class CameraTable(Strict):
+    """[cameras.NAME]: fixed in the world (eye, target, up) or on a robot link (link, offset, tilt_deg)."""
+
+    link: str | None = None
+    offset: XYZ = Field(default_factory=lambda: [0.0, 0.0, 0.0])
+    eye: XYZ | None = None
+    target: XYZ | None = None
+    up: XYZ = Field(default_factory=lambda: [0.0, 0.0, 1.0])
+    tilt_deg: XYZ = Field(default_factory=lambda: [0.0, 0.0, 0.0])
+    fov_deg: Annotated[float, Field(gt=0, lt=180, description="degrees, more than 0 and less than 180")] = 60.0
+    width: Annotated[int, Field(gt=0, le=4096, description="pixels, 1 to 4096")] = 320
+    height: Annotated[int, Field(gt=0, le=4096, description="pixels, 1 to 4096")] = 240
+    near: Positive = 0.02
+    far: Positive = 3.0
+
+
+class RobotTable(Strict):
+    """[robot]: the arm's URDF and the names of its parts."""
+
+    urdf: str
+    tcp_link: str
+    hand_link: str
+    finger_joints: list[str]
+    finger_links: list[str]
+
+
+class TableTable(Strict):
+    """[table]: the table's box."""
+
+    size: Size
+    center: XY = Field(default_factory=lambda: [0.4, 0.0])
+    colour: Colour = Field(default_factory=lambda: [0.78, 0.64, 0.47, 1.0])
+
+
+class SceneFile(Strict):
+    """A scene file."""
+
+    name: str | None = None
+    description: str = ""
+    table: TableTable
+    robot: RobotTable
+    poses: dict[str, dict[str, Finite]] = Field(
+        default_factory=dict, description="a finite number of degrees for each joint (panda_joint1 = 0.0)"
+    )
+    objects: list[ObjectTable]
+    cameras: dict[str, CameraTable] = Field(default_factory=dict)
+    light_direction: XYZ | None = None
+
+
+def _where(data: dict[str, Any]) -> Shown:
+    """How this scene names a place: an object by its index and key, "objects[0] (Bottle).shape"."""
+
+    def shown(loc: Loc) -> str:
+        if len(loc) < 2 or loc[0] != "objects" or not loc[1].isdigit():
+            return dotted(loc)
+        bodies = data.get("objects")
+        body = bodies[int(loc[1])] if isinstance(bodies, list) and int(loc[1]) < len(bodies) else {}
+        key = body.get("key") if isinstance(body, dict) else None
+        return (
+            f"objects[{loc[1]}]"
+            + (f" ({key})" if isinstance(key, str) else "")
+            + "".join(f"[{k}]" if k.isdigit() else f".{k}" for k in loc[2:])
+        )
+
+    return shown
+
+
+def _object_problems(directory: Path, i: int, body: ObjectTable) -> list[tuple[Loc, str]]:
+    """What the model cannot say of one object: the fields its shape needs, a width the hand can grasp, its URDF."""
+    here: Loc = ("objects", str(i))
+    graspable = not body.fixed  # a fixed thing (a plate, a bowl) is put things on, never grasped
+    needs = {"box": ("size",), "cylinder": ("radius", "height"), "mesh": ("urdf",)}[body.shape]
+    problems: list[tuple[Loc, str]] = []
+    for field in ("size", "radius", "height", "urdf"):
+        given = getattr(body, field) is not None
+        if field in needs and not given:
+            what = "a URDF file name (beside the scene, or from pybullet_data)" if field == "urdf" else f"'{field}'"
+            problems.append(((*here, field), f"a {body.shape} object needs {what}"))
+        elif given and field not in needs:
+            problems.append(((*here, field), f"is not for a {body.shape}; a {body.shape} takes {listing(needs)}"))
+    if body.size and graspable and min(body.size[0], body.size[1]) > MAX_OPENING_M:
+        problems.append(
+            (
+                (*here, "size"),
+                f"{body.size[0]:.3f} × {body.size[1]:.3f} m is wider than the 0.08 m gripper opening both ways",
             )
-    elif shape == "cylinder":
-        radius = ck.number(f"{where}.radius", body.get("radius"))
-        height = ck.number(f"{where}.height", body.get("height"))
-        if graspable and 2 * radius > MAX_OPENING_M:
-            ck.fail(f"{where}.radius", f"a {2 * radius:.3f} m diameter is wider than the 0.08 m gripper opening")
-    elif not isinstance(body.get("urdf"), str):
-        ck.fail(f"{where}.urdf", "a mesh object needs a URDF file name (beside the scene, or from pybullet_data)")
-    else:
-        urdf = model_file(ck.path.parent, body["urdf"])
-        if urdf is None:
-            ck.fail(
-                f"{where}.urdf",
-                f"no file {body['urdf']!r} beside the scene ({ck.path.parent}) or in pybullet_data;"
-                f" the scene's own models: {listing(shipped_models(ck.path.parent)) or 'none'}",
+        )
+    if body.shape == "cylinder" and body.radius and graspable and 2 * body.radius > MAX_OPENING_M:
+        problems.append(
+            ((*here, "radius"), f"a {2 * body.radius:.3f} m diameter is wider than the 0.08 m gripper opening")
+        )
+    if body.urdf is not None and model_file(directory, body.urdf) is None:
+        problems.append(
+            (
+                (*here, "urdf"),
+                f"no file {body.urdf!r} beside the scene ({directory}) or in pybullet_data;"
+                f" the scene's own models: {listing(shipped_models(directory)) or 'none'}",
             )
-    colour = ck.vector(f"{where}.colour", body.get("colour", [0.6, 0.6, 0.6, 1.0]), 4)
-    position = ck.vector(f"{where}.position", body.get("position"), 2)
+        )
+    return problems
+
+
+def _problems(directory: Path, table: SceneFile) -> list[tuple[Loc, str]]:
+    """What the model cannot say of a scene: its objects' needs, each key once, each camera fixed or on a link."""
+    problems: list[tuple[Loc, str]] = []
+    seen: set[str] = set()
+    for i, body in enumerate(table.objects):
+        problems.extend(_object_problems(directory, i, body))
+        if body.key in seen:
+            problems.append((("objects", str(i), "key"), f"'{body.key}' appears twice"))
+        seen.add(body.key)
+    for name, camera in table.cameras.items():
+        if (camera.link is None) == (camera.eye is None):
+            problems.append(
+                (("cameras", name), "give either 'link' (a camera on the robot) or 'eye' and 'target' (fixed)")
+            )
+    return problems
+
+
+def _scene_object(directory: Path, body: ObjectTable) -> SceneObject:
+    c, (x, y) = body.colour, body.position
+    urdf = model_file(directory, body.urdf) if body.urdf else None
     return SceneObject(
-        key=str(body.get("key")),
-        shape=shape,
-        mass_kg=ck.number(f"{where}.mass", body.get("mass", 0.1)),
-        colour=(colour[0], colour[1], colour[2], colour[3]),
-        position_xy=(position[0], position[1]),
-        yaw_deg=ck.number(f"{where}.yaw_deg", body.get("yaw_deg", 0.0), positive=False),
-        size=(size[0], size[1], size[2]) if size else None,
-        radius_m=radius,
-        height_m=height,
-        urdf=str(urdf or body.get("urdf")) if shape == "mesh" else None,
-        scale=ck.number(f"{where}.scale", body.get("scale", 1.0)),
-        fixed=bool(body.get("fixed", False)),
-        of=str(body.get("of") or body.get("key")),
-        friction=ck.number(f"{where}.friction", body.get("friction", 1.0)),
+        key=body.key,
+        shape=body.shape,
+        mass_kg=body.mass,
+        colour=(c[0], c[1], c[2], c[3]),
+        position_xy=(x, y),
+        yaw_deg=body.yaw_deg,
+        size=(body.size[0], body.size[1], body.size[2]) if body.size else None,
+        radius_m=body.radius,
+        height_m=body.height,
+        urdf=str(urdf) if urdf else None,
+        scale=body.scale,
+        fixed=body.fixed,
+        of=body.of or body.key,
+        friction=body.friction,
+    )
+
+
+def _camera(name: str, body: CameraTable) -> Camera:
+    def xyz(v: list[float]) -> tuple[float, float, float]:
+        return (v[0], v[1], v[2])
+
+    return Camera(
+        name=name,
+        width=body.width,
+        height=body.height,
+        fov_deg=body.fov_deg,
+        near_m=body.near,
+        far_m=body.far,
+        link=body.link,
+        offset=xyz(body.offset),
+        eye=xyz(body.eye) if body.eye else None,
+        target=xyz(body.target or [0.0, 0.0, 0.0]) if body.eye else None,
+        up=xyz(body.up),
+        tilt_deg=xyz(body.tilt_deg),
     )
 
 
@@ -237,43 +327,7 @@ def shipped_models(directory: Path) -> list[str]:
     return sorted(str(p.relative_to(directory)) for p in (directory / "models").glob("*.urdf"))
 
 
-def _camera(ck: _Checker, name: str, body: dict[str, Any]) -> Camera:
-    where = f"cameras.{name}"
-    ck.keys(where, body, CAMERA_KEYS)
-    if ("link" in body) == ("eye" in body):
-        ck.fail(where, "give either 'link' (a camera on the robot) or 'eye' and 'target' (fixed)")
-    vec = ck.vector
-    return Camera(
-        name=name,
-        width=int(ck.number(f"{where}.width", body.get("width", 320))),
-        height=int(ck.number(f"{where}.height", body.get("height", 240))),
-        fov_deg=ck.number(f"{where}.fov_deg", body.get("fov_deg", 60.0)),
-        near_m=ck.number(f"{where}.near", body.get("near", 0.02)),
-        far_m=ck.number(f"{where}.far", body.get("far", 3.0)),
-        link=body.get("link"),
-        offset=vec(f"{where}.offset", body.get("offset", [0, 0, 0]), 3),  # type: ignore[arg-type]
-        eye=vec(f"{where}.eye", body["eye"], 3) if "eye" in body else None,  # type: ignore[arg-type]
-        target=vec(f"{where}.target", body.get("target", [0, 0, 0]), 3) if "eye" in body else None,  # type: ignore[arg-type]
-        up=vec(f"{where}.up", body.get("up", [0, 0, 1]), 3),  # type: ignore[arg-type]
-        tilt_deg=vec(f"{where}.tilt_deg", body.get("tilt_deg", [0, 0, 0]), 3),  # type: ignore[arg-type]
-    )
-
-
-def _finite(value: Any) -> bool:
-    return isinstance(value, int | float) and not isinstance(value, bool) and math.isfinite(value)
-
-
 _NAME = re.compile(r"[A-Za-z0-9_-]{1,64}")
-_NON_FINITE = re.compile(r"(?<![\w.\-+])[+-]?(?:nan|inf)(?![\w])")
-
-
-def _non_finite_lines(text: str) -> list[tuple[int, str]]:
-    """(line, token) of each TOML `nan` / `inf` value: a scene's numbers are finite."""
-    found: list[tuple[int, str]] = []
-    for n, line in enumerate(text.splitlines(), 1):
-        bare = re.sub(r'"[^"]*"|\'[^\']*\'', '""', line).split("#", 1)[0]  # not inside strings or comments
-        found.extend((n, m.group(0)) for m in _NON_FINITE.finditer(bare))
-    return found
 
 
 def _read(name_or_path: str | Path, directory: Path) -> tuple[Path, str]:
@@ -296,73 +350,38 @@ def _read(name_or_path: str | Path, directory: Path) -> tuple[Path, str]:
         raise SceneError(f"cannot read the scene file {shown}: {getattr(exc, 'strerror', None) or exc}") from None
 
 
-def _poses(ck: _Checker, poses: Any) -> dict[str, dict[str, float]]:
-    """Named poses: joint names to degrees."""
-    out: dict[str, dict[str, float]] = {}
-    for pose_name, joints in poses.items():
-        if not isinstance(joints, dict):
-            ck.fail(f"poses.{pose_name}", "must map joint names to degrees")
-            continue
-        out[pose_name] = {j: ck.number(f"poses.{pose_name}.{j}", v, positive=False) for j, v in joints.items()}
-    return out
-
-
-def _objects(ck: _Checker, bodies: Any) -> list[SceneObject]:
-    """The scene's objects, each key once."""
-    objects: list[SceneObject] = []
-    seen: set[str] = set()
-    for i, body in enumerate(bodies):
-        if not isinstance(body, dict):
-            ck.fail(f"objects[{i}]", "must be a table")
-            continue
-        obj = _object(ck, i, body)
-        if obj is not None:
-            if obj.key in seen:
-                ck.fail(f"objects[{i}].key", f"'{obj.key}' appears twice")
-            seen.add(obj.key)
-            objects.append(obj)
-    return objects
-
-
 def load_scene(name_or_path: str | Path, directory: Path = SCENES_DIR) -> Scene:
-    """Read and validate a scene by name (in `directory`) or path; SceneError lists every problem."""
+    """Read and validate a scene by name (in `directory`) or path.
+
+    SceneError lists every problem the file's model finds (each with its line), else every problem of what it
+    names (an object's shape without its sizes, a URDF that is not there, a key twice).
+    """
     path, text = _read(name_or_path, directory)
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise SceneError(f"{path}: syntax error: {exc}") from None
-    ck = _Checker(path)
-    for n, token in _non_finite_lines(text):
-        ck.problems.append(f"{path.name}:{n}: '{token}' is not a finite number; every number must be finite")
-    ck.keys(
-        "",
-        data,
-        ("name", "description", "table", "robot", "poses", "objects", "cameras", "light_direction"),
-        ("table", "robot", "objects"),
-    )
-    table = data.get("table", {})
-    ck.keys("table", table, ("size", "center", "colour"), ("size",))
-    robot = data.get("robot", {})
-    ck.keys("robot", robot, ROBOT_KEYS, ROBOT_KEYS)
-    poses = _poses(ck, data.get("poses", {}))
-    objects = _objects(ck, data.get("objects", []))
-    cameras = {n: _camera(ck, n, b) for n, b in data.get("cameras", {}).items() if isinstance(b, dict)}
-    size = ck.vector("table.size", table.get("size"), 3, positive=True)
-    center = ck.vector("table.center", table.get("center", [0.4, 0.0]), 2)
-    colour = ck.vector("table.colour", table.get("colour", [0.78, 0.64, 0.47, 1.0]), 4)
-    light = ck.vector("light_direction", data["light_direction"], 3) if "light_direction" in data else None
-    if ck.problems:
-        raise SceneError(f"scene {path} has problems:\n  " + "\n  ".join(ck.problems))
+    shown = _where(data)
+    try:
+        table = SceneFile.model_validate(data)
+    except ValidationError as exc:
+        problems = located(path, text, SceneFile, exc, shown)
+    else:
+        problems = [at(path, text, loc, shown) + what for loc, what in _problems(path.parent, table)]
+    if problems:
+        raise SceneError(f"scene {path} has problems:\n  " + "\n  ".join(problems))
+    size, center, colour = table.table.size, table.table.center, table.table.colour
+    light = table.light_direction
     return Scene(
-        name=str(data.get("name", path.stem)),
-        description=str(data.get("description", "")),
+        name=table.name or path.stem,
+        description=table.description,
         path=path,
         table_size=(size[0], size[1], size[2]),
         table_center_xy=(center[0], center[1]),
         table_colour=(colour[0], colour[1], colour[2], colour[3]),
-        robot=dict(robot),
-        poses_deg=poses,
-        objects=tuple(objects),
-        cameras=cameras,
+        robot=table.robot.model_dump(),
+        poses_deg={pose: dict(joints) for pose, joints in table.poses.items()},
+        objects=tuple(_scene_object(path.parent, body) for body in table.objects),
+        cameras={name: _camera(name, body) for name, body in table.cameras.items()},
         light_direction=(light[0], light[1], light[2]) if light else None,
     )

@@ -273,8 +273,7 @@ def test_a_scene_file_with_nan_is_rejected_with_file_and_line(tmp_path: Path) ->
     (tmp_path / "bad.toml").write_text("\n".join(lines))
     with pytest.raises(SceneError) as err:
         load_scene(tmp_path / "bad.toml")
-    assert f"bad.toml:{n + 1}: 'nan' is not a finite number" in str(err.value)
-    assert "poses.home.panda_joint4: must be a finite number, not nan" in str(err.value)
+    assert f"bad.toml:{n + 1}: poses.home.panda_joint4: is nan; must be a finite number of degrees" in str(err.value)
 
 
 def test_a_mesh_object_without_a_urdf_is_named_not_a_crash(tmp_path: Path) -> None:

@@ -305,8 +305,10 @@ def test_scene_errors_name_file_key_and_choices(tmp_path: Path) -> None:
     with pytest.raises(SceneError) as err:
         load_scene(bad)
     message = str(err.value)
-    assert "bad.toml: objects[0] (Bottle).shape: is 'blob'; valid: box, cylinder, mesh" in message
-    assert "objects[0] (Bottle).color: unknown key" in message and "colour" in message
+    lines = text.splitlines()
+    shape, colour = lines.index('shape = "cylinder"') + 1, lines.index('shape = "cylinder"') + 2
+    assert f"bad.toml:{shape}: objects[0] (Bottle).shape: is 'blob'; valid: box, cylinder, mesh" in message
+    assert f"bad.toml:{colour}: objects[0] (Bottle).color: unknown key; valid: colour, fixed," in message
     with pytest.raises(SceneError, match="available: blocks, clutter, heavy, kitchen, tabletop, two_cups"):
         load_scene("attic")
     wide = tmp_path / "wide.toml"

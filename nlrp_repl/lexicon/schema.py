@@ -1,25 +1,25 @@
 """The base lexicon's files (lexicon/*.toml), declared as pydantic models: every problem is reported with where it is.
 
-One model per file (and per kind of entry); unknown keys are refused (`extra="forbid"`) and nothing is
-coerced (`strict=True`: "yes" is no boolean, true is no number).  Each problem is one line
-"FILE:LINE: KEY.FIELD: what is wrong; what is valid".  What the models cannot say alone — an event's
-default object must be a known object, a word it implies a known direction — is checked after them.
+One model per file (and per kind of entry), on `tomlfiles.Strict`: unknown keys are refused and nothing is
+coerced.  Each problem is one line "FILE:LINE: KEY.FIELD: what is wrong; what is valid" (`tomlfiles.located`).
+What the models cannot say alone — an event's default object must be a known object, a word it implies a known
+direction — is checked after them.
 """
 
 from __future__ import annotations
 
 import re
 import tomllib
-from collections.abc import Iterable
 from pathlib import Path
 from types import MappingProxyType
-from typing import Annotated, Any, Literal, get_args, get_origin
+from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, RootModel, ValidationError
+from pydantic import BaseModel, Field, RootModel, ValidationError
 
 from nlrp_repl.domain import Level
 from nlrp_repl.errors import LexiconError, listing
 from nlrp_repl.lexicon.model import Entry, Triggers
+from nlrp_repl.tomlfiles import Strict, at, located
 
 FILES = ("events.toml", "objects.toml", "places.toml", "units.toml", "attributes.toml", "triggers.toml")
 
@@ -30,18 +30,14 @@ Words = Annotated[
 ]
 
 
-class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", strict=True, frozen=True)
-
-
-class Amount(_Strict):
+class Amount(Strict):
     """An amount with its unit: {value = 10, unit = "cm"}."""
 
     value: float
     unit: str
 
 
-class EventEntry(_Strict):
+class EventEntry(Strict):
     """events.toml: one event (Move, Grab ...)."""
 
     words: Words
@@ -59,7 +55,7 @@ class EventEntry(_Strict):
     """Words that, right after the event word, make another verb of it ("turn on": a switch, no rotation)."""
 
 
-class ObjectEntry(_Strict):
+class ObjectEntry(Strict):
     """objects.toml: one kind of object, or a part of the robot."""
 
     words: Words
@@ -68,7 +64,7 @@ class ObjectEntry(_Strict):
     numbered: bool | None = None
 
 
-class DirectionEntry(_Strict):
+class DirectionEntry(Strict):
     """places.toml [directions.*]: a way to move, as an axis of the robot's base frame."""
 
     words: Words
@@ -76,7 +72,7 @@ class DirectionEntry(_Strict):
     sense: float | None = None
 
 
-class RelationEntry(_Strict):
+class RelationEntry(Strict):
     """places.toml [relations.*]: how a place relates to an object (In, On, NextTo ...)."""
 
     words: Words
@@ -86,7 +82,7 @@ class RelationEntry(_Strict):
 Fraction = Annotated[float, Field(ge=-1, le=1)]
 
 
-class RegionEntry(_Strict):
+class RegionEntry(Strict):
     """places.toml [regions.*]: a part of the table as a place."""
 
     words: Words
@@ -95,7 +91,7 @@ class RegionEntry(_Strict):
     )
 
 
-class UnitEntry(_Strict):
+class UnitEntry(Strict):
     """units.toml [units.*]: a unit and how many SI units (m or deg) one of it is."""
 
     words: Words
@@ -106,7 +102,7 @@ class UnitEntry(_Strict):
 Share = Annotated[float, Field(ge=0, le=1)]
 
 
-class AttributeEntry(_Strict):
+class AttributeEntry(Strict):
     """attributes.toml: a word that tells objects of one kind apart (a colour, a size, "other")."""
 
     words: Words
@@ -117,30 +113,30 @@ class AttributeEntry(_Strict):
     order: Literal["max", "min"] | None = None
 
 
-class PlacesFile(_Strict):
+class PlacesFile(Strict):
     """places.toml."""
 
-    directions: dict[str, DirectionEntry] = {}
-    relations: dict[str, RelationEntry] = {}
-    regions: dict[str, RegionEntry] = {}
+    directions: dict[str, DirectionEntry] = Field(default_factory=dict)
+    relations: dict[str, RelationEntry] = Field(default_factory=dict)
+    regions: dict[str, RegionEntry] = Field(default_factory=dict)
 
 
-class Vague(_Strict):
+class Vague(Strict):
     """units.toml [vague]: the amount meant by "a bit", per quantity."""
 
-    words: list[str] = []
+    words: list[str] = Field(default_factory=list)
     length: Amount
     angle: Amount
 
 
-class UnitsFile(_Strict):
+class UnitsFile(Strict):
     """units.toml."""
 
-    units: dict[str, UnitEntry] = {}
+    units: dict[str, UnitEntry] = Field(default_factory=dict)
     vague: Vague
 
 
-class TriggersFile(_Strict):
+class TriggersFile(Strict):
     """triggers.toml: the trigger phrases (see `model.Triggers`)."""
 
     learn: Words
@@ -205,18 +201,18 @@ def load_base(directory: Path) -> tuple[dict[str, dict[str, Entry]], Triggers, d
         try:
             _MODELS[name].model_validate(files[name])
         except ValidationError as exc:
-            problems.extend(_located(directory / name, texts[name], _MODELS[name], exc))
+            problems.extend(located(directory / name, texts[name], _MODELS[name], exc))
     entries = {
         category: _entries(category, files[name] if table is None else files[name].get(table, {}))
         for category, name, table in _SECTIONS
     }
     events = directory / "events.toml"
-    problems.extend(_at(events, texts["events.toml"], loc) + what for loc, what in _cross_checks(entries))
+    problems.extend(at(events, texts["events.toml"], loc) + what for loc, what in _cross_checks(entries))
     units = {w for e in entries["units"].values() for w in (e.key, *e.words)}
     for q, amount in files["units.toml"].get("vague", {}).items() if not problems else ():
         if q in ("length", "angle") and amount["unit"] not in units:
             why = f"'{amount['unit']}' is not a unit; valid: {listing(entries['units'])}"
-            problems.append(_at(directory / "units.toml", texts["units.toml"], ("vague", q)) + why)
+            problems.append(at(directory / "units.toml", texts["units.toml"], ("vague", q)) + why)
     if problems:
         raise LexiconError("the base lexicon has problems:\n  " + "\n  ".join(problems))
     triggers = files["triggers.toml"]
@@ -259,121 +255,3 @@ def _cross_checks(entries: dict[str, dict[str, Entry]]) -> list[tuple[tuple[str,
                 why = f"'{place}' is not a direction; valid: {listing(entries['directions'])}"
                 problems.append(((key, "implies", word), why))
     return problems
-
-
-# -- located messages ---------------------------------------------------------------------------
-
-
-def _located(path: Path, text: str, model: type[BaseModel], exc: ValidationError) -> list[str]:
-    """One line per problem: file and line, the dotted key, what is wrong and what is valid."""
-    out = []
-    for error in exc.errors(include_url=False):
-        loc = tuple(str(part) for part in error["loc"] if part not in ("root", "[key]"))
-        where = loc[:-1] if error["type"] == "missing" else loc  # a missing key is missing from its table
-        out.append(_at(path, text, where) + _what(error, model, loc))
-    return list(dict.fromkeys(out))
-
-
-def _at(path: Path, text: str, loc: tuple[str, ...]) -> str:
-    """Where a problem is: "FILE:LINE: KEY.FIELD: " (the line when it can be told)."""
-    line = _line_of(text, loc)
-    return f"{path}{f':{line}' if line else ''}: {'.'.join(loc) + ': ' if loc else ''}"
-
-
-_MUST = {
-    "float_type": "a number",
-    "int_type": "a whole number",
-    "bool_type": "true or false",
-    "string_type": "a string",
-    "list_type": "a list",
-    "dict_type": "a table",
-    "model_type": "a table",
-}
-
-
-def _what(error: Any, model: type[BaseModel], loc: tuple[str, ...]) -> str:
-    """What is wrong at `loc`, in the lexicon's words, with what would be valid."""
-    kind, value = error["type"], error.get("input")
-    if kind == "missing":
-        return f"missing '{loc[-1]}'"
-    if kind == "extra_forbidden":
-        valid = _fields(_annotation_at(model, loc[:-1]))
-        return "unknown key" + (f"; valid: {listing(valid)}" if valid else "")
-    if kind == "literal_error":
-        expected = str(error.get("ctx", {}).get("expected", "")).replace("'", "").replace(" or ", ", ")
-        return f"is '{value}'; valid: {expected}"
-    hint = next((h for n in range(len(loc), 0, -1) if (h := _description(model, loc[:n]))), None) or _MUST.get(kind)
-    shown = "a table" if isinstance(value, dict) else str(value).lower() if isinstance(value, bool) else repr(value)
-    return f"is {shown}; must be {hint}" if hint else f"is {shown}; {error['msg'][0].lower()}{error['msg'][1:]}"
-
-
-def _annotation_at(model: Any, loc: Iterable[str]) -> Any:
-    """The declared type at a path into a model (through nested models, dict values and list items)."""
-    current: Any = model
-    for part in loc:
-        current = _unwrap(current)
-        if isinstance(current, type) and issubclass(current, RootModel):
-            current = _unwrap(current.model_fields["root"].annotation)
-        if isinstance(current, type) and issubclass(current, BaseModel):
-            field = current.model_fields.get(part)
-            if field is None:
-                return None
-            current = field.annotation
-        elif get_origin(current) is dict:
-            current = get_args(current)[1]
-        elif get_origin(current) is list:
-            current = get_args(current)[0]
-        else:
-            return None
-    return _unwrap(current)
-
-
-def _unwrap(annotation: Any) -> Any:
-    """`X | None` and `Annotated[X, ...]` as X."""
-    while True:
-        if get_origin(annotation) is Annotated:
-            annotation = get_args(annotation)[0]
-            continue
-        args = [a for a in get_args(annotation) if a is not type(None)]
-        if len(args) == 1 and type(None) in get_args(annotation):
-            annotation = args[0]
-            continue
-        return annotation
-
-
-def _fields(annotation: Any) -> list[str]:
-    """The keys a table of this type may have (none for a free-form table)."""
-    if isinstance(annotation, type) and issubclass(annotation, BaseModel) and not issubclass(annotation, RootModel):
-        return list(annotation.model_fields)
-    return []
-
-
-def _description(model: type[BaseModel], loc: tuple[str, ...]) -> str | None:
-    """What is valid for the field at `loc`, as its `description` says (None: it says nothing)."""
-    parent = _annotation_at(model, loc[:-1])
-    if isinstance(parent, type) and issubclass(parent, BaseModel) and loc[-1] in parent.model_fields:
-        return parent.model_fields[loc[-1]].description
-    return None
-
-
-def _line_of(text: str, loc: tuple[str, ...]) -> int | None:
-    """The line of a TOML file where the table or key at `loc` is written (None if it cannot be told)."""
-    lines = text.splitlines()
-    for split in range(len(loc), 0, -1):  # the longest table header that `loc` starts with, then a key in it
-        header = ".".join(loc[:split])
-        for n, line in enumerate(lines):
-            if line.strip() == f"[{header}]" or (split == len(loc) and line.strip().startswith(f"[{header}.")):
-                if split == len(loc):
-                    return n + 1
-                key = loc[split]
-                for m in range(n + 1, len(lines)):
-                    stripped = lines[m].strip()
-                    if stripped.startswith("["):
-                        break
-                    if re.match(rf'"?{re.escape(key)}"?\s*=', stripped):
-                        return m + 1
-                return n + 1
-    for n, line in enumerate(lines):  # a key at the top of the file (triggers.toml)
-        if loc and re.match(rf"{re.escape(loc[0])}\s*=", line.strip()):
-            return n + 1
-    return None
