@@ -31,6 +31,8 @@ BLIND11 = DEVSET.with_name("blind11-commands.jsonl")
 BLIND12 = DEVSET.with_name("blind12-commands.jsonl")
 BLIND13 = DEVSET.with_name("blind13-commands.jsonl")
 BLIND14 = DEVSET.with_name("blind14-commands.jsonl")
+BLIND15 = DEVSET.with_name("blind15-commands.jsonl")
+BLIND16 = DEVSET.with_name("blind16-commands.jsonl")
 """Written blind (by someone who had not read the parser or the lexicon), then used for development too."""
 FIELDS = ("event", "object", "place", "relation", "path")
 SI = {
@@ -40,6 +42,7 @@ SI = {
     "inch": ("m", 0.0254),
     "deg": ("deg", 1.0),
     "rad": ("deg", 57.29577951308232),
+    "turn": ("deg", 360.0),
 }
 
 
@@ -123,10 +126,19 @@ def keyword_matcher(lexicon: Lexicon, text: str) -> ParseResult:
     return ParseResult(text, "not_understood")
 
 
-def _same(name: str, want: Any, have: Any, level: str | None = None) -> bool:
-    if name == "object" and isinstance(want, str) and isinstance(have, str):
-        return want == have or (want == "Joint" and (have.startswith("Joint") or level == "joint"))
-    return bool(want == have)  # a label's "joint" is any joint: "the elbow" named as joint 4 is right
+def _same(name: str, want: dict[str, Any], have: dict[str, Any]) -> bool:
+    """Whether a field is right; where the labels cannot say what the SDC says, what they can say is compared.
+
+    A label's "joint" is any joint ("the elbow" named as joint 4); its "gripper" turned is the wrist turned
+    (joint 7 turns the hand); a turn's sense ("clockwise", stored as the place Right) has no label.
+    """
+    w, h = want[name], have[name]
+    if name == "object" and isinstance(w, str) and isinstance(h, str):
+        turned = w == "Gripper" and h == "Wrist" and have["event"] in ("Rotate", "Move")
+        return w == h or turned or (w == "Joint" and (h.startswith("Joint") or have["level"] == "joint"))
+    if name == "place" and w is None and have["event"] == "Rotate" and h in ("Left", "Right"):
+        return True
+    return bool(w == h)
 
 
 @dataclass
@@ -170,7 +182,7 @@ def score(lexicon: Lexicon, parse: Any, lines: list[dict[str, Any]]) -> Score:
             wrong = []
             for name in FIELDS:
                 right = h is not None and (
-                    _same(name, w[name], h[name], h["level"])
+                    _same(name, w, h)
                     or (name == "event" and h["level"] == "joint" and {w[name], h[name]} <= {"Move", "Rotate"})
                 )
                 out.hits[name] += right

@@ -84,6 +84,8 @@ def run() -> list[tuple[str, str]]:
         ("twelfth blind set", devset.BLIND12),
         ("thirteenth blind set", devset.BLIND13),
         ("fourteenth blind set", devset.BLIND14),
+        ("fifteenth blind set", devset.BLIND15),
+        ("sixteenth blind set", devset.BLIND16),
     )
     for name, path in sets:
         lines = devset.load(path)

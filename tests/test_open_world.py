@@ -107,6 +107,18 @@ def test_the_development_sets_are_understood(parser, base_lexicon, path: Path) -
     assert result.others_not_acted / result.others >= 0.8, result.misses
 
 
+BLIND_SETS = sorted(DEVSET.parent.glob("blind*-commands.jsonl"), key=lambda p: int(p.name[5:].split("-")[0] or 1))
+
+
+@pytest.mark.parametrize("path", BLIND_SETS, ids=[p.name.split("-")[0] for p in BLIND_SETS])
+def test_the_blind_sets_are_understood_and_their_non_commands_never_move(parser, base_lexicon, path: Path) -> None:
+    """Each set written blind keeps what its fixes reached: the event, and no move for what asks none."""
+    result = score(base_lexicon, lambda t: parser.parse(t).result, load(path))
+    assert result.rate("event") >= 0.9, result.misses
+    assert result.others_not_acted / result.others >= 0.9, result.misses
+    assert result.commands_acted / result.commands >= 0.9, result.misses
+
+
 def test_between_two_objects_is_read_with_both(parser) -> None:
     c = parser.parse("put the cup between the plate and the bowl").result.clauses[0]
     assert (c.event, c.object, c.relation, c.place, c.place_other) == ("Place", "Cup", "Between", "Plate", "Bowl")

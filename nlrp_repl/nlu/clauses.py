@@ -157,6 +157,20 @@ def _mistagged_verb(doc: Any, tok: Any) -> bool:
     )
 
 
+def _telegraphic(doc: Any, c: Clause, m: Mention) -> bool:
+    """An action word parsed as a noun, right after a thing or a full stop, before where or what it acts on.
+
+    "pick red block place in blue bowl", "pick bottle. place on tray.": a second step, its object left out.
+    So is one parsed as describing a thing said without a determiner ("take red block put in box"; not
+    "the block placed in the bowl").
+    """
+    tok, after = doc[m.start], doc[m.end] if m.end < len(doc) else None
+    thing_before = any(x.end == m.start and x.has("objects") for x in c.mentions) or doc[m.start - 1].is_punct
+    if tok.pos_ == "VERB" and tok.dep_ == "acl":
+        return thing_before and not any(ch.dep_ in ("det", "poss") for ch in tok.head.children)
+    return tok.pos_ == "NOUN" and thing_before and after is not None and after.pos_ in ("ADP", "PRON")
+
+
 def _resulting_state(doc: Any, c: Clause, m: Mention) -> bool:
     """Whether an action word ending the clause, with nothing of its own, is the state the thing is left in.
 
@@ -178,7 +192,7 @@ def _split_at_second_verb(doc: Any, c: Clause) -> list[Clause]:
         tok = doc[m.start]
         between = c.mentions[first + 1 : k]
         if (
-            ((tok.pos_ == "VERB" and tok.dep_ in CLAUSE_HEADS) or _mistagged_verb(doc, tok))
+            ((tok.pos_ == "VERB" and tok.dep_ in CLAUSE_HEADS) or _mistagged_verb(doc, tok) or _telegraphic(doc, c, m))
             and m.start > 0
             and doc[m.start - 1].lower_ != "to"
             and any(x.has("objects") or x.has("directions") or x.has("number") for x in between)

@@ -12,6 +12,7 @@ from nlrp_repl.domain import Question
 from nlrp_repl.lexicon.model import ROBOT_KINDS, Lexicon
 from nlrp_repl.nlu.mentions import kind_of, trigger_keys
 from nlrp_repl.nlu.tagging import tag
+from nlrp_repl.nlu.wordnet import measure
 
 WH_WORDS = {"what", "where", "which", "who", "whom", "whose", "why", "how", "when", "what's", "where's", "whats"}
 AUX_OPENERS = {
@@ -199,8 +200,16 @@ _SOFTENERS = ("you", "just", "we", "please")
 
 
 def _generic(doc: Any) -> bool:
-    """Whether what is asked about is a kind of thing in general ("glass objects", "things"), not one thing."""
+    """Whether what is asked about is a kind of thing in general ("glass objects", "things"), not one thing.
+
+    So is "something" ("can you pick up something as small as a grain of rice?") and a weight ("5 kg").
+    """
     for tok in doc:
+        if tok.dep_ in ("dobj", "pobj") and tok.lower_ in ("something", "anything", "things", "stuff"):
+            return True
+        counted = tok.dep_ in ("dobj", "pobj") and any(ch.dep_ == "nummod" for ch in tok.children)
+        if counted and measure(tok.lower_):
+            return True
         if tok.pos_ == "NOUN" and tok.dep_ in ("dobj", "pobj") and tok.tag_ == "NNS":
             return not any(ch.dep_ in ("det", "poss", "nummod", "predet") for ch in tok.children)
     return False

@@ -29,6 +29,10 @@ _ARROW = re.compile(r"\s*(?:->|=>|→)\s*")
 """An arrow between two things ("cup -> box"): the first goes to the second."""
 _NO_WAIT = re.compile(r"(?<=\w )(?:no,?\s+wait|wait,?\s+no)\b(?=,?\s+\w)", re.IGNORECASE)
 """A spoken correction between words ("in the bowl no wait on the plate"): as "no" (alone it is a stop)."""
+_SPOKEN_STOP = re.compile(
+    r"(?<![Tt]he )(?<![Aa] )(?<![Tt]his )(?<![Tt]hat )(?<=\w )(?:period|full stop)\b(?=\s*$|\s+\w)", re.IGNORECASE
+)
+"""Punctuation said to a phone ("move up two centimeters period then open it"): a full stop, not a word."""
 _DOUBLED = re.compile(r"\b(the|a|an|to|in|on|of)\s+\1\b", re.IGNORECASE)
 _GLUED_UNIT = re.compile(r"(?<=\d)(?=(?:mm|cm|m|deg|rad|in|ft|°)\b)", re.IGNORECASE)
 
@@ -73,7 +77,7 @@ def clean(text: str) -> str:
     text = _AXIS_SIGN.sub(lambda m: f"{'plus' if m.group(1) == '+' else 'minus'} {m.group(2).lower()} ", text)
     text = _AXIS_THEN_SIGN.sub(lambda m: f"{'minus' if m.group(2)[0] in '-mM' else 'plus'} {m.group(1).lower()} ", text)
     text = _DOUBLED.sub(r"\1", _HESITATION_AFTER.sub(r"\1 ", _LEADING_HESITATION.sub("", text)))
-    text = _ABBREVIATED_END.sub(r"\1 .", _ARROW.sub(" to ", _NO_WAIT.sub("no", text)))
+    text = _ABBREVIATED_END.sub(r"\1 .", _ARROW.sub(" to ", _NO_WAIT.sub("no", _SPOKEN_STOP.sub(".", text))))
     return _SPACES.sub(" ", _GLUED_UNIT.sub(" ", _list_markers(text))).strip()
 
 

@@ -14,7 +14,7 @@ from typing import Any
 
 from nlrp_repl.domain import SDC
 from nlrp_repl.errors import listing
-from nlrp_repl.lexicon.model import Lexicon, Triggers
+from nlrp_repl.lexicon.model import ROBOT_KINDS, Lexicon, Triggers
 from nlrp_repl.nlu.clauses import bare_put
 from nlrp_repl.nlu.mentions import Clause, Mention, State, kind_of, numbered, trigger_keys
 
@@ -23,6 +23,8 @@ REGION_OF_SIDE = {"LeftOf": "TableLeft", "RightOf": "TableRight", "InFrontOf": "
 
 
 _CONTENT_POS = {"VERB", "NOUN", "PROPN", "ADJ", "X", "INTJ"}
+_WISHES = ("want", "need", "like")
+"""What the speaker wants: "I want the cup", "we need the scissors", "I'd like the bear in the box"."""
 _NOT_PROHIBITIONS = {"mind", "forget", "hesitate", "worry", "fail"}
 """Verbs whose negation asks for something rather than forbidding it ("don't forget to close the gripper")."""
 
@@ -152,6 +154,11 @@ class Readings:
             return replace(sdc, event=ending, level=entry.get("level"), place=None, relation=None, path=None), entry
         if sdc.event == "Give" and sdc.object:
             return self._action_given(sdc, c, ev_m, kind)
+        robot_part = kind == "robot" and sdc.event in ("Place", "Give", "Grab") and sdc.relation is None
+        if robot_part and (sdc.place in lex.category("directions") or (sdc.path and sdc.path.unit == "m")):
+            st.note(ev_m.text, "event", f"Move: '{ev_m.text}' the {sdc.object} a way moves it there")
+            moved = replace(sdc, event="Move", level="operational", place=sdc.place or "Up")
+            return moved, lex.entry("events", "Move")  # "bring the claw down an inch", "take the arm up 3 cm"
         lifted = sdc.event == "Grab" and sdc.object is None and sdc.relation is None
         if lifted and (sdc.path is not None or sdc.place in lex.category("directions")):
             st.note(ev_m.text, "event", f"Move: '{ev_m.text}' with nothing named but a way or an amount moves the hand")
@@ -171,7 +178,8 @@ class Readings:
         for k in range(ev_m.end, c.end):
             tok = self.doc[k]
             article = any(self.doc[j].lower_ in ("a", "an", "another") for j in range(max(ev_m.end, k - 3), k))
-            if tok.pos_ != "NOUN" or not article:  # "a spin", "a quarter turn"
+            noun = tok.pos_ == "NOUN" or (tok.pos_ == "VERB" and tok.dep_ in ("dobj", "npadvmod"))  # "a quarter turn"
+            if not noun or not article:  # "a spin", "a quarter turn"
                 continue
             events = {key for cat, key in self.lex.index.get((tok.lemma_.lower(),), ()) if cat == "events"}
             for action in sorted(events & {"Rotate", "Push"}):
@@ -269,8 +277,9 @@ class Readings:
 
         A thing, a relation and another thing ("cup -> box", "pen next to notebook") say where to put it.
         """
-        if self._candidate_verb(c) is not None:
-            return None
+        wished = self._wished(c)
+        if wished is not None or self._candidate_verb(c) is not None:
+            return wished
         direction = next((m for m in c.mentions if m.has("directions")), None)
         joint = next((m for m in c.mentions if m.has("objects") and numbered(self.lex, m)), None)
         if direction is None and joint is not None and any(m.has("number") for m in c.mentions):
@@ -284,6 +293,27 @@ class Readings:
             return None
         start = (direction or c.mentions[0]).start
         return None if event is None else Mention(start, start, (("events", event),), "", role="event:bare")
+
+    def _wished(self, c: Clause) -> Mention | None:
+        """The event of "I want the cup" (a hand-over) or "I'd like the bear in the box" (a put), else None.
+
+        The speaker's wish for a thing the lexicon knows, not negated ("I don't need the cup" asks nothing).
+        """
+        verb = self._candidate_verb(c)
+        if verb is None or verb.lemma_.lower() not in _WISHES or any(ch.dep_ == "neg" for ch in verb.children):
+            return None
+        if not any(ch.dep_ == "nsubj" and ch.lower_ in ("i", "we") for ch in verb.children):
+            return None
+        if verb.lemma_.lower() == "like" and not any(ch.lower_ in ("would", "'d", "should") for ch in verb.children):
+            return None  # "I like the cup" says what someone likes
+        thing = next((m for m in c.mentions if m.start > verb.i and m.has("objects") and not m.unknown), None)
+        if thing is None or verb not in self.doc[thing.end - 1].ancestors:
+            return None
+        if kind_of(self.lex, thing.key("objects")) in ROBOT_KINDS:
+            return None
+        where = any(m.start >= thing.end and (m.has("relations") or m.has("regions")) for m in c.mentions)
+        event = "Place" if where else "Give"
+        return Mention(verb.i, verb.i + 1, (("events", event),), verb.text, role="event:bare")
 
     def _no_event(self, c: Clause) -> None:
         candidate = self._candidate_verb(c)

@@ -15,6 +15,7 @@ from nlrp_repl.errors import listing
 from nlrp_repl.lexicon.model import Lexicon, phrase_key
 from nlrp_repl.nlu.mentions import Clause, Mention, State
 from nlrp_repl.nlu.scan import Scanning
+from nlrp_repl.nlu.tagging import stated
 from nlrp_repl.nlu.wordnet import elsewhere
 
 
@@ -35,6 +36,40 @@ def _event_mention(doc: Any, c: Clause) -> Mention | None:
 
 _LIGHT_VERBS = {"go", "come", "try"}
 """Verbs that only lead into the real one when another action word follows at once."""
+
+
+def _elsewhere(doc: Any, c: Clause, text: str | None, key: str | None, known: bool) -> tuple[str, str] | None:
+    """The words of a place no table holds ("front door", "kitchen") and what kind it is, else None.
+
+    Only for a thing the lexicon does not know: the noun with the word that describes it ("the front
+    door"), then the noun alone.
+    """
+    if key is None or known:
+        return None
+    head = (text or key).lower().split()[-1]
+    tok = next((t for t in doc[c.start : c.end] if t.lower_ == head), None)
+    before = [t for t in tok.lefts if t.dep_ in ("compound", "amod")][-1:] if tok is not None else []
+    phrases = [" ".join([*(t.lower_ for t in before), head])] if before else []
+    if not any(t.dep_ == "compound" for t in before):
+        phrases.append(head)  # "the energy bar" is no bar room
+    for phrase in phrases:
+        kind = elsewhere(phrase)
+        if kind is not None:
+            return phrase, kind
+    return None
+
+
+def _told(doc: Any, lexicon: Lexicon, c: Clause) -> Any:
+    """The action word of a clause that tells what was done, not what to do ("my kid put it there"), else None."""
+    for tok in doc[c.start : c.end]:
+        keys = ((tok.lower_,), (tok.lemma_.lower(),))
+        if (
+            tok.pos_ == "VERB"
+            and stated(tok)
+            and any(cat == "events" for k in keys for cat, _ in lexicon.index.get(k, ()))
+        ):
+            return tok
+    return None
 
 
 def _root_or_first_event(doc: Any, c: Clause, candidates: list[Mention]) -> Mention:
@@ -110,11 +145,11 @@ class RoleFiller(Scanning):
         if obj_kind == "joint" and event not in ("Move", "Rotate"):
             self.state.note(ev_m.text, "event", f"Move: '{ev_m.text}' a joint moves it")  # "set the wrist to 90°"
             event, entry = "Move", self.lex.entry("events", "Move")
+        pl_key, rel, pl_text = self._place_of(entry, ev_m, inherited, place, direction)
         level: Level = entry.get("level")
         by_kind = (entry.get("object_levels") or {}).get(obj_kind)
-        if by_kind and (by_kind != "task" or place is not None or direction is not None):
+        if by_kind and (by_kind != "task" or pl_key is not None):  # "raise the cup": a way the verb implies
             level = by_kind
-        pl_key, rel, pl_text = self._place_of(entry, ev_m, inherited, place, direction)
         sdc = SDC(
             event=event,
             level=level,
@@ -166,6 +201,10 @@ class RoleFiller(Scanning):
         None too for a prohibition ("don't touch the bottle"), which is noted and dropped.
         """
         ev_m = _event_mention(self.doc, c)
+        told = _told(self.doc, self.lex, c) if ev_m is None else None
+        if told is not None:  # "..., my daughter set it up like that": no verb carried on, no bare move
+            self.state.fail(f"'{told.text}' tells what was done here, not what to do, so there is nothing to do")
+            return None
         inherited = ev_m is None and c.inherit_event is not None
         if ev_m is None:
             ev_m = c.inherit_event if c.inherit_event is not None else self._bare_event(c)
@@ -264,11 +303,14 @@ class RoleFiller(Scanning):
     def _check(self, sdc: SDC, entry: Any, c: Clause, taken: set[int]) -> bool:
         needs = entry.get("needs") or ()
         st, lex = self.state, self.lex
-        key, known = (sdc.object, sdc.object_known) if sdc.event == "Reach" else (sdc.place, sdc.place_known)
-        kind = elsewhere(key.lower()) if key is not None and not known else None
-        if kind is not None:  # "go to the kitchen": a word the lexicon lacks, and no table holds a room
-            what = f"the {str(key).lower()}" + ("" if kind.endswith(f" {str(key).lower()}") else f", {kind},")
-            st.fail(f"I cannot go to {what} as I am an arm fixed to this table: I reach only what is on it")
+        reached = sdc.event in ("Reach", "Open", "Close")  # what is carried is no room; what is gone to may be
+        thing = _elsewhere(self.doc, c, sdc.object_text, sdc.object, sdc.object_known) if reached else None
+        far = thing or _elsewhere(self.doc, c, sdc.place_text, sdc.place, sdc.place_known)
+        if far is not None:  # "go to the kitchen", "open the front door": no table holds a room or a house's door
+            word, kind = far
+            what = f"the {word}" + ("" if kind.endswith(f" {word}") else f", {kind},")
+            verb = "reach" if thing and sdc.event != "Reach" else "go to"
+            st.fail(f"I cannot {verb} {what} as I am an arm fixed to this table: I reach only what is on it")
             return False
         if "object" in needs and sdc.object is None:
             st.fail(f"{sdc.event} needs an object: which one? e.g. '{self._example(sdc.event)}'")

@@ -19,7 +19,8 @@ _LINKING_POS = {"DET", "ADJ", "NUM", "PRON", "NOUN", "PROPN", "PART", "X", "CCON
 
 def next_mention(c: Clause, m: Mention, doc: Any, gap: int = 3) -> Mention | None:
     """The mention right after m, if only determiners/adjectives (at most `gap` tokens) lie between."""
-    later = [x for x in c.mentions if x.start >= m.end and x.role == ""]
+    back = getattr(doc, "taken_back", ())
+    later = [x for x in c.mentions if x.start >= m.end and x.role == "" and x.start not in back]
     starts = {x.start for x in later if x.has("objects")}
     describing = [
         x
@@ -34,7 +35,7 @@ def next_mention(c: Clause, m: Mention, doc: Any, gap: int = 3) -> Mention | Non
     ]
     while later:
         nxt = min(later, key=lambda x: x.start)
-        between = [doc[k] for k in range(m.end, nxt.start) if k not in getattr(doc, "taken_back", ())]
+        between = [doc[k] for k in range(m.end, nxt.start) if k not in back]
         if len(between) > gap or any(t.pos_ not in _LINKING_POS and t.dep_ != "amod" for t in between):
             return None
         if nxt not in describing:
@@ -135,6 +136,8 @@ class Scanning(Referents):
         relative = _relative_clause(self.doc[m.start]) if m.has("relations") else None
         if relative is None or not (s.c.start <= relative.i < m.start) or relative.i in s.described:
             return False
+        if s.ev_m.start <= relative.i < s.ev_m.end:
+            return False  # "take red block put in box": the clause's own verb, parsed as describing the block
         s.described.add(relative.i)
         m.role = "place-attribute"
         nxt = next_mention(s.c, m, self.doc)

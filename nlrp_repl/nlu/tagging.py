@@ -14,6 +14,7 @@ from typing import Any
 from nlrp_repl.lexicon.model import ROBOT_KINDS, Lexicon, Triggers, phrase_key
 from nlrp_repl.nlu.mentions import Mention, Reading, Tokens, numbered, per_index, trigger_keys
 from nlrp_repl.nlu.numbers import parse_number
+from nlrp_repl.nlu.wordnet import person
 
 
 @per_index
@@ -148,8 +149,8 @@ def _as_action(lexicon: Lexicon, doc: Any, i: int, length: int, readings: tuple[
     A noun ("the slide"), a state ("the error is gone"), a report ("you already closed it"), a describing
     word ("the opened drawer"), or another verb's particle (`_not_another_verb`).
     """
-    stated = (length == 1 and (_noun_use(doc[i]) or doc[i].dep_ == "acomp" or _modifier(doc, i))) or _stated(doc[i])
-    if stated:
+    no_action = length == 1 and (_noun_use(doc[i]) or doc[i].dep_ == "acomp" or _modifier(doc, i))
+    if no_action or stated(doc[i]):
         return tuple(r for r in readings if r[0] != "events")
     return _not_another_verb(lexicon, doc, i + length, readings)
 
@@ -230,7 +231,7 @@ def _modifier(doc: Any, i: int) -> bool:
     )
 
 
-def _stated(tok: Any) -> bool:
+def stated(tok: Any) -> bool:
     """Whether a verb tells how something is rather than what to do: "the error is gone", "the cup has fallen".
 
     A past participle after "is" or "has" whose subject is a thing, not the one spoken to; or any verb
@@ -239,6 +240,8 @@ def _stated(tok: Any) -> bool:
     subject = next((ch for ch in tok.children if ch.dep_ in ("nsubj", "nsubjpass")), None)
     if subject is not None and subject.lower_ in ("i", "we", "he", "she", "they"):
         return True  # "oops, I just knocked my cup over": what someone did, not what to do
+    if subject is not None and _someone(subject):
+        return True  # "my kid put the teddy bear in the box yesterday": what someone named did
     head_subject = next((ch for ch in tok.head.children if ch.dep_ == "nsubj"), None) if tok.dep_ == "xcomp" else None
     if head_subject is not None and head_subject.lower_ in ("i", "we") and tok.head.lemma_ == "go":
         return True  # "I'm going to grab a coffee": what someone will do
@@ -254,6 +257,15 @@ def _stated(tok: Any) -> bool:
         and subject is not None
         and subject.pos_ in ("NOUN", "PROPN")
     )
+
+
+def _someone(subject: Any) -> bool:
+    """Whether a subject names a person, someone other than the one spoken to: "my daughter", "the kids".
+
+    Not a thing ("the banana give me", "the yellow block stack it on the green one": what to act on).
+    """
+    determined = any(ch.dep_ in ("det", "poss") and ch.lower_ not in ("your", "this") for ch in subject.children)
+    return subject.pos_ == "NOUN" and determined and person(subject.lower_)
 
 
 def _perfect(tok: Any) -> bool:
@@ -284,7 +296,9 @@ def _ignored_nouns(triggers: Triggers) -> frozenset[tuple[str, ...]]:
     return frozenset(phrase_key(w) for w in words)
 
 
-_CORRECTIONS = {("no",), ("sorry",), ("i", "mean"), ("er",), ("erm",), ("uh",), ("um",), ("rather",), ("actually",)}
+_CORRECTIONS = {
+    ("no",), ("sorry",), ("i", "mean"), ("i", "meant"), ("er",), ("erm",), ("uh",), ("um",), ("rather",), ("actually",)
+}  # fmt: skip
 _SAME_KIND = ("number", "directions", "objects", "units", "relations", "attributes", "regions")
 
 
@@ -308,8 +322,11 @@ def without_corrections(doc: Any, mentions: list[Mention]) -> list[Mention]:
         if not all(doc[j].is_punct for j in range(x.start, x.end)) and x.readings != (("trigger", "learn"),)
     ]
     dropped: set[int] = set()
+
     for k in range(1, len(said)):
-        between = tuple(t.lower_ for t in doc[said[k - 1].end : said[k].start] if not t.is_punct)
+        between = tuple(
+            t.lower_ for t in doc[said[k - 1].end : said[k].start] if not t.is_punct and t.lower_ not in ("the", "a")
+        )  # "the cup, sorry I meant the bowl"
         corrected = any(between[i : i + len(c)] == c for c in _CORRECTIONS for i in range(len(between)))
         if not corrected or len(between) > 3:
             continue
@@ -317,6 +334,11 @@ def without_corrections(doc: Any, mentions: list[Mention]) -> list[Mention]:
             before, after = said[max(0, k - span) : k], said[k : k + span]
             if len(before) == len(after) == span and all(_alike(x, y) for x, y in zip(before, after, strict=True)):
                 dropped.update(id(x) for x in before)
+                dropped.update(  # "in the box, no, the bowl": one clause, the comma no break between actions
+                    id(x)
+                    for x in mentions
+                    if x.readings == (("trigger", "split"),) and said[k - 1].end <= x.start < said[k].start
+                )
                 if isinstance(doc, Tokens):
                     doc.taken_back.update(range(before[0].start, after[0].start))
                 break

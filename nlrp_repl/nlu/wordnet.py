@@ -113,15 +113,41 @@ ELSEWHERE = {
     "establishment.n.04": "a building",
     "geographical_area.n.01": "a place",
     "way.n.06": "a way through a building or town",
+    "porch.n.01": "a part of a house",
+    "patio.n.01": "a part of a house",
+    "floor.n.02": "a storey of a building",
 }
 """WordNet senses of places an arm fixed to its table cannot go to or reach into (the kitchen, the garage)."""
 
 
 @lru_cache(maxsize=256)
 def elsewhere(word: str) -> str | None:
-    """What kind of place `word` is when its commonest noun sense is one of ELSEWHERE's ("a room"), else None."""
+    """What kind of place `word` is when its commonest sense as a thing is one of ELSEWHERE's ("a room"), else None.
+
+    The commonest sense that is a thing: "the pharmacy" one goes to is the shop, not the science.
+    """
     synsets = wordnet().synsets(word.replace(" ", "_"), pos="n")
     if not synsets or any(s.lexname() == "noun.shape" for s in synsets):
         return None  # "the pentagon" on a table is a shape, not the building
-    above = {h.name() for path in synsets[0].hypernym_paths() for h in path}
+    things = [s for s in synsets if "physical_entity.n.01" in {h.name() for p in s.hypernym_paths() for h in p}]
+    above = {h.name() for path in (things or synsets)[0].hypernym_paths() for h in path}
     return next((kind for name, kind in ELSEWHERE.items() if name in above), None)
+
+
+_MEASURES = ("mass_unit.n.01", "volume_unit.n.01")
+
+
+@lru_cache(maxsize=256)
+def measure(word: str) -> bool:
+    """Whether a noun is a unit of weight or volume ("5 kg", "two pounds", "a litre"): an amount, not a thing."""
+    wn = wordnet()
+    synsets = wn.synsets(wn.morphy(word, "n") or word, pos="n")
+    return bool(synsets) and any(h.name() in _MEASURES for path in synsets[0].hypernym_paths() for h in path)
+
+
+@lru_cache(maxsize=256)
+def person(word: str) -> bool:
+    """Whether a noun's commonest sense is a person ("my kid", "the nurse"), someone other than the robot."""
+    wn = wordnet()
+    synsets = wn.synsets(wn.morphy(word, "n") or word, pos="n")
+    return bool(synsets) and any(h.name() == "person.n.01" for path in synsets[0].hypernym_paths() for h in path)

@@ -169,6 +169,8 @@ class Controller:
         present = self.sim.object_keys()
         if key is None:
             raise Unreachable(f"{verb} what? On the table: {listing(present)}")
+        if key == "Table":
+            raise Unreachable(f"I cannot {verb.lower()} the table: everything stands on it, the robot too")
         if key not in present:
             raise Unreachable(f"there is no {key} here; on the table: {listing(present)}")
         return key
