@@ -86,6 +86,8 @@ def run() -> list[tuple[str, str]]:
         ("fourteenth blind set", devset.BLIND14),
         ("fifteenth blind set", devset.BLIND15),
         ("sixteenth blind set", devset.BLIND16),
+        ("seventeenth blind set", devset.BLIND17),
+        ("eighteenth blind set", devset.BLIND18),
     )
     for name, path in sets:
         lines = devset.load(path)

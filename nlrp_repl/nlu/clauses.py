@@ -70,7 +70,8 @@ def _merge(doc: Any, merged: list[Clause], c: Clause) -> None:
     words join the previous clause ("grab the bear and the bottle").
     """
     if not c.mentions and merged:
-        return  # a trailing "then" or a doubled comma
+        merged[-1].end = max(merged[-1].end, c.end)  # "..., slowly": how, said after; a trailing "then"
+        return
     if not merged or _has_event(c.mentions) or _opens_with_verb(doc, c):
         merged.append(c)
         return
@@ -129,9 +130,15 @@ def _in_a_list(doc: Any, mentions: list[Mention], k: int) -> bool:
 
 
 def _opens_with_verb(doc: Any, c: Clause) -> bool:
-    """Whether the clause's first word is a verb (one the lexicon may not know: its own action, not an ellipsis)."""
-    first_word = next((doc[k] for k in range(c.start, c.end) if not doc[k].is_punct), None)
-    return first_word is not None and first_word.pos_ == "VERB"
+    """Whether the clause's first word is a verb (one the lexicon may not know: its own action, not an ellipsis).
+
+    After "don't (just)" too: "don't just stand there, grab the box" forbids the standing, not the grab.
+    """
+    words = [doc[k] for k in range(c.start, c.end) if not doc[k].is_punct]
+    opening = 0
+    while opening < len(words) - 1 and (words[opening].lower_ in ("do", "just") or words[opening].dep_ == "neg"):
+        opening += 1
+    return bool(words) and words[opening].pos_ == "VERB"
 
 
 CLAUSE_HEADS = ("ROOT", "conj", "ccomp", "dep", "parataxis")
@@ -205,12 +212,16 @@ def _split_at_second_verb(doc: Any, c: Clause) -> list[Clause]:
     return [c]
 
 
-def order(clauses: list[Clause], state: State) -> list[Clause]:
-    """Execution order: "A after B" and "before B, A" run B first; everything else as written."""
+def order(clauses: list[Clause], state: State, doc: Any) -> list[Clause]:
+    """Execution order: "A after B", "before B, A" and "A, but B first" run B first; the rest as written."""
     out: list[Clause] = []
     for c in clauses:
         conn = c.connector
-        if conn is not None and ("trigger", "reverse") in conn.readings and out:
+        last = next((doc[k] for k in range(c.end - 1, c.start - 1, -1) if not doc[k].is_punct), None)
+        if out and conn is not None and last is not None and last.lower_ == "first" and last.dep_ == "advmod":
+            out.insert(len(out) - 1, c)
+            state.note(last.text, "order", f"'{last.text}' at the end runs its clause before the one before it")
+        elif conn is not None and ("trigger", "reverse") in conn.readings and out:
             out.insert(len(out) - 1, c)
             state.note(conn.text, "order", f"'{conn.text}' runs the clause after it first")
         else:

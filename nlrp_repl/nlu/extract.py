@@ -108,7 +108,7 @@ def _fill_all(doc: Any, clauses: list[Clause], filler: RoleFiller, recent: list[
     state, lexicon = filler.state, filler.lex
     sdcs: list[SDC] = []
     done: list[Clause] = []
-    for c in order(clauses, state):
+    for c in order(clauses, state, doc):
         filler.extra = []
         negated = len(filler.negated)
         # a clause run before one written ahead of it ("close the drawer after you put the fork in it") may

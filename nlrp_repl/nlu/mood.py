@@ -97,6 +97,10 @@ def question(doc: Any, lexicon: Lexicon) -> Question | None:
     words = words[lead:]
     first = words[0]
     lemmas = {t.lemma_.lower() for t in doc}
+    if _tagged_request(doc, words) or _then_told(doc, lexicon):
+        return None  # "lower the gripper 2 cm, would you?", "what are you waiting for? pick up the book"
+    if _supposed(words) or _reported(doc):
+        return Question("abilities" if {"can", "could"} & set(words) else "chat")  # "hypothetically, could you ..."
     if _suggested(words, [t.lemma_.lower() for t in doc if not t.is_punct], lexicon):
         return None  # "why don't you close the drawer", "how about you grab the apple": a request
     words = _without_nt(words)
@@ -197,6 +201,73 @@ def _suggested(words: list[str], lemmas: list[str], lexicon: Lexicon) -> bool:
 
 
 _SOFTENERS = ("you", "just", "we", "please")
+
+
+_SUPPOSING = (("hypothetically",), ("theoretically",), ("in", "theory"), ("suppose",), ("supposing",),
+              ("imagine",), ("pretend",), ("what", "if"), ("just", "pretend"), ("if", "i", "asked"),
+              ("if", "i", "told"))  # fmt: skip
+"""Openings of what is only supposed ("pretend you are picking up the bear", "what if you dropped it")."""
+SAYING = frozenset({"say", "shout", "yell", "scream", "write", "read", "tell", "call", "mean", "whisper"})
+
+
+def _tagged_request(doc: Any, words: list[str]) -> bool:
+    """Whether a request ends with a tag question: "..., would you?", "..., will you please?"."""
+    if words[0] in ("if", "when", "suppose", "imagine"):
+        return False  # "if I asked you to grab the mug, could you?" supposes
+    tail = [w for w in words[-3:] if w != "please"]
+    comma = any(t.text == "," for t in doc[max(0, len(doc) - 6) :])
+    return (
+        comma and len(words) > 3 and tail[-2:] in (["would", "you"], ["will", "you"], ["could", "you"], ["can", "you"])
+    )
+
+
+def _then_told(doc: Any, lexicon: Lexicon) -> bool:
+    """Whether a question is followed by what to do: "can you see the cup? grab it"."""
+    return told_after_asking(doc, lexicon) is not None
+
+
+def told_after_asking(doc: Any, lexicon: Lexicon) -> int | None:
+    """Where what to do begins after a question ("can you see the cup? grab it"), as a token index, else None."""
+    for sentence in list(doc.sents)[1:]:
+        first = next((t for t in sentence if not t.is_punct), None)
+        asked_before = any(t.text == "?" for t in doc[: sentence.start])
+        if first is not None and asked_before and any(c == "events" for c, _ in lexicon.index.get((first.lower_,), ())):
+            return sentence.start
+    return None
+
+
+def rhetorical_openings(doc: Any, lexicon: Lexicon) -> int:
+    """How many characters of wh-questions open a command ("what are you waiting for? pick up the book"), else 0.
+
+    Such a question asks nothing to be done; a request ("can you grab the cup? then ...") is kept.
+    """
+    start = told_after_asking(doc, lexicon)
+    if start is None:
+        return 0
+    first = next((t.lower_ for t in doc if not t.is_punct), "")
+    suggests = any(tuple(t.lower_ for t in doc[: len(o)]) == o for o in SUGGESTIONS)
+    return doc[start].idx if first in WH_WORDS and not suggests else 0
+
+
+def _supposed(words: list[str]) -> bool:
+    """Whether the sentence only supposes an action: "hypothetically, ...", "if the cup were empty, ..."."""
+    if any(tuple(words[: len(o)]) == o for o in _SUPPOSING):
+        return True
+    return words[0] == "if" and "were" in words[:6]  # a counterfactual: "if the cup were empty, you could ..."
+
+
+def _reported(doc: Any) -> bool:
+    """Whether a command is only quoted: "the manual says 'press stop'", "she said 'grab the mug'".
+
+    Said by someone other than the speaker ("I said stop!" is said again).
+    """
+    if not any(t.is_quote for t in doc):
+        return False
+    for tok in doc:
+        subject = next((ch for ch in tok.children if ch.dep_ == "nsubj"), None)
+        if tok.lemma_.lower() in SAYING and subject is not None and subject.lower_ not in ("i", "we"):
+            return True
+    return False
 
 
 def _generic(doc: Any) -> bool:

@@ -13,14 +13,34 @@ from nlrp_repl.lexicon.model import PROCEDURES, Lexicon, phrase_key
 from nlrp_repl.lexicon.teach import SINGULAR, clean_word, resolve_meaning
 from nlrp_repl.nlu import pipeline
 from nlrp_repl.nlu.extract import extract, tree_tokens
-from nlrp_repl.nlu.mood import question
+from nlrp_repl.nlu.mentions import trigger_keys
+from nlrp_repl.nlu.mood import question, rhetorical_openings
 from nlrp_repl.nlu.procedures import read_steps
 from nlrp_repl.nlu.spelling import correct
+from nlrp_repl.nlu.tagging import stated
 
 NOUN_STAND_IN = "tin"
 """What "can" is parsed as where it names a thing: a word of the same lexicon entry that is never a verb."""
 MODIFIERS = ("attributes", "directions")
 """Lexicon categories of words that may stand between a determiner and its noun ("the red ...", "the left ...")."""
+
+
+def _told_or_forbidden(doc: Any, lexicon: Lexicon, word: str) -> bool:
+    """Whether an unknown verb tells what a thing did or opens a prohibition, so no synonym of it is meant.
+
+    "the block fell off the tray" (a thing as its subject), "keep your hands off the bear" (a negation).
+    """
+    verb = next((t for t in doc if t.lower_ == word), None)
+    if verb is None:
+        return False
+    robot = {
+        w for k, e in lexicon.category("objects").items() if e.get("kind") == "robot" for w in (k.lower(), *e.words)
+    }
+    subjects = [ch for ch in verb.children if ch.dep_ == "nsubj" and ch.pos_ in ("NOUN", "PROPN")]
+    if stated(verb) or any(ch.lower_ not in robot for ch in subjects):  # not "robot hoist the cup"
+        return True
+    lowers = tuple(t.lower_ for t in doc[verb.i :])
+    return any(lowers[: len(n)] == n for n in trigger_keys(lexicon.triggers, "negation") if len(n) > 1)
 
 
 def modal_as_noun(doc: Any, lexicon: Lexicon) -> Any | None:
@@ -108,6 +128,10 @@ class Parser:
         if cancelled:  # "I was going to ask you to open the drawer, but never mind": what came before is taken back
             text = text[cancelled[-1].end() :].strip(" ,.;:!")
         doc = pipeline.nlp()(text)
+        opening = rhetorical_openings(doc, self.lexicon)
+        if opening:  # "what are you waiting for? pick up the book": the question asks nothing of its own
+            text = text[opening:]
+            doc = pipeline.nlp()(text)
         can = modal_as_noun(doc, self.lexicon)
         if can is not None:  # "slide the red can forward": spaCy reads a modal verb; the parse of a tin is right
             text = text[: can.idx] + NOUN_STAND_IN + text[can.idx + len(can.text) :]
@@ -121,7 +145,8 @@ class Parser:
         set_aside = out.unknown_word is not None and any(
             self.lexicon.lookup(t.lemma_) for t in doc if t.lower_ == out.unknown_word
         )  # "you already closed the drawer": the rules set a known action aside; no synonym is meant either
-        if out.result.kind == "not_understood" and out.unknown_word and not set_aside:
+        said_of = _told_or_forbidden(doc, self.lexicon, out.unknown_word) if out.unknown_word else False
+        if out.result.kind == "not_understood" and out.unknown_word and not set_aside and not said_of:
             inferred = self._same_sense(text, out.unknown_word, raw, previous_object, fixes)
             if inferred is not None:
                 return inferred

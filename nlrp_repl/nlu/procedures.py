@@ -44,7 +44,7 @@ def read_steps(lexicon: Lexicon, word: str, meaning: str) -> tuple[str, ...]:
 
     doc = pipeline.nlp()(meaning)
     steps: list[str] = []
-    for c in order(split(doc, without_repeat_counts(doc, tag(doc, lexicon))), State()):
+    for c in order(split(doc, without_repeat_counts(doc, tag(doc, lexicon))), State(), doc):
         text = " ".join(doc[c.start : c.end].text.split()).strip(" ,;.")
         if c.inherit_event is not None and text:  # "move left 5 cm and right 5 cm": the step says its verb
             text = f"{c.inherit_event.text} {text}"

@@ -88,12 +88,17 @@ class Readings:
             said = next((n for n in longest_first if n[0] == tok.lower_ and tuple(lowers[k : k + len(n)]) == n), None)
             longer = said is not None and k == ev_m.start and len(said) > ev_m.end - ev_m.start  # "hold off on ..."
             if (k < ev_m.start or longer) and (said is not None or (tok.lemma_.lower(),) in negation):
+                if tok.lower_ == "no" and ev_m.key("events") == "Stop":
+                    continue  # "no stop it", "no no stop": a stop said urgently is a stop
                 if _correction(doc, k, ev_m.start):
                     continue  # "no, grab the cup", "not the mug, pick up the glass": a correction, not a prohibition
                 return doc[k : k + len(said or (tok.lower_,))].text
         if verb.lemma_ == "leave" and any(doc[k].lower_ == "alone" for k in range(ev_m.end, c.end)):
             return "leave ... alone"  # "leave the bottle alone"
         stops = trigger_keys(self.lex.triggers, "stop")
+        before = doc[ev_m.start - 1] if ev_m.start > c.start else None
+        if verb.tag_ == "VBG" and before is not None and (before.lower_,) in stops:
+            return before.text  # "quit touching the bowl" (parsed as the subject of "touching")
         if ev_m.key("events") == "Stop":
             gerund = next((t for t in verb.children if t.tag_ == "VBG" and t.dep_ in ("xcomp", "dobj", "ccomp")), None)
             acts = gerund is not None and any(m.has("objects") and m.start > gerund.i for m in c.mentions)
@@ -280,6 +285,8 @@ class Readings:
         wished = self._wished(c)
         if wished is not None or self._candidate_verb(c) is not None:
             return wished
+        if any(t.dep_ in ("nsubj", "expl") for t in self.doc[c.start : c.end]):
+            return None  # "I'll be back after lunch": a sentence with its subject tells, no bare "back"
         direction = next((m for m in c.mentions if m.has("directions")), None)
         joint = next((m for m in c.mentions if m.has("objects") and numbered(self.lex, m)), None)
         if direction is None and joint is not None and any(m.has("number") for m in c.mentions):
@@ -297,10 +304,15 @@ class Readings:
     def _wished(self, c: Clause) -> Mention | None:
         """The event of "I want the cup" (a hand-over) or "I'd like the bear in the box" (a put), else None.
 
-        The speaker's wish for a thing the lexicon knows, not negated ("I don't need the cup" asks nothing).
+        The speaker's wish for a thing the lexicon knows, not negated ("I don't need the cup" asks nothing);
+        or where a thing belongs ("the cup goes on the plate").
         """
         verb = self._candidate_verb(c)
-        if verb is None or verb.lemma_.lower() not in _WISHES or any(ch.dep_ == "neg" for ch in verb.children):
+        if verb is None or any(ch.dep_ == "neg" for ch in verb.children):
+            return None
+        if verb.lemma_.lower() in ("go", "belong"):
+            return self._belongs(c, verb)
+        if verb.lemma_.lower() not in _WISHES:
             return None
         if not any(ch.dep_ == "nsubj" and ch.lower_ in ("i", "we") for ch in verb.children):
             return None
@@ -314,6 +326,16 @@ class Readings:
         where = any(m.start >= thing.end and (m.has("relations") or m.has("regions")) for m in c.mentions)
         event = "Place" if where else "Give"
         return Mention(verb.i, verb.i + 1, (("events", event),), verb.text, role="event:bare")
+
+    def _belongs(self, c: Clause, verb: Any) -> Mention | None:
+        """A put said as where a thing belongs: "the cup goes on the plate", "the fork belongs in the drawer"."""
+        subject = next((ch for ch in verb.children if ch.dep_ == "nsubj"), None)
+        thing = next((m for m in c.mentions if subject is not None and m.start <= subject.i < m.end), None)
+        if thing is None or not thing.has("objects") or kind_of(self.lex, thing.key("objects")) in ROBOT_KINDS:
+            return None
+        if not any(m.start > verb.i and m.has("relations") for m in c.mentions):
+            return None
+        return Mention(verb.i, verb.i + 1, (("events", "Place"),), verb.text, role="event:bare")
 
     def _no_event(self, c: Clause) -> None:
         candidate = self._candidate_verb(c)

@@ -38,6 +38,10 @@ _LIGHT_VERBS = {"go", "come", "try"}
 """Verbs that only lead into the real one when another action word follows at once."""
 
 
+_AWAY = ("downstairs", "upstairs", "outside", "outdoors", "indoors", "elsewhere", "abroad", "overseas")
+"""Where an arm fixed to its table cannot go ("go outside", "from upstairs")."""
+
+
 def _elsewhere(doc: Any, c: Clause, text: str | None, key: str | None, known: bool) -> tuple[str, str] | None:
     """The words of a place no table holds ("front door", "kitchen") and what kind it is, else None.
 
@@ -49,11 +53,11 @@ def _elsewhere(doc: Any, c: Clause, text: str | None, key: str | None, known: bo
     head = (text or key).lower().split()[-1]
     tok = next((t for t in doc[c.start : c.end] if t.lower_ == head), None)
     before = [t for t in tok.lefts if t.dep_ in ("compound", "amod")][-1:] if tok is not None else []
-    phrases = [" ".join([*(t.lower_ for t in before), head])] if before else []
-    if not any(t.dep_ == "compound" for t in before):
-        phrases.append(head)  # "the energy bar" is no bar room
-    for phrase in phrases:
-        kind = elsewhere(phrase)
+    compound = any(t.dep_ == "compound" for t in before)
+    phrases = [(" ".join([*(t.lower_ for t in before), head]), False)] if before else []
+    phrases.append((head, compound))  # "the break room" is a room; "the energy bar" no bar room
+    for phrase, every in phrases:
+        kind = elsewhere(phrase, every)
         if kind is not None:
             return phrase, kind
     return None
@@ -212,6 +216,13 @@ class RoleFiller(Scanning):
             bare = self._bare_event(c)  # "close the gripper, then up 4 cm": closing goes no way, moving does
             if bare is not None and any(m.has("directions") for m in c.mentions):
                 ev_m, inherited = bare, False
+        if (
+            ev_m is None
+            and self._candidate_verb(c) is not None
+            and any(t.dep_ == "neg" for t in self.doc[c.start : c.end])
+        ):  # "don't just stand there, grab the box": a verb the lexicon lacks, forbidden all the same
+            self.negated.append(self.doc[c.start : c.end].text.strip(" ,."))
+            return None
         if ev_m is None:
             self._no_event(c)
             return None
@@ -303,6 +314,10 @@ class RoleFiller(Scanning):
     def _check(self, sdc: SDC, entry: Any, c: Clause, taken: set[int]) -> bool:
         needs = entry.get("needs") or ()
         st, lex = self.state, self.lex
+        away = next((t for t in self.doc[c.start : c.end] if t.lower_ in _AWAY and t.dep_ in ("advmod", "pobj")), None)
+        if away is not None:  # "bring me the apple from the fridge downstairs", "go outside"
+            st.fail(f"I cannot go {away.text.lower()} as I am an arm fixed to this table: I reach only what is on it")
+            return False
         reached = sdc.event in ("Reach", "Open", "Close")  # what is carried is no room; what is gone to may be
         thing = _elsewhere(self.doc, c, sdc.object_text, sdc.object, sdc.object_known) if reached else None
         far = thing or _elsewhere(self.doc, c, sdc.place_text, sdc.place, sdc.place_known)

@@ -50,6 +50,14 @@ def _relative_clause(tok: Any) -> Any:
     return next((a for a in tok.ancestors if a.dep_ in ("relcl", "acl") and a.pos_ in ("VERB", "AUX")), None)
 
 
+def _copula(tok: Any) -> Any:
+    """The "is" a relation word depends on when it tells where a thing is ("the mug is in the drawer"), if any."""
+    head = tok.head
+    thing = any(ch.dep_ == "nsubj" and ch.pos_ in ("NOUN", "PROPN") for ch in head.children)
+    told = not any(ch.dep_ == "mark" for ch in head.children)  # not "move the phone so it's left of the book"
+    return head if head.lemma_ == "be" and thing and told else None
+
+
 def _anaphora(m: Mention) -> bool:
     return ("trigger", "anaphora") in m.readings
 
@@ -132,8 +140,12 @@ class Scanning(Referents):
         return True
 
     def _relative(self, m: Mention, s: Scan) -> bool:
-        """The first relation of a relative clause describes the noun: "the block that's on the tray"."""
-        relative = _relative_clause(self.doc[m.start]) if m.has("relations") else None
+        """The first relation of a relative clause describes the noun: "the block that's on the tray".
+
+        So does one after "is": "the mug is in the drawer, take it out" (where it is, not where to put it).
+        """
+        tok = self.doc[m.start]
+        relative = (_relative_clause(tok) or _copula(tok)) if m.has("relations") else None
         if relative is None or not (s.c.start <= relative.i < m.start) or relative.i in s.described:
             return False
         if s.ev_m.start <= relative.i < s.ev_m.end:
@@ -254,6 +266,11 @@ class Scanning(Referents):
             return False
         tok = self.doc[m.start]
         if tok.pos_ == "VERB" and m.has("events") and not m.has("objects"):
+            return True
+        e = s.entry
+        if _anaphora(m) and e.get("level") == "action" and not (e.get("acts_on") or e.get("default_object")):
+            m.role = "ignored"  # "stop it", "stop that": a stop acts on nothing
+            self.state.note(m.text, "ignored", f"{e.key} acts on nothing: '{m.text}' names no object")
             return True
         key = self._object_key(m, s.previous_object, s.objects, held_ok=s.entry.key in ("Place", "Open"))
         if key is None:

@@ -141,6 +141,7 @@ def correct(text: str, lexicon: Lexicon) -> tuple[str, tuple[Inference, ...]]:
     short = _shorthands(lexicon.triggers.shorthand)
     fillers = _filler_words(lexicon.triggers.filler)
     first = next((m.start() for m in _WORD.finditer(text) if m.group(0).lower() not in fillers), -1)
+    negations = _filler_words(lexicon.triggers.negation)
 
     def fix(match: re.Match[str]) -> str:
         word = match.group(0)
@@ -161,8 +162,14 @@ def correct(text: str, lexicon: Lexicon) -> tuple[str, tuple[Inference, ...]]:
         if "-" in lower:
             joined = tuple(lower.split("-"))
             return " ".join(joined) if joined in lexicon.index else word  # "pick-up"
-        if lower in vocab or lower in FUNCTION_WORDS or len(lower) < 3 or (lower,) in lexicon.index:
-            return word
+        if (
+            lower in vocab
+            or lower in FUNCTION_WORDS
+            or len(lower) < 3
+            or (lower,) in lexicon.index
+            or lower in negations
+        ):
+            return word  # "without" is no "with out"
         for cut in range(2, len(lower) - 1):  # "pickup" -> "pick up"; "putthe" -> "put the"
             glued = lower[:cut] in vocab and lower[cut:] in FUNCTION_WORDS and not _is_english(lower)
             if (lower[:cut], lower[cut:]) in lexicon.index or glued:

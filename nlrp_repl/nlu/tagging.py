@@ -70,6 +70,8 @@ def _number_at(
     if number is None:
         return None
     value, length = number
+    if i + length < len(lowers) and lowers[i + length] in ("speed", "power"):
+        return None  # "at half speed": how fast, not an amount
     unit_len = _unit_at(lexicon, doc, lowers, lemmas, i + length)
     after_joint = bool(mentions) and mentions[-1].end == i and numbered(lexicon, mentions[-1])
     bare_article = length == 1 and lowers[i] in ("a", "an", "one")
@@ -149,7 +151,14 @@ def _as_action(lexicon: Lexicon, doc: Any, i: int, length: int, readings: tuple[
     A noun ("the slide"), a state ("the error is gone"), a report ("you already closed it"), a describing
     word ("the opened drawer"), or another verb's particle (`_not_another_verb`).
     """
-    no_action = length == 1 and (_noun_use(doc[i]) or doc[i].dep_ == "acomp" or _modifier(doc, i))
+    urgent_stop = ("events", "Stop") in readings and any(ch.lower_ == "no" for ch in doc[i].children)  # "no stop"
+    last = doc[i + length - 1]
+    events = lexicon.category("events")
+    action_only = all(events[k].get("level") == "action" for c, k in readings if c == "events")
+    things = [ch for ch in last.children if ch.dep_ == "pobj" and (ch.lower_,) in lexicon.index]
+    if length > 1 and action_only and last.lower_ in ("on", "in", "into", "onto") and things:
+        return tuple(r for r in readings if r[0] != "events")  # "the cup goes on the plate": no "go on"
+    no_action = length == 1 and ((_noun_use(doc[i]) and not urgent_stop) or doc[i].dep_ == "acomp" or _modifier(doc, i))
     if no_action or stated(doc[i]):
         return tuple(r for r in readings if r[0] != "events")
     return _not_another_verb(lexicon, doc, i + length, readings)
@@ -243,20 +252,30 @@ def stated(tok: Any) -> bool:
     if subject is not None and _someone(subject):
         return True  # "my kid put the teddy bear in the box yesterday": what someone named did
     head_subject = next((ch for ch in tok.head.children if ch.dep_ == "nsubj"), None) if tok.dep_ == "xcomp" else None
+    if head_subject is not None and (_someone(head_subject) or head_subject.lower_ in ("he", "she", "they")):
+        return True  # "the kids keep grabbing the scissors"
+    if any(ch.lower_ in _PAST_TIME for ch in tok.children):
+        return True  # "you put the cup on the plate earlier", "Sarah handed me the book a minute ago"
     if head_subject is not None and head_subject.lower_ in ("i", "we") and tok.head.lemma_ == "go":
         return True  # "I'm going to grab a coffee": what someone will do
-    main = tok.dep_ in ("ROOT", "conj") and not any(ch.dep_ == "mark" for ch in tok.children)  # not "after you ..."
+    main = tok.dep_ in ("ROOT", "conj", "ccomp") and not any(
+        ch.dep_ == "mark" for ch in tok.children
+    )  # not "after you"
     if main and subject is not None and subject.lower_ == "you" and (tok.tag_ == "VBD" or _perfect(tok)):
         return True  # "you already closed the drawer", "could you have pushed it further?": what was done
     after_thing = tok.dep_ in ("acl", "advcl", "xcomp") and tok.head.pos_ in ("NOUN", "PROPN", "ADJ", "ADV")
     if tok.tag_ == "VBG" and after_thing and tok.head.lemma_.lower() not in ("mind", "try", "keep", "start"):
         return True  # "good job picking up the mug", "brb getting coffee"; not "mind handing me the tape?"
     return (
-        tok.tag_ == "VBN"
+        tok.tag_ in ("VBN", "VBG")
         and any(ch.dep_ in ("aux", "auxpass") and ch.lemma_ in ("be", "have") for ch in tok.children)
         and subject is not None
         and subject.pos_ in ("NOUN", "PROPN")
-    )
+    )  # "the cup has fallen", "second shift is starting"
+
+
+_PAST_TIME = frozenset({"earlier", "yesterday", "ago", "previously", "beforehand"})
+"""Words that put what a verb tells in the past ("you put it there earlier")."""
 
 
 def _someone(subject: Any) -> bool:
@@ -269,8 +288,10 @@ def _someone(subject: Any) -> bool:
 
 
 def _perfect(tok: Any) -> bool:
-    """Whether a verb is a past participle after "have" ("you have put", "could have pushed")."""
-    return tok.tag_ == "VBN" and any(ch.dep_ == "aux" and ch.lemma_ == "have" for ch in tok.children)
+    """Whether a verb is a past participle after "have" ("you have put", "could have pushed", "you'd opened")."""
+    return tok.tag_ == "VBN" and any(
+        ch.dep_ == "aux" and (ch.lemma_ == "have" or ch.lower_ == "'d") for ch in tok.children
+    )
 
 
 def _unknown_object_noun(tok: Any, lexicon: Lexicon) -> bool:

@@ -121,16 +121,24 @@ ELSEWHERE = {
 
 
 @lru_cache(maxsize=256)
-def elsewhere(word: str) -> str | None:
+def elsewhere(word: str, every: bool = False) -> str | None:
     """What kind of place `word` is when its commonest sense as a thing is one of ELSEWHERE's ("a room"), else None.
 
-    The commonest sense that is a thing: "the pharmacy" one goes to is the shop, not the science.
+    The commonest sense that is a thing: "the pharmacy" one goes to is the shop, not the science.  With
+    `every`, each of its senses as a thing must be one ("the break room" is a room; "the energy bar" no bar room).
     """
     synsets = wordnet().synsets(word.replace(" ", "_"), pos="n")
     if not synsets or any(s.lexname() == "noun.shape" for s in synsets):
         return None  # "the pentagon" on a table is a shape, not the building
     things = [s for s in synsets if "physical_entity.n.01" in {h.name() for p in s.hypernym_paths() for h in p}]
-    above = {h.name() for path in (things or synsets)[0].hypernym_paths() for h in path}
+    kinds = [_elsewhere_kind(s) for s in (things or synsets)]
+    if every:
+        return kinds[0] if all(kinds) else None
+    return kinds[0]
+
+
+def _elsewhere_kind(synset: Any) -> str | None:
+    above = {h.name() for path in synset.hypernym_paths() for h in path}
     return next((kind for name, kind in ELSEWHERE.items() if name in above), None)
 
 
