@@ -123,20 +123,7 @@ class Parser:
             found = self.lexicon.lookup(word)
             category = found[0][0] if found else "events"
             return Understanding(ParseResult(raw, "teach", taught=Taught(word, None, category)), forget=word)
-        text, fixes = correct(text, self.lexicon)
-        cancelled = list(_CANCEL.finditer(text))
-        if cancelled:  # "I was going to ask you to open the drawer, but never mind": what came before is taken back
-            text = text[cancelled[-1].end() :].strip(" ,.;:!")
-        doc = pipeline.nlp()(text)
-        opening = rhetorical_openings(doc, self.lexicon)
-        if opening:  # "what are you waiting for? pick up the book": the question asks nothing of its own
-            text = text[opening:]
-            doc = pipeline.nlp()(text)
-        can = modal_as_noun(doc, self.lexicon)
-        if can is not None:  # "slide the red can forward": spaCy reads a modal verb; the parse of a tin is right
-            text = text[: can.idx] + NOUN_STAND_IN + text[can.idx + len(can.text) :]
-            fixes = (*fixes, Inference(can.text, NOUN_STAND_IN, "noun"))
-            doc = pipeline.nlp()(text)
+        text, doc, fixes = self._parsed(text)
         asked = question(doc, self.lexicon)
         if asked is not None:
             result = ParseResult(raw, "question", question=asked, tree=tree_tokens(doc, ()), inferred=fixes)
@@ -154,6 +141,24 @@ class Parser:
         if result.kind == "not_understood" and out.unknown_word:
             result = self._suggest(result, out.unknown_word, set_aside)
         return Understanding(result, doc, out.last_object)
+
+    def _parsed(self, text: str) -> tuple[str, Any, tuple[Inference, ...]]:
+        """The text as parsed, its spaCy parse and what was read as what: slips corrected, words taken back."""
+        text, fixes = correct(text, self.lexicon)
+        cancelled = list(_CANCEL.finditer(text))
+        if cancelled:  # "I was going to ask you to open the drawer, but never mind": what came before is taken back
+            text = text[cancelled[-1].end() :].strip(" ,.;:!")
+        doc = pipeline.nlp()(text)
+        opening = rhetorical_openings(doc, self.lexicon)
+        if opening:  # "what are you waiting for? pick up the book": the question asks nothing of its own
+            text = text[opening:]
+            doc = pipeline.nlp()(text)
+        can = modal_as_noun(doc, self.lexicon)
+        if can is not None:  # "slide the red can forward": spaCy reads a modal verb; the parse of a tin is right
+            text = text[: can.idx] + NOUN_STAND_IN + text[can.idx + len(can.text) :]
+            fixes = (*fixes, Inference(can.text, NOUN_STAND_IN, "noun"))
+            doc = pipeline.nlp()(text)
+        return text, doc, fixes
 
     def _same_sense(
         self, text: str, word: str, raw: str, previous_object: str | None, fixes: tuple[Inference, ...]

@@ -1,9 +1,8 @@
 """Readings that depend on the whole clause, not on one word.
 
-Which of a word's events is meant, the event of a clause with no verb ("up a bit", "cup -> box") or
-why there is none, whether the clause is forbidden ("don't ..."), how fast, and what the clause amounts
-to (a hand-over, a reach, a take-to, a part of the table).  A mixin of the role filler: it shares the
-filler's doc, lexicon and state.
+Which of a word's events is meant (a clause with no known verb: `verbless`), whether the clause is
+forbidden ("don't ..."), how fast, and what the clause amounts to (a hand-over, a reach, a take-to, a
+part of the table).  A mixin of the role filler: it shares the filler's doc, lexicon and state.
 """
 
 from __future__ import annotations
@@ -13,18 +12,14 @@ from functools import lru_cache
 from typing import Any
 
 from nlrp_repl.domain import SDC
-from nlrp_repl.errors import listing
-from nlrp_repl.lexicon.model import ROBOT_KINDS, Lexicon, Triggers
-from nlrp_repl.nlu.clauses import bare_put
-from nlrp_repl.nlu.mentions import Clause, Mention, State, kind_of, numbered, trigger_keys
+from nlrp_repl.lexicon.model import Lexicon, Triggers
+from nlrp_repl.nlu.mentions import Clause, Mention, State, kind_of, trigger_keys
+from nlrp_repl.nlu.verbless import Verbless
 
 REGION_OF_SIDE = {"LeftOf": "TableLeft", "RightOf": "TableRight", "InFrontOf": "TableFront", "Behind": "TableBack"}
 """A side of the table named as a relation to it ("to the left of the table") is that part of the table."""
 
 
-_CONTENT_POS = {"VERB", "NOUN", "PROPN", "ADJ", "X", "INTJ"}
-_WISHES = ("want", "need", "like")
-"""What the speaker wants: "I want the cup", "we need the scissors", "I'd like the bear in the box"."""
 _NOT_PROHIBITIONS = {"mind", "forget", "hesitate", "worry", "fail"}
 """Verbs whose negation asks for something rather than forbidding it ("don't forget to close the gripper")."""
 
@@ -57,7 +52,7 @@ def _rhetorical(doc: Any, k: int) -> bool:
     return "why" in before or (after == "you" and before[-1:] in (["ca"], ["can"], ["could"], ["wo"], ["would"]))
 
 
-class Readings:
+class Readings(Verbless):
     """Whole-clause readings (see the module docstring); `doc`, `lex`, `state` and `_recent` are the filler's."""
 
     doc: Any
@@ -263,91 +258,3 @@ class Readings:
         if sdc.event in ("Reach", "Give", "Push") and sdc.object is not None:
             sdc = replace(sdc, level="task")
         return sdc, entry
-
-    def _candidate_verb(self, c: Clause) -> Any:
-        """The first content word of a clause that the lexicon does not know (the likely verb)."""
-        doc, lex = self.doc, self.lex
-        fillers = trigger_keys(lex.triggers, "filler")
-        taken = {i for m in c.mentions for i in range(m.start, m.end)}
-        for k in range(c.start, c.end):
-            tok = doc[k]
-            if k in taken or (tok.lower_,) in fillers or not tok.is_alpha:
-                continue
-            if tok.pos_ in _CONTENT_POS:
-                return tok
-        return None
-
-    def _bare_event(self, c: Clause) -> Mention | None:
-        """The event of a clause with no verb and no unknown word: a direction's ("up a bit"), or a put's.
-
-        A thing, a relation and another thing ("cup -> box", "pen next to notebook") say where to put it.
-        """
-        wished = self._wished(c)
-        if wished is not None or self._candidate_verb(c) is not None:
-            return wished
-        if any(t.dep_ in ("nsubj", "expl") for t in self.doc[c.start : c.end]):
-            return None  # "I'll be back after lunch": a sentence with its subject tells, no bare "back"
-        direction = next((m for m in c.mentions if m.has("directions")), None)
-        joint = next((m for m in c.mentions if m.has("objects") and numbered(self.lex, m)), None)
-        if direction is None and joint is not None and any(m.has("number") for m in c.mentions):
-            direction = joint  # "joint 6 to minus 90 degrees"
-        events = self.lex.category("events")
-        if direction is not None:
-            event = next((k for k, e in events.items() if e.get("bare")), None)
-        elif bare_put(self.doc, c):
-            event = next((k for k, e in events.items() if "place" in (e.get("needs") or ())), None)
-        else:
-            return None
-        start = (direction or c.mentions[0]).start
-        return None if event is None else Mention(start, start, (("events", event),), "", role="event:bare")
-
-    def _wished(self, c: Clause) -> Mention | None:
-        """The event of "I want the cup" (a hand-over) or "I'd like the bear in the box" (a put), else None.
-
-        The speaker's wish for a thing the lexicon knows, not negated ("I don't need the cup" asks nothing);
-        or where a thing belongs ("the cup goes on the plate").
-        """
-        verb = self._candidate_verb(c)
-        if verb is None or any(ch.dep_ == "neg" for ch in verb.children):
-            return None
-        if verb.lemma_.lower() in ("go", "belong"):
-            return self._belongs(c, verb)
-        if verb.lemma_.lower() not in _WISHES:
-            return None
-        if not any(ch.dep_ == "nsubj" and ch.lower_ in ("i", "we") for ch in verb.children):
-            return None
-        if verb.lemma_.lower() == "like" and not any(ch.lower_ in ("would", "'d", "should") for ch in verb.children):
-            return None  # "I like the cup" says what someone likes
-        thing = next((m for m in c.mentions if m.start > verb.i and m.has("objects") and not m.unknown), None)
-        if thing is None or verb not in self.doc[thing.end - 1].ancestors:
-            return None
-        if kind_of(self.lex, thing.key("objects")) in ROBOT_KINDS:
-            return None
-        where = any(m.start >= thing.end and (m.has("relations") or m.has("regions")) for m in c.mentions)
-        event = "Place" if where else "Give"
-        return Mention(verb.i, verb.i + 1, (("events", event),), verb.text, role="event:bare")
-
-    def _belongs(self, c: Clause, verb: Any) -> Mention | None:
-        """A put said as where a thing belongs: "the cup goes on the plate", "the fork belongs in the drawer"."""
-        subject = next((ch for ch in verb.children if ch.dep_ == "nsubj"), None)
-        thing = next((m for m in c.mentions if subject is not None and m.start <= subject.i < m.end), None)
-        if thing is None or not thing.has("objects") or kind_of(self.lex, thing.key("objects")) in ROBOT_KINDS:
-            return None
-        if not any(m.start > verb.i and m.has("relations") for m in c.mentions):
-            return None
-        return Mention(verb.i, verb.i + 1, (("events", "Place"),), verb.text, role="event:bare")
-
-    def _no_event(self, c: Clause) -> None:
-        candidate = self._candidate_verb(c)
-        actions = listing(self.lex.category("events"))
-        if candidate is None:
-            words = self.doc[c.start : c.end].text.strip()
-            self.state.fail(
-                f"no action word in '{words}'; known actions: {actions}"
-                if words
-                else "nothing to do: the command is empty; try e.g. 'move forward 10 cm'",
-                ["move forward 10 cm", "grab the teddy bear"],
-            )
-            return
-        self.state.fail(f"'{candidate.text}' is not an action I know; known actions: {actions}")
-        self.unknown_word = candidate.lower_
