@@ -36,10 +36,10 @@ FUNCTION_WORDS = frozenset(
 """Words never corrected: a slip is judged against content words, and these are no slips."""
 
 
-def _distance(a: str, b: str) -> int:
-    """Damerau-Levenshtein distance (adjacent transpositions count one), capped at 3."""
-    if abs(len(a) - len(b)) > 2:
-        return 3
+def _distance(a: str, b: str, limit: int = 2) -> int:
+    """Damerau-Levenshtein distance (adjacent transpositions count one); any distance over `limit` is limit + 1."""
+    if abs(len(a) - len(b)) > limit:
+        return limit + 1
     prev2: list[int] = []
     prev = list(range(len(b) + 1))
     for i, ca in enumerate(a, 1):
@@ -48,8 +48,10 @@ def _distance(a: str, b: str) -> int:
             cur[j] = min(prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (ca != cb))
             if i > 1 and j > 1 and ca == b[j - 2] and a[i - 2] == cb:
                 cur[j] = min(cur[j], prev2[j - 2] + 1)
+        if min(cur) > limit and min(prev) > limit:
+            return limit + 1  # no later row can come back under the limit
         prev2, prev = prev, cur
-    return prev[-1]
+    return min(prev[-1], limit + 1)
 
 
 @per_index
@@ -101,7 +103,7 @@ def _closest(word: str, vocab: dict[str, frozenset[str]], verb_first: bool = Fal
             continue
         if len(word) == 3 and not (len(known) == 4 and known[:2] == word[:2]):
             continue  # a three-letter slip is only a letter left out ("giv", "bal"): anything else is a guess
-        d = _distance(word, known)
+        d = _distance(word, known, limit)
         if d <= limit:
             best.append((d, known))
     if not best:
@@ -175,8 +177,10 @@ def correct(text: str, lexicon: Lexicon) -> tuple[str, tuple[Inference, ...]]:
             if (lower[:cut], lower[cut:]) in lexicon.index or glued:
                 fixes.append(Inference(word, f"{lower[:cut]} {lower[cut:]}", "spelling"))
                 return f"{lower[:cut]} {lower[cut:]}"
+        if _is_english(lower):
+            return word  # a word of English is meant as written (a WordNet look-up is cheaper than the search)
         found = _swapped_function_word(lower) or _closest(lower, vocab, verb_first=match.start() == first)
-        if found is None or found == lower or _is_english(lower):
+        if found is None or found == lower:
             return word
         fixes.append(Inference(word, found, "spelling"))
         return found
