@@ -307,11 +307,25 @@ class Scanning(Referents):
             self._sides.append(m.key("directions"))
             st.note(m.text, "attribute", f"{m.key('directions')}: tells which one (the one furthest that way)")
             return True
+        if self._side_of_thing(m, s):
+            m.role = "attribute"  # "push the cup on the right to the left": which cup, then which way
+            self._sides.append(m.key("directions"))
+            st.note(m.text, "attribute", f"{m.key('directions')}: tells which one; another word says which way")
+            return True
         m.role = "place"
         if s.direction is None:
             s.direction = (m, m.key("directions"))
             st.note(m.text, "place", f"{s.direction[1]}: a direction word ({tok.pos_}, {tok.dep_})")
         return True
+
+    def _side_of_thing(self, m: Mention, s: Scan) -> bool:
+        """Whether "on the right" after a thing tells which one, because a later direction says the way."""
+        doc = self.doc
+        before = [doc[k].lower_ for k in range(max(s.c.start, m.start - 2), m.start)]
+        on_the = before[-2:] in (["on", "the"], ["at", "the"]) or before[-1:] in (["on"], ["at"])
+        after_thing = any(x.end <= m.start and x.has("objects") and x.start > s.ev_m.start for x in s.c.mentions)
+        later_way = any(x.start >= m.end and x.has("directions") for x in s.c.mentions)
+        return on_the and after_thing and later_way
 
     def _second_event(self, m: Mention, s: Scan) -> bool:
         if not m.has("events"):
