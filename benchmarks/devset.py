@@ -35,6 +35,8 @@ BLIND15 = DEVSET.with_name("blind15-commands.jsonl")
 BLIND16 = DEVSET.with_name("blind16-commands.jsonl")
 BLIND17 = DEVSET.with_name("blind17-commands.jsonl")
 BLIND18 = DEVSET.with_name("blind18-commands.jsonl")
+BLIND19 = DEVSET.with_name("blind19-commands.jsonl")
+BLIND20 = DEVSET.with_name("blind20-commands.jsonl")
 """Written blind (by someone who had not read the parser or the lexicon), then used for development too."""
 FIELDS = ("event", "object", "place", "relation", "path")
 SI = {

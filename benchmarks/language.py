@@ -88,6 +88,8 @@ def run() -> list[tuple[str, str]]:
         ("sixteenth blind set", devset.BLIND16),
         ("seventeenth blind set", devset.BLIND17),
         ("eighteenth blind set", devset.BLIND18),
+        ("nineteenth blind set", devset.BLIND19),
+        ("twentieth blind set", devset.BLIND20),
     )
     for name, path in sets:
         lines = devset.load(path)

@@ -164,6 +164,12 @@ def _mistagged_verb(doc: Any, tok: Any) -> bool:
     )
 
 
+def _then_after(doc: Any, conn: Mention) -> bool:
+    """Whether "after" right before a verb means "then", as many learners write ("pick it up and after go up")."""
+    after = doc[conn.end] if conn.end < len(doc) else None
+    return conn.text.lower() == "after" and after is not None and after.tag_ == "VB"
+
+
 def _telegraphic(doc: Any, c: Clause, m: Mention) -> bool:
     """An action word parsed as a noun, right after a thing or a full stop, before where or what it acts on.
 
@@ -221,7 +227,7 @@ def order(clauses: list[Clause], state: State, doc: Any) -> list[Clause]:
         if out and conn is not None and last is not None and last.lower_ == "first" and last.dep_ == "advmod":
             out.insert(len(out) - 1, c)
             state.note(last.text, "order", f"'{last.text}' at the end runs its clause before the one before it")
-        elif conn is not None and ("trigger", "reverse") in conn.readings and out:
+        elif conn is not None and ("trigger", "reverse") in conn.readings and out and not _then_after(doc, conn):
             out.insert(len(out) - 1, c)
             state.note(conn.text, "order", f"'{conn.text}' runs the clause after it first")
         else:

@@ -60,6 +60,31 @@ def modal_as_noun(doc: Any, lexicon: Lexicon) -> Any | None:
     return None
 
 
+def bare_colour(doc: Any, lexicon: Lexicon) -> tuple[Any, str] | None:
+    """A colour standing for a thing already named, with no noun after it, and that thing's noun, if any.
+
+    "stack the green block on the yellow": the yellow block; "the red block in the pink bowl and the yellow
+    in the cyan": the yellow block, the cyan bowl (after a relation word, the place named last).
+    """
+    attributes = lexicon.category("attributes")
+    thing: str | None = None
+    place: str | None = None
+    for tok in doc:
+        found = lexicon.lookup(tok.lower_)
+        after_relation = tok.i > 1 and doc[tok.i - 1].pos_ == "DET" and doc[tok.i - 2].pos_ == "ADP"
+        colour = any(c == "attributes" and attributes[k].get("kind") == "colour" for c, k in found)
+        nxt = doc[tok.i + 1] if tok.i + 1 < len(doc) else None
+        bare = nxt is None or nxt.is_punct or nxt.pos_ in ("ADP", "CCONJ") or nxt.lower_ in ("then", "and")
+        bare = bare and not (tok.head.i > tok.i and tok.head.pos_ in ("NOUN", "PROPN"))  # "the red and blue bowls"
+        noun = (place if after_relation else None) or thing
+        if colour and bare and noun is not None and doc[tok.i - 1].lower_ == "the":
+            return tok, noun
+        if tok.pos_ in ("NOUN", "PROPN") and any(c == "objects" for c, _ in found):
+            is_place = any(t.pos_ == "ADP" for t in doc[max(0, tok.i - 3) : tok.i])
+            place, thing = (tok.text, thing) if is_place else (place, tok.text)
+    return None
+
+
 @dataclass(frozen=True)
 class Understanding:
     """A ParseResult with what produced it: the spaCy Doc (None when no parse was needed)."""
@@ -152,6 +177,15 @@ class Parser:
         opening = rhetorical_openings(doc, self.lexicon)
         if opening:  # "what are you waiting for? pick up the book": the question asks nothing of its own
             text = text[opening:]
+            doc = pipeline.nlp()(text)
+        for _ in range(4):  # "... then the green on the red": a colour for a thing of the kind named
+            found = bare_colour(doc, self.lexicon)
+            if found is None:
+                break
+            colour, noun = found
+            end = colour.idx + len(colour.text)
+            text = f"{text[:end]} {noun}{text[end:]}"
+            fixes = (*fixes, Inference(colour.text, f"{colour.text} {noun}", "ellipsis"))
             doc = pipeline.nlp()(text)
         can = modal_as_noun(doc, self.lexicon)
         if can is not None:  # "slide the red can forward": spaCy reads a modal verb; the parse of a tin is right

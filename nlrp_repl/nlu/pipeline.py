@@ -29,6 +29,14 @@ _ARROW = re.compile(r"\s*(?:->|=>|→)\s*")
 """An arrow between two things ("cup -> box"): the first goes to the second."""
 _NO_WAIT = re.compile(r"(?<=\w )(?:no,?\s+wait|wait,?\s+no)\b(?=,?\s+\w)", re.IGNORECASE)
 """A spoken correction between words ("in the bowl no wait on the plate"): as "no" (alone it is a stop)."""
+_LITTLE = r"(?:the|a|an|to|in|into|on|onto|at|my|your|this|that)"
+_CUT_OFF = re.compile(
+    rf"(?:^|(?<=[,.;!?]))(?P<begun>[^,.;!?]*?)(?P<phrase>\b(?:{_LITTLE}\s+)*{_LITTLE})-\s+"
+    r"(?:(?:no,?\s+wait|wait,?\s+no|no|sorry|i mean|i meant)\b,?\s*|(?=(?:you|i|we)\b))(?P<next>\w+)?",
+    re.IGNORECASE,
+)
+"""A false start cut off at a little word: "move the- no, lift the cup" (begun again), "put it in the- no,
+on the plate" (its last phrase said again)."""
 _SPOKEN_STOP = re.compile(
     r"(?<![Tt]he )(?<![Aa] )(?<![Tt]his )(?<![Tt]hat )(?<=\w )(?:period|full stop)\b(?=\s*$|\s+\w)", re.IGNORECASE
 )
@@ -78,7 +86,15 @@ def clean(text: str) -> str:
     text = _AXIS_THEN_SIGN.sub(lambda m: f"{'minus' if m.group(2)[0] in '-mM' else 'plus'} {m.group(1).lower()} ", text)
     text = _DOUBLED.sub(r"\1", _HESITATION_AFTER.sub(r"\1 ", _LEADING_HESITATION.sub("", text)))
     text = _ABBREVIATED_END.sub(r"\1 .", _ARROW.sub(" to ", _NO_WAIT.sub("no", _SPOKEN_STOP.sub(".", text))))
+    text = _CUT_OFF.sub(_restart, text)
     return _SPACES.sub(" ", _GLUED_UNIT.sub(" ", _list_markers(text))).strip()
+
+
+def _restart(m: re.Match[str]) -> str:
+    """What a false start leaves (see _CUT_OFF): the phrase said again, or the whole begun again."""
+    again = m.group("next") or ""
+    phrase_again = re.fullmatch(_LITTLE, again, re.IGNORECASE) is not None  # "in the- no, on the plate"
+    return f"{m.group('begun')}{again}" if phrase_again else f" {again}"
 
 
 def _list_markers(text: str) -> str:

@@ -192,6 +192,19 @@ class Readings(Verbless):
                 return replace(sdc, event=action, level="task" if action == "Push" else level), entry
         return None
 
+    def _of_source(self, sdc: SDC, c: Clause) -> str | None:
+        """The thing after "of" that a taken thing comes from ("the book of the table"), not a part ("one of")."""
+        doc = self.doc
+        taken = next((m for m in c.mentions if m.has("objects") and m.key("objects") == sdc.object), None)
+        if taken is None or taken.end >= c.end or doc[taken.end].lower_ != "of":
+            return None
+        after = next((m for m in c.mentions if m.start > taken.end and m.has("objects")), None)
+        between = doc[taken.end + 1 : after.start] if after is not None else ()
+        if after is None or any(t.pos_ not in ("DET", "ADJ") for t in between):
+            return None
+        key = after.key("objects")
+        return key if key != sdc.object and self._kind(key) in ("container", "surface") else None
+
     def _table_part(self, sdc: SDC) -> SDC:
         """A side of the table named as a relation to it ("on the left side of the table") is that part of it."""
         region = REGION_OF_SIDE.get(sdc.relation or "") if sdc.place == "Table" else None
@@ -212,6 +225,13 @@ class Readings(Verbless):
         other = self._another_action(sdc, c, ev_m, kind)
         if other is not None:
             return other
+        source = self._of_source(sdc, c) if sdc.event == "Grab" and sdc.place is None else None
+        if source is not None:  # "take the book of the table": where from, as learners write it
+            st.note(ev_m.text, "place", f"{source} with relation From: 'of' after the thing taken says where from")
+            sdc = replace(sdc, place=source, relation="From")
+        if sdc.event == "Place" and sdc.relation == "Above" and kind != "robot":
+            st.note(ev_m.text, "relation", "On: a thing put over another is let go on it")  # "put it over the box"
+            sdc = replace(sdc, relation="On")
         here = "here" in words and lemma in ("bring", "fetch", "get", "pass", "hand", "give", "carry")
         to_me = (bool(words & {"me", "us"}) or here) and sdc.event in ("Grab", "Place", "Give", "Move")
         if to_me and thing and (sdc.place is None or sdc.relation in ("To", None)):

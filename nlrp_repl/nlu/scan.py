@@ -180,6 +180,16 @@ class Scanning(Referents):
             self._absolute = True
             st.note(m.text, "path", f"'{m.text}' before an amount: a target, not a step")
             return True
+        named = ("relations", "regions", "directions")
+        deictic = nxt is not None and _anaphora(nxt) and doc[nxt.start].lower_ in ("there", "here")
+        if (
+            nxt is not None
+            and deictic
+            and any(x.start >= nxt.end and any(x.has(k) for k in named) for x in s.c.mentions)
+        ):
+            m.role = nxt.role = "ignored"  # "bring the cup over there to the back right corner": it is named
+            st.note(doc[m.start : nxt.end].text, "ignored", f"'{nxt.text}' points at the place named after it")
+            return True
         if nxt is not None and (nxt.has("objects") or _anaphora(nxt)):
             self._related_object(m, nxt, s)
             return True
@@ -252,6 +262,11 @@ class Scanning(Referents):
         """There or here ("put it there"): the place named before."""
         if not (_anaphora(m) and self.doc[m.start].lower_ in ("there", "here") and not m.has("objects")):
             return False
+        named_after = any(x.start >= m.end and (x.has("relations") or x.has("regions")) for x in s.c.mentions)
+        if self.doc[m.start].lower_ == "there" and named_after:
+            m.role = "ignored"  # "bring the cup over there to the back right corner": the place is named
+            self.state.note(m.text, "ignored", "'there' points at the place named after it")
+            return True
         m.role = "place"
         key = self._place_antecedent(m, s.objects) if s.place is None else None
         if key is not None:

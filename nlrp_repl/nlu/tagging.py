@@ -158,7 +158,8 @@ def _as_action(lexicon: Lexicon, doc: Any, i: int, length: int, readings: tuple[
     things = [ch for ch in last.children if ch.dep_ == "pobj" and (ch.lower_,) in lexicon.index]
     if length > 1 and action_only and last.lower_ in ("on", "in", "into", "onto") and things:
         return tuple(r for r in readings if r[0] != "events")  # "the cup goes on the plate": no "go on"
-    no_action = length == 1 and ((_noun_use(doc[i]) and not urgent_stop) or doc[i].dep_ == "acomp" or _modifier(doc, i))
+    state = doc[i].dep_ == "acomp" and not any(ch.dep_ == "dobj" for ch in doc[i].children)  # not "close it"
+    no_action = length == 1 and ((_noun_use(doc[i]) and not urgent_stop) or state or _modifier(doc, i))
     if no_action or stated(doc[i]):
         return tuple(r for r in readings if r[0] != "events")
     return _not_another_verb(lexicon, doc, i + length, readings)
