@@ -240,11 +240,9 @@ def _world_commands(reg: Registry, session: Any, settings: Settings) -> None:
     def _perception(args: list[str]) -> CommandResult:
         if args:
             session.workspace.set_perception(args[0].lower())
+        name = session.workspace.perception_name
         return CommandResult(
-            lines=(
-                f"perception: {session.workspace.perception_name} (net = the trained network, oracle = "
-                "the simulator's segmentation)",
-            )
+            lines=(f"perception: {name} (net = the trained network, oracle = the simulator's segmentation)",)
         )
 
     @reg.add("reset", ":reset", "put the world back as the scene started")

@@ -192,6 +192,19 @@ class Readings(Verbless):
                 return replace(sdc, event=action, level="task" if action == "Push" else level), entry
         return None
 
+    def _said_where(self, sdc: SDC, c: Clause, ev_m: Mention, kind: str | None) -> SDC:
+        """Where, as many say it: "take the book of the table" (from it), "put the book over the box" (on it)."""
+        source = self._of_source(sdc, c) if sdc.event == "Grab" and sdc.place is None else None
+        if source is not None:
+            self.state.note(
+                ev_m.text, "place", f"{source} with relation From: 'of' after the thing taken says where from"
+            )
+            return replace(sdc, place=source, relation="From")
+        if sdc.event == "Place" and sdc.relation == "Above" and kind != "robot":
+            self.state.note(ev_m.text, "relation", "On: a thing put over another is let go on it")
+            return replace(sdc, relation="On")
+        return sdc
+
     def _of_source(self, sdc: SDC, c: Clause) -> str | None:
         """The thing after "of" that a taken thing comes from ("the book of the table"), not a part ("one of")."""
         doc = self.doc
@@ -225,13 +238,7 @@ class Readings(Verbless):
         other = self._another_action(sdc, c, ev_m, kind)
         if other is not None:
             return other
-        source = self._of_source(sdc, c) if sdc.event == "Grab" and sdc.place is None else None
-        if source is not None:  # "take the book of the table": where from, as learners write it
-            st.note(ev_m.text, "place", f"{source} with relation From: 'of' after the thing taken says where from")
-            sdc = replace(sdc, place=source, relation="From")
-        if sdc.event == "Place" and sdc.relation == "Above" and kind != "robot":
-            st.note(ev_m.text, "relation", "On: a thing put over another is let go on it")  # "put it over the box"
-            sdc = replace(sdc, relation="On")
+        sdc = self._said_where(sdc, c, ev_m, kind)
         here = "here" in words and lemma in ("bring", "fetch", "get", "pass", "hand", "give", "carry")
         to_me = (bool(words & {"me", "us"}) or here) and sdc.event in ("Grab", "Place", "Give", "Move")
         if to_me and thing and (sdc.place is None or sdc.relation in ("To", None)):

@@ -13,6 +13,7 @@ from typing import Any
 from nlrp_repl.domain import SDC, Level, Quantity
 from nlrp_repl.errors import listing
 from nlrp_repl.lexicon.model import Lexicon, phrase_key
+from nlrp_repl.nlu.amounts import quantity_of
 from nlrp_repl.nlu.mentions import Clause, Mention, State
 from nlrp_repl.nlu.scan import Scanning
 from nlrp_repl.nlu.tagging import stated
@@ -252,7 +253,7 @@ class RoleFiller(Scanning):
         self, entry: Any, is_joint: bool, path: tuple[Quantity, str] | None, bare_numbers: list[Mention]
     ) -> tuple[Quantity, str] | None:
         """The path; a bare number in a turn is degrees; one left over fails the clause (kept in bare_numbers)."""
-        if bare_numbers and path is None and self._quantity(entry, is_joint) == "angle":
+        if bare_numbers and path is None and quantity_of(entry, is_joint) == "angle":
             b = bare_numbers.pop(0)  # a turn by a bare number: angles are said in degrees
             assert b.value is not None
             path = (self.lex.si(b.value, "deg"), b.text)
@@ -304,7 +305,7 @@ class RoleFiller(Scanning):
         defaults = entry.get("default_path") or {}
         if sdc.path is not None or sdc.level not in ("operational", "joint") or not defaults:
             return sdc
-        quantity = self._quantity(entry, sdc.level == "joint")
+        quantity = quantity_of(entry, sdc.level == "joint")
         if quantity not in defaults:
             return sdc
         q = self.lex.si(defaults[quantity]["value"], defaults[quantity]["unit"])

@@ -11,6 +11,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from nlrp_repl.domain import Quantity
+from nlrp_repl.nlu.amounts import Amounts
 from nlrp_repl.nlu.mentions import Clause, Mention
 from nlrp_repl.nlu.referents import Referents, Roles
 
@@ -83,7 +84,7 @@ class Scan:
     """Relative clauses whose first relation already described a noun."""
 
 
-class Scanning(Referents):
+class Scanning(Amounts, Referents):
     """The walk (see the module docstring)."""
 
     _absolute: bool
@@ -232,32 +233,6 @@ class Scanning(Referents):
         if relation_key == "Between":
             self._between(s.c, nxt)
 
-    def _amount(self, m: Mention, s: Scan) -> bool:
-        """A number with its unit is the path; one without is kept for the checks."""
-        if not m.has("number"):
-            return False
-        unit_m = next_mention(s.c, m, self.doc, gap=0)
-        if unit_m is None or not unit_m.has("units"):
-            s.bare_numbers.append(m)
-            return True
-        unit = self.lex.entry("units", unit_m.key("units"))
-        assert m.value is not None
-        q = self.lex.si(m.value, unit.key)
-        unit_m.role = m.role = "path"
-        if s.path is None or s.vague_path:  # a stated amount beats "a little" said before it
-            s.path, s.vague_path = (q, self.doc[m.start : unit_m.end].text), False
-            self.state.note(s.path[1], "path", f"{q}: a number followed by the unit '{unit_m.text}' ({unit.key})")
-        return True
-
-    def _vague_amount(self, m: Mention, s: Scan) -> bool:
-        if not m.has("vague"):
-            return False
-        m.role = "path"
-        if s.path is None:
-            s.path, s.vague_path = (self._vague(s.entry, s.objects), m.text), True
-            self.state.note(m.text, "path", f"{s.path[0]}: '{m.text}' is a vague amount, the lexicon's small step")
-        return True
-
     def _there(self, m: Mention, s: Scan) -> bool:
         """There or here ("put it there"): the place named before."""
         if not (_anaphora(m) and self.doc[m.start].lower_ in ("there", "here") and not m.has("objects")):
@@ -348,14 +323,3 @@ class Scanning(Referents):
         m.role = "ignored"
         self.state.note(m.text, "ignored", f"a second action word; the clause's event is already {s.entry.key}")
         return True
-
-    def _quantity(self, entry: Any, joint_level: bool) -> str:
-        """Length or angle: joints turn, and so does an event whose defaults are angles only (Rotate)."""
-        defaults = entry.get("default_path") or {}
-        return "angle" if joint_level or ("angle" in defaults and "length" not in defaults) else "length"
-
-    def _vague(self, entry: Any, objects: list[tuple[Mention, str]]) -> Quantity:
-        key = objects[0][1] if objects else ""
-        is_joint = key in self.lex.category("objects") and self.lex.entry("objects", key).get("kind") == "joint"
-        amount = self.lex.vague[self._quantity(entry, is_joint)]
-        return self.lex.si(amount["value"], amount["unit"])

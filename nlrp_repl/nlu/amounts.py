@@ -1,0 +1,61 @@
+"""The amounts of a clause: a number with its unit, a vague amount ("a bit"), and which quantity a step is.
+
+A mixin of the clause walk (`scan.Scanning`): its handlers take a number or a vague amount.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any
+
+from nlrp_repl.domain import Quantity
+from nlrp_repl.lexicon.model import Lexicon
+from nlrp_repl.nlu.mentions import Mention, State
+
+if TYPE_CHECKING:
+    from nlrp_repl.nlu.scan import Scan
+
+
+def quantity_of(entry: Any, joint_level: bool) -> str:
+    """Length or angle: joints turn, and so does an event whose defaults are angles only (Rotate)."""
+    defaults = entry.get("default_path") or {}
+    return "angle" if joint_level or ("angle" in defaults and "length" not in defaults) else "length"
+
+
+class Amounts:
+    """The walk's handlers of amounts; `doc`, `lex` and `state` are the filler's."""
+
+    doc: Any
+    lex: Lexicon
+    state: State
+
+    def _amount(self, m: Mention, s: Scan) -> bool:
+        """A number with its unit is the path; one without is kept for the checks."""
+        if not m.has("number"):
+            return False
+        unit_m = next((x for x in s.c.mentions if x.start == m.end and x.role == ""), None)
+        if unit_m is None or not unit_m.has("units"):
+            s.bare_numbers.append(m)
+            return True
+        unit = self.lex.entry("units", unit_m.key("units"))
+        assert m.value is not None
+        q = self.lex.si(m.value, unit.key)
+        unit_m.role = m.role = "path"
+        if s.path is None or s.vague_path:  # a stated amount beats "a little" said before it
+            s.path, s.vague_path = (q, self.doc[m.start : unit_m.end].text), False
+            self.state.note(s.path[1], "path", f"{q}: a number followed by the unit '{unit_m.text}' ({unit.key})")
+        return True
+
+    def _vague_amount(self, m: Mention, s: Scan) -> bool:
+        if not m.has("vague"):
+            return False
+        m.role = "path"
+        if s.path is None:
+            s.path, s.vague_path = (self._vague(s.entry, s.objects), m.text), True
+            self.state.note(m.text, "path", f"{s.path[0]}: '{m.text}' is a vague amount, the lexicon's small step")
+        return True
+
+    def _vague(self, entry: Any, objects: list[tuple[Mention, str]]) -> Quantity:
+        key = objects[0][1] if objects else ""
+        is_joint = key in self.lex.category("objects") and self.lex.entry("objects", key).get("kind") == "joint"
+        amount = self.lex.vague[quantity_of(entry, is_joint)]
+        return self.lex.si(amount["value"], amount["unit"])
