@@ -37,6 +37,8 @@ BLIND17 = DEVSET.with_name("blind17-commands.jsonl")
 BLIND18 = DEVSET.with_name("blind18-commands.jsonl")
 BLIND19 = DEVSET.with_name("blind19-commands.jsonl")
 BLIND20 = DEVSET.with_name("blind20-commands.jsonl")
+BLIND21 = DEVSET.with_name("blind21-commands.jsonl")
+BLIND22 = DEVSET.with_name("blind22-commands.jsonl")
 """Written blind (by someone who had not read the parser or the lexicon), then used for development too."""
 FIELDS = ("event", "object", "place", "relation", "path")
 SI = {

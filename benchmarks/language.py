@@ -90,6 +90,8 @@ def run() -> list[tuple[str, str]]:
         ("eighteenth blind set", devset.BLIND18),
         ("nineteenth blind set", devset.BLIND19),
         ("twentieth blind set", devset.BLIND20),
+        ("twenty-first blind set", devset.BLIND21),
+        ("twenty-second blind set", devset.BLIND22),
     )
     for name, path in sets:
         lines = devset.load(path)

@@ -213,7 +213,7 @@ def test_nlrp_parse_and_lexicon_list_from_the_shell(tmp_path: Path) -> None:
 @pytest.fixture
 def world(tmp_path: Path) -> Session:
     s = Session(tmp_path, perception="oracle")
-    for sentence in (WIGGLE, "reach out means move left 5 cm then move forward 3 m"):
+    for sentence in (WIGGLE, "reach out means move left 5 cm then move forward 2 m"):
         assert s.handle(sentence).status == "taught"
     return s
 

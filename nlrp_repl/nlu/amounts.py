@@ -1,13 +1,15 @@
-"""The amounts of a clause: a number with its unit, a vague amount ("a bit"), and which quantity a step is.
+"""The amounts of a clause: a number with its unit, a vague amount ("a bit"), which quantity a step is.
 
-A mixin of the clause walk (`scan.Scanning`): its handlers take a number or a vague amount.
+A mixin of the clause walk (`scan.Scanning`): its handlers take a number or a vague amount; the filler asks
+it for the way a clause goes with its distance (carried on from the clause before, or turned round).
 """
 
 from __future__ import annotations
 
+from dataclasses import replace
 from typing import TYPE_CHECKING, Any
 
-from nlrp_repl.domain import Quantity
+from nlrp_repl.domain import SDC, Quantity
 from nlrp_repl.lexicon.model import Lexicon
 from nlrp_repl.nlu.mentions import Mention, State
 
@@ -59,3 +61,31 @@ class Amounts:
         is_joint = key in self.lex.category("objects") and self.lex.entry("objects", key).get("kind") == "joint"
         amount = self.lex.vague[quantity_of(entry, is_joint)]
         return self.lex.si(amount["value"], amount["unit"])
+
+    def _way_of(
+        self, way: str | None, path: tuple[Quantity, str] | None, last: SDC | None
+    ) -> tuple[str | None, tuple[Quantity, str] | None]:
+        """The way a clause goes, and its distance.
+
+        The clause before's way carried on ("then another 1 cm"); a negative distance turned round ("move -10 mm
+        along x": 10 mm backward).
+        """
+        directions = self.lex.category("directions")
+        if last is not None and way is None and path is not None and last.place in directions:
+            self.state.note("", "place", f"{last.place}: the way of the clause before, as its move carries on")
+            way = last.place
+        if path is not None and path[0].unit == "m" and path[0].value < 0 and way is not None and way in directions:
+            return self._turned_round(way, path)
+        return way, path
+
+    def _turned_round(self, way: str, path: tuple[Quantity, str]) -> tuple[str, tuple[Quantity, str]]:
+        """A negative distance along a way, as the opposite way and a positive distance (if it has one)."""
+        directions = self.lex.category("directions")
+        axis = [-a for a in directions[way].get("axis", ())]
+        opposite = next((k for k, e in directions.items() if list(e.get("axis", ())) == axis and k != way), None)
+        if opposite is None:
+            return way, path
+        self.state.note(
+            path[1], "place", f"{opposite}: a negative distance {way.lower()} is a positive one {opposite.lower()}"
+        )
+        return opposite, (replace(path[0], value=-path[0].value), path[1])

@@ -54,6 +54,7 @@ def split(doc: Any, mentions: list[Mention]) -> list[Clause]:
         and _has_event(merged[1].mentions)
         and not _opens_with_verb(doc, merged[0])  # "fly to the kitchen and grab the cup": an action it lacks
         and not bare_put(doc, merged[0])  # "marker -> cup, then home"
+        and not _bare_move(doc, merged[0])  # "up 10 cm then open": a move of its own
     ):
         first = merged.pop(0)
         merged[0].mentions[:0] = first.mentions
@@ -162,6 +163,14 @@ def _mistagged_verb(doc: Any, tok: Any) -> bool:
         and before.pos_ not in ("DET", "ADJ", "PRON", "NUM")
         and before.dep_ != "poss"
     )
+
+
+def _bare_move(doc: Any, c: Clause) -> bool:
+    """Whether a clause is only a way and an amount ("up 10 cm"; not "not the left one"): a move of its own."""
+    amounts = ("directions", "number", "units", "vague")
+    only = bool(c.mentions) and all(any(m.has(k) for k in amounts) for m in c.mentions)
+    verbless = not any(doc[k].pos_ in ("VERB", "AUX") or doc[k].lower_ in ("the", "not") for k in range(c.start, c.end))
+    return only and verbless and any(m.has("directions") for m in c.mentions)
 
 
 def _then_after(doc: Any, conn: Mention) -> bool:

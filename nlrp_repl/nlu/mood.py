@@ -97,7 +97,7 @@ def question(doc: Any, lexicon: Lexicon) -> Question | None:
     words = words[lead:]
     first = words[0]
     lemmas = {t.lemma_.lower() for t in doc}
-    if _tagged_request(doc, words) or _then_told(doc, lexicon):
+    if _tagged_request(doc, words) or _then_told(doc, lexicon) or (not asked and _told_after_comma(doc, lexicon)):
         return None  # "lower the gripper 2 cm, would you?", "what are you waiting for? pick up the book"
     if _supposed(words) or _reported(doc):
         return Question("abilities" if {"can", "could"} & set(words) else "chat")  # "hypothetically, could you ..."
@@ -247,6 +247,20 @@ def rhetorical_openings(doc: Any, lexicon: Lexicon) -> int:
     first = next((t.lower_ for t in doc if not t.is_punct), "")
     suggests = any(tuple(t.lower_ for t in doc[: len(o)]) == o for o in SUGGESTIONS)
     return doc[start].idx if first in WH_WORDS and not suggests else 0
+
+
+def _told_after_comma(doc: Any, lexicon: Lexicon) -> bool:
+    """Whether a wh-word opening leads to what to do after a comma: "why are you so slow, just put it in the box"."""
+    first = next((t for t in doc if not t.is_punct), None)
+    comma = next((t.i for t in doc if t.text == ","), None)
+    if first is None or first.lower_ not in WH_WORDS or comma is None:
+        return False
+    after = next((t for t in doc[comma + 1 :] if t.lower_ not in ("just", "now", "please", "so", "then", "ok")), None)
+    return (
+        after is not None
+        and after.pos_ == "VERB"
+        and any(c == "events" for c, _ in lexicon.index.get((after.lower_,), ()))
+    )
 
 
 def _supposed(words: list[str]) -> bool:

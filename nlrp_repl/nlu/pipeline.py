@@ -37,6 +37,8 @@ _CUT_OFF = re.compile(
 )
 """A false start cut off at a little word: "move the- no, lift the cup" (begun again), "put it in the- no,
 on the plate" (its last phrase said again)."""
+_ISH = re.compile(r"(?<=\d)-?ish\b", re.IGNORECASE)
+"""An amount said roughly ("5-ish cm"): the amount."""
 _SPOKEN_STOP = re.compile(
     r"(?<![Tt]he )(?<![Aa] )(?<![Tt]his )(?<![Tt]hat )(?<=\w )(?:period|full stop)\b(?=\s*$|\s+\w)", re.IGNORECASE
 )
@@ -86,7 +88,7 @@ def clean(text: str) -> str:
     text = _AXIS_THEN_SIGN.sub(lambda m: f"{'minus' if m.group(2)[0] in '-mM' else 'plus'} {m.group(1).lower()} ", text)
     text = _DOUBLED.sub(r"\1", _HESITATION_AFTER.sub(r"\1 ", _LEADING_HESITATION.sub("", text)))
     text = _ABBREVIATED_END.sub(r"\1 .", _ARROW.sub(" to ", _NO_WAIT.sub("no", _SPOKEN_STOP.sub(".", text))))
-    text = _CUT_OFF.sub(_restart, text)
+    text = _ISH.sub("", _CUT_OFF.sub(_restart, text))
     return _SPACES.sub(" ", _GLUED_UNIT.sub(" ", _list_markers(text))).strip()
 
 

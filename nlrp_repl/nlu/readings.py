@@ -203,6 +203,10 @@ class Readings(Verbless):
         if sdc.event == "Place" and sdc.relation == "Above" and kind != "robot":
             self.state.note(ev_m.text, "relation", "On: a thing put over another is let go on it")
             return replace(sdc, relation="On")
+        if sdc.event == "Reach" and sdc.object is None and sdc.place in self.lex.category("objects"):
+            self.state.note(ev_m.text, "object", f"{sdc.place}: the hand goes to what is named ('hover above the cup')")
+            sdc = replace(sdc, object=sdc.place, object_text=sdc.place_text, object_known=sdc.place_known)
+            return replace(sdc, place=None, relation=None, place_text=None, place_known=True)
         return sdc
 
     def _of_source(self, sdc: SDC, c: Clause) -> str | None:

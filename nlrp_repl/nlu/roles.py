@@ -11,13 +11,12 @@ from dataclasses import replace
 from typing import Any
 
 from nlrp_repl.domain import SDC, Level, Quantity
-from nlrp_repl.errors import listing
 from nlrp_repl.lexicon.model import Lexicon, phrase_key
 from nlrp_repl.nlu.amounts import quantity_of
+from nlrp_repl.nlu.checks import Checks
 from nlrp_repl.nlu.mentions import Clause, Mention, State
 from nlrp_repl.nlu.scan import Scanning
 from nlrp_repl.nlu.tagging import stated
-from nlrp_repl.nlu.wordnet import elsewhere
 
 
 def _event_mention(doc: Any, c: Clause) -> Mention | None:
@@ -37,31 +36,6 @@ def _event_mention(doc: Any, c: Clause) -> Mention | None:
 
 _LIGHT_VERBS = {"go", "come", "try"}
 """Verbs that only lead into the real one when another action word follows at once."""
-
-
-_AWAY = ("downstairs", "upstairs", "outside", "outdoors", "indoors", "elsewhere", "abroad", "overseas")
-"""Where an arm fixed to its table cannot go ("go outside", "from upstairs")."""
-
-
-def _elsewhere(doc: Any, c: Clause, text: str | None, key: str | None, known: bool) -> tuple[str, str] | None:
-    """The words of a place no table holds ("front door", "kitchen") and what kind it is, else None.
-
-    Only for a thing the lexicon does not know: the noun with the word that describes it ("the front
-    door"), then the noun alone.
-    """
-    if key is None or known:
-        return None
-    head = (text or key).lower().split()[-1]
-    tok = next((t for t in doc[c.start : c.end] if t.lower_ == head), None)
-    before = [t for t in tok.lefts if t.dep_ in ("compound", "amod")][-1:] if tok is not None else []
-    compound = any(t.dep_ == "compound" for t in before)
-    phrases = [(" ".join([*(t.lower_ for t in before), head]), False)] if before else []
-    phrases.append((head, compound))  # "the break room" is a room; "the energy bar" no bar room
-    for phrase, every in phrases:
-        kind = elsewhere(phrase, every)
-        if kind is not None:
-            return phrase, kind
-    return None
 
 
 def _told(doc: Any, lexicon: Lexicon, c: Clause) -> Any:
@@ -94,15 +68,7 @@ def _root_or_first_event(doc: Any, c: Clause, candidates: list[Mention]) -> Ment
     return m
 
 
-def _unknown_noun(doc: Any, c: Clause, after: int, taken: set[int]) -> Any:
-    for k in range(after, c.end):
-        tok = doc[k]
-        if k not in taken and tok.pos_ in ("NOUN", "PROPN", "X") and tok.is_alpha:
-            return tok
-    return None
-
-
-class RoleFiller(Scanning):
+class RoleFiller(Checks, Scanning):
     """Fills one clause's SDC from its mentions (pass 3) and checks it (pass 4)."""
 
     def __init__(self, doc: Any, lexicon: Lexicon, state: State) -> None:
@@ -117,6 +83,8 @@ class RoleFiller(Scanning):
         self._absolute = False
         self._place_other: str | None = None
         self._sides: list[str] = []
+        self._last: SDC | None = None
+        """The SDC of the clause before ("..., then another 1 cm" carries on its way, its joint)."""
         self._last_length_unit: str | None = None
         """The length unit of the last amount said in this sentence ("... then forward five" reads it)."""
 
@@ -126,8 +94,7 @@ class RoleFiller(Scanning):
         if found is None:
             return None
         ev_m, inherited = found
-        event = ev_m.key("events")
-        entry = self.lex.entry("events", event)
+        event, entry = ev_m.key("events"), self.lex.entry("events", ev_m.key("events"))
         previous_object = self._antecedent(recent, entry)
         self._note_event(ev_m, event, inherited)
         taken = set(range(ev_m.start, ev_m.end)) if ev_m.role.startswith("event") else set()
@@ -136,6 +103,9 @@ class RoleFiller(Scanning):
         if resolved is None:
             return None
         obj_key, obj_text, obj_kind, joint = resolved
+        last = self._last if inherited and self._last is not None and self._last.event == event else None
+        if last is not None and obj_key is None and joint is None and last.joint is not None:
+            obj_key, obj_kind, joint = self._joint_carried(last)
         objects, place, direction = roles.objects, roles.place, roles.direction
         attributes: tuple[str, ...] = ()
         if objects and obj_kind not in ("joint", "robot"):
@@ -151,13 +121,10 @@ class RoleFiller(Scanning):
             self.state.note(ev_m.text, "event", f"Move: '{ev_m.text}' a joint moves it")  # "set the wrist to 90°"
             event, entry = "Move", self.lex.entry("events", "Move")
         pl_key, rel, pl_text = self._place_of(entry, ev_m, inherited, place, direction)
-        level: Level = entry.get("level")
-        by_kind = (entry.get("object_levels") or {}).get(obj_kind)
-        if by_kind and (by_kind != "task" or pl_key is not None):  # "raise the cup": a way the verb implies
-            level = by_kind
+        pl_key, path = self._way_of(pl_key, path, last)
         sdc = SDC(
             event=event,
-            level=level,
+            level=self._level(entry, obj_kind, pl_key),
             object=obj_key,
             object_text=obj_text,
             place=pl_key,
@@ -179,7 +146,20 @@ class RoleFiller(Scanning):
         if not self._check(sdc, entry, c, taken | {i for m in c.mentions for i in range(m.start, m.end)}):
             return None
         sdc, self.extra = self._more_clauses(sdc, c, objects)
+        self._last = sdc
         return sdc
+
+    def _level(self, entry: Any, obj_kind: str | None, place: str | None) -> Level:
+        """The event's level, or the one for its object's kind ("rotate joint 3": joint; "raise the cup": task)."""
+        by_kind = (entry.get("object_levels") or {}).get(obj_kind)
+        if by_kind and (by_kind != "task" or place is not None):  # "raise the cup": a way the verb implies
+            return by_kind
+        return entry.get("level")
+
+    def _joint_carried(self, last: SDC) -> tuple[str | None, str, int | None]:
+        """The joint of the clause before, as its turn carries on ("... by 15 degrees, then by another 15")."""
+        self.state.note("", "object", f"{last.object}: the joint of the clause before, as its turn carries on")
+        return last.object, "joint", last.joint
 
     def _unnamed_object(
         self, ev_m: Mention, entry: Any, previous_object: str | None, inherited: bool
@@ -311,40 +291,3 @@ class RoleFiller(Scanning):
         q = self.lex.si(defaults[quantity]["value"], defaults[quantity]["unit"])
         self.state.note("", "path", f"{q}: no amount given, the default of {sdc.event}")
         return replace(sdc, path=q, defaults=(*sdc.defaults, "path"))
-
-    def _check(self, sdc: SDC, entry: Any, c: Clause, taken: set[int]) -> bool:
-        needs = entry.get("needs") or ()
-        st, lex = self.state, self.lex
-        away = next((t for t in self.doc[c.start : c.end] if t.lower_ in _AWAY and t.dep_ in ("advmod", "pobj")), None)
-        if away is not None:  # "bring me the apple from the fridge downstairs", "go outside"
-            st.fail(f"I cannot go {away.text.lower()} as I am an arm fixed to this table: I reach only what is on it")
-            return False
-        reached = sdc.event in ("Reach", "Open", "Close")  # what is carried is no room; what is gone to may be
-        thing = _elsewhere(self.doc, c, sdc.object_text, sdc.object, sdc.object_known) if reached else None
-        far = thing or _elsewhere(self.doc, c, sdc.place_text, sdc.place, sdc.place_known)
-        if far is not None:  # "go to the kitchen", "open the front door": no table holds a room or a house's door
-            word, kind = far
-            what = f"the {word}" + ("" if kind.endswith(f" {word}") else f", {kind},")
-            verb = "reach" if thing and sdc.event != "Reach" else "go to"
-            st.fail(f"I cannot {verb} {what} as I am an arm fixed to this table: I reach only what is on it")
-            return False
-        if "object" in needs and sdc.object is None:
-            st.fail(f"{sdc.event} needs an object: which one? e.g. '{self._example(sdc.event)}'")
-            return False
-        if "place" in needs and sdc.place is None:
-            tok = _unknown_noun(self.doc, c, c.start, taken)
-            places = listing(lex.category("relations"))
-            what = f"'{tok.text}' is not a place I know; " if tok is not None else ""
-            st.fail(
-                f"{what}{sdc.event} needs a place: where to? e.g. 'in the box', 'on the book' (relations: {places})"
-            )
-            return False
-        if "direction_or_joint" in needs and sdc.place is None and sdc.joint is None:
-            dirs = listing(lex.category("directions"))
-            st.fail(f"{sdc.event} needs a direction: which way? e.g. 'forward 10 cm' ({dirs})", ["move forward 10 cm"])
-            return False
-        return True
-
-    def _example(self, event: str) -> str:
-        words = self.lex.entry("events", event).words
-        return f"{words[0] if words else event.lower()} the cup"

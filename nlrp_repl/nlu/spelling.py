@@ -143,7 +143,7 @@ def correct(text: str, lexicon: Lexicon) -> tuple[str, tuple[Inference, ...]]:
     short = _shorthands(lexicon.triggers.shorthand)
     fillers = _filler_words(lexicon.triggers.filler)
     first = next((m.start() for m in _WORD.finditer(text) if m.group(0).lower() not in fillers), -1)
-    negations = _filler_words(lexicon.triggers.negation)
+    kept = _filler_words((*lexicon.triggers.negation, *lexicon.triggers.filler, *lexicon.triggers.not_objects))
 
     def fix(match: re.Match[str]) -> str:
         word = match.group(0)
@@ -164,14 +164,8 @@ def correct(text: str, lexicon: Lexicon) -> tuple[str, tuple[Inference, ...]]:
         if "-" in lower:
             joined = tuple(lower.split("-"))
             return " ".join(joined) if joined in lexicon.index else word  # "pick-up"
-        if (
-            lower in vocab
-            or lower in FUNCTION_WORDS
-            or len(lower) < 3
-            or (lower,) in lexicon.index
-            or lower in negations
-        ):
-            return word  # "without" is no "with out"
+        if lower in vocab or lower in FUNCTION_WORDS or len(lower) < 3 or (lower,) in lexicon.index or lower in kept:
+            return word  # a trigger word is meant as written: "without" is no "with out", "boop" no "book"
         for cut in range(2, len(lower) - 1):  # "pickup" -> "pick up"; "putthe" -> "put the"
             glued = lower[:cut] in vocab and lower[cut:] in FUNCTION_WORDS and not _is_english(lower)
             if (lower[:cut], lower[cut:]) in lexicon.index or glued:

@@ -255,6 +255,12 @@ def stated(tok: Any) -> bool:
     head_subject = next((ch for ch in tok.head.children if ch.dep_ == "nsubj"), None) if tok.dep_ == "xcomp" else None
     if head_subject is not None and (_someone(head_subject) or head_subject.lower_ in ("he", "she", "they")):
         return True  # "the kids keep grabbing the scissors"
+    told = subject is not None and subject.pos_ in ("NOUN", "PROPN")
+    if subject is not None and subject.lower_ in _SPOKEN_TO:
+        told = any(ch.dep_ in ("det", "poss") for ch in subject.children)  # "the robot moved", not "robot, move"
+    past = tok.tag_ == "VBD" and tok.lower_ != tok.lemma_.lower()  # "moved", "fell"; not "put", tagged VBD or not
+    if past and told and not any(ch.dep_ == "mark" for ch in tok.children):
+        return True  # "the cup fell over", "in the previous step, the arm moved up 10 cm": what happened
     if any(ch.lower_ in _PAST_TIME for ch in tok.children):
         return True  # "you put the cup on the plate earlier", "Sarah handed me the book a minute ago"
     if head_subject is not None and head_subject.lower_ in ("i", "we") and tok.head.lemma_ == "go":
@@ -275,6 +281,8 @@ def stated(tok: Any) -> bool:
     )  # "the cup has fallen", "second shift is starting"
 
 
+_SPOKEN_TO = frozenset({"robot", "panda", "arm", "bot"})
+"""The robot as the subject of a command typed without a comma ("robot put the cup in the box")."""
 _PAST_TIME = frozenset({"earlier", "yesterday", "ago", "previously", "beforehand"})
 """Words that put what a verb tells in the past ("you put it there earlier")."""
 
