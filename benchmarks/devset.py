@@ -39,6 +39,8 @@ BLIND19 = DEVSET.with_name("blind19-commands.jsonl")
 BLIND20 = DEVSET.with_name("blind20-commands.jsonl")
 BLIND21 = DEVSET.with_name("blind21-commands.jsonl")
 BLIND22 = DEVSET.with_name("blind22-commands.jsonl")
+BLIND23 = DEVSET.with_name("blind23-commands.jsonl")
+BLIND24 = DEVSET.with_name("blind24-commands.jsonl")
 """Written blind (by someone who had not read the parser or the lexicon), then used for development too."""
 FIELDS = ("event", "object", "place", "relation", "path")
 SI = {

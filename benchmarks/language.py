@@ -92,6 +92,8 @@ def run() -> list[tuple[str, str]]:
         ("twentieth blind set", devset.BLIND20),
         ("twenty-first blind set", devset.BLIND21),
         ("twenty-second blind set", devset.BLIND22),
+        ("twenty-third blind set", devset.BLIND23),
+        ("twenty-fourth blind set", devset.BLIND24),
     )
     for name, path in sets:
         lines = devset.load(path)

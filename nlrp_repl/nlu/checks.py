@@ -12,8 +12,8 @@ from typing import Any
 from nlrp_repl.domain import SDC
 from nlrp_repl.errors import listing
 from nlrp_repl.lexicon.model import Lexicon
-from nlrp_repl.nlu.mentions import Clause, State, kind_of
-from nlrp_repl.nlu.wordnet import elsewhere
+from nlrp_repl.nlu.mentions import Clause, Mention, State, kind_of
+from nlrp_repl.nlu.wordnet import elsewhere, unit_of_measure
 
 BEYOND = {"m": 2.5, "deg": 720.0}
 """The least step no arm fixed to a table can make, by unit: 2.5 m (the Panda reaches 0.855 m), two full turns."""
@@ -91,6 +91,19 @@ class Checks:
             st.fail(f"{sdc.event} needs a direction: which way? e.g. 'forward 10 cm' ({dirs})", ["move forward 10 cm"])
             return False
         return True
+
+    def _unmeasured(self, bare_numbers: list[Mention]) -> bool:
+        """Whether a number is an amount in a unit the arm takes none of ("squeeze it with 1000 newtons")."""
+        for b in bare_numbers:
+            unit = self.doc[b.end] if b.end < len(self.doc) else None
+            named = unit is not None and unit.pos_ in ("NOUN", "PROPN") and not self.lex.lookup(unit.lower_)
+            if unit is not None and named and unit_of_measure(unit.lower_):
+                self.state.fail(
+                    f"'{b.text} {unit.text}' is in a unit I cannot act on; I take lengths (cm, mm, m, inches)"
+                    " and angles (degrees, radians, turns)"
+                )
+                return True
+        return False
 
     def _possible(self, sdc: SDC) -> bool:
         """Whether an arm on a table could do it at all: no step past `BEYOND`, no carrying what things stand on.

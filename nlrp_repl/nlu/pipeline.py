@@ -39,6 +39,10 @@ _CUT_OFF = re.compile(
 on the plate" (its last phrase said again)."""
 _ISH = re.compile(r"(?<=\d)-?ish\b", re.IGNORECASE)
 """An amount said roughly ("5-ish cm"): the amount."""
+_OPENING_NO_WAIT = re.compile(r"^\s*(?:no,?\s+wait|wait,?\s+no)\s*[,.!-]\s*(?=\w)", re.IGNORECASE)
+"""A correction that opens a sentence ("no wait, not the mug - grab the bottle"): "no,", not a stop."""
+_SPACED_DASH = re.compile(r"(?<=\w)\s+[-–—]\s+(?=\w)")
+"""A dash between words ("not the mug - grab the bottle"): a pause, as a comma."""
 _SPOKEN_STOP = re.compile(
     r"(?<![Tt]he )(?<![Aa] )(?<![Tt]his )(?<![Tt]hat )(?<=\w )(?:period|full stop)\b(?=\s*$|\s+\w)", re.IGNORECASE
 )
@@ -89,6 +93,7 @@ def clean(text: str) -> str:
     text = _DOUBLED.sub(r"\1", _HESITATION_AFTER.sub(r"\1 ", _LEADING_HESITATION.sub("", text)))
     text = _ABBREVIATED_END.sub(r"\1 .", _ARROW.sub(" to ", _NO_WAIT.sub("no", _SPOKEN_STOP.sub(".", text))))
     text = _ISH.sub("", _CUT_OFF.sub(_restart, text))
+    text = _SPACED_DASH.sub(", ", _OPENING_NO_WAIT.sub("no, ", text))
     return _SPACES.sub(" ", _GLUED_UNIT.sub(" ", _list_markers(text))).strip()
 
 

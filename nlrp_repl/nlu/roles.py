@@ -245,7 +245,7 @@ class RoleFiller(Checks, Scanning):
             self.state.note(b.text, "path", f"{path[0]}: a number with no unit, in the unit said before it")
         if path is not None and path[0].unit == "m" and not bare_numbers:
             self._last_length_unit = self._unit_of(path[1]) or self._last_length_unit
-        if bare_numbers:
+        if bare_numbers and not self._unmeasured(bare_numbers):  # "with 1000 newtons": a unit the arm lacks
             b = bare_numbers[0]
             self.state.fail(
                 f"'{b.text}' has no unit: say e.g. '{b.text} cm', '{b.text} mm' or '{b.text} degrees'",

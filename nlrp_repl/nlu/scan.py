@@ -291,6 +291,10 @@ class Scanning(Amounts, Referents):
             m.role = "ignored"
             st.note(m.text, "ignored", f"particle of '{ev_m.text}'")
             return True
+        if tok.lower_ == "away" and s.entry.key == "Place" and tok.dep_ in ("prt", "advmod"):
+            m.role = "ignored"  # "put the toys away": put them where they belong (which is to be said), not forward
+            st.note(m.text, "ignored", "'put ... away' says to store it, not which way")
+            return True
         noun_next = any(x.start == m.end and x.has("objects") for x in s.c.mentions)
         if noun_next and m.start > ev_m.start:
             m.role = "attribute"  # "the leftmost can", "the nearest domino": which one, not which way

@@ -101,8 +101,9 @@ def _closest(word: str, vocab: dict[str, frozenset[str]], verb_first: bool = Fal
     for known in _by_initial(vocab).get(word[0], ()):
         if abs(len(known) - len(word)) > limit:
             continue
-        if len(word) == 3 and not (len(known) == 4 and known[:2] == word[:2]):
-            continue  # a three-letter slip is only a letter left out ("giv", "bal"): anything else is a guess
+        swapped = len(known) == 3 and known[0] == word[0] and known[1:] == word[2:0:-1]  # "mgu": the mug
+        if len(word) == 3 and not (len(known) == 4 and known[:2] == word[:2]) and not swapped:
+            continue  # a three-letter slip is a letter left out ("giv", "bal") or the last two swapped, else a guess
         d = _distance(word, known, limit)
         if d <= limit:
             best.append((d, known))

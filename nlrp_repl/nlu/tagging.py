@@ -14,7 +14,7 @@ from typing import Any
 from nlrp_repl.lexicon.model import ROBOT_KINDS, Lexicon, Triggers, phrase_key
 from nlrp_repl.nlu.mentions import Mention, Reading, Tokens, numbered, per_index, trigger_keys
 from nlrp_repl.nlu.numbers import parse_number
-from nlrp_repl.nlu.wordnet import person
+from nlrp_repl.nlu.wordnet import person, unit_of_measure
 
 
 @per_index
@@ -70,8 +70,8 @@ def _number_at(
     if number is None:
         return None
     value, length = number
-    if i + length < len(lowers) and lowers[i + length] in ("speed", "power"):
-        return None  # "at half speed": how fast, not an amount
+    if i + length < len(lowers) and lowers[i + length] in ("speed", "power", "-"):
+        return None  # "at half speed": how fast, not an amount; "the half-full bottle": how full
     unit_len = _unit_at(lexicon, doc, lowers, lemmas, i + length)
     after_joint = bool(mentions) and mentions[-1].end == i and numbered(lexicon, mentions[-1])
     bare_article = length == 1 and lowers[i] in ("a", "an", "one")
@@ -315,6 +315,8 @@ def _unknown_object_noun(tok: Any, lexicon: Lexicon) -> bool:
         return False  # "the living room": a noun describing the next one
     if tok.dep_ in ("nsubj", "nsubjpass", "npadvmod", "poss", "vocative"):
         return False  # "robot, grab the cup": who is spoken to, not what is acted on
+    if any(ch.dep_ == "nummod" for ch in tok.children) and unit_of_measure(tok.lower_):
+        return False  # "with 1000 newtons": an amount, not a thing
     ignore = _ignored_nouns(lexicon.triggers)
     return (tok.lower_,) not in ignore and (tok.lemma_.lower(),) not in ignore
 

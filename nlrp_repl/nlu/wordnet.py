@@ -159,3 +159,12 @@ def person(word: str) -> bool:
     wn = wordnet()
     synsets = wn.synsets(wn.morphy(word, "n") or word, pos="n")
     return bool(synsets) and any(h.name() == "person.n.01" for path in synsets[0].hypernym_paths() for h in path)
+
+
+@lru_cache(maxsize=256)
+def unit_of_measure(word: str) -> bool:
+    """Whether a noun is a unit of some measure and no made thing ("1000 newtons", "5 volts"; not "3 cups")."""
+    wn = wordnet()
+    synsets = wn.synsets(wn.morphy(word, "n") or word, pos="n")
+    above = [{h.name() for path in s.hypernym_paths() for h in path} for s in synsets]
+    return any("unit_of_measurement.n.01" in a for a in above) and not any("artifact.n.01" in a for a in above)
