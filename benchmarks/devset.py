@@ -41,6 +41,8 @@ BLIND21 = DEVSET.with_name("blind21-commands.jsonl")
 BLIND22 = DEVSET.with_name("blind22-commands.jsonl")
 BLIND23 = DEVSET.with_name("blind23-commands.jsonl")
 BLIND24 = DEVSET.with_name("blind24-commands.jsonl")
+BLIND25 = DEVSET.with_name("blind25-commands.jsonl")
+BLIND26 = DEVSET.with_name("blind26-commands.jsonl")
 """Written blind (by someone who had not read the parser or the lexicon), then used for development too."""
 FIELDS = ("event", "object", "place", "relation", "path")
 SI = {

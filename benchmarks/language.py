@@ -94,6 +94,8 @@ def run() -> list[tuple[str, str]]:
         ("twenty-second blind set", devset.BLIND22),
         ("twenty-third blind set", devset.BLIND23),
         ("twenty-fourth blind set", devset.BLIND24),
+        ("twenty-fifth blind set", devset.BLIND25),
+        ("twenty-sixth blind set", devset.BLIND26),
     )
     for name, path in sets:
         lines = devset.load(path)

@@ -73,6 +73,7 @@ def bare_colour(doc: Any, lexicon: Lexicon) -> tuple[Any, str] | None:
         found = lexicon.lookup(tok.lower_)
         after_relation = tok.i > 1 and doc[tok.i - 1].pos_ == "DET" and doc[tok.i - 2].pos_ == "ADP"
         colour = any(c == "attributes" and attributes[k].get("kind") == "colour" for c, k in found)
+        colour = colour and not any(c == "objects" for c, _ in found)  # "next to the orange": the fruit
         nxt = doc[tok.i + 1] if tok.i + 1 < len(doc) else None
         bare = nxt is None or nxt.is_punct or nxt.pos_ in ("ADP", "CCONJ") or nxt.lower_ in ("then", "and")
         bare = bare and not (tok.head.i > tok.i and tok.head.pos_ in ("NOUN", "PROPN"))  # "the red and blue bowls"

@@ -57,7 +57,7 @@ def _unit_at(lexicon: Lexicon, doc: Any, lowers: Sequence[str], lemmas: Sequence
 
 
 _SOUNDS_LIKE = {"to": 2.0, "too": 2.0, "for": 4.0, "ate": 8.0, "won": 1.0}
-"""Words a recogniser writes for a number it heard, read as that number only right before a unit."""
+"""Words a recogniser writes for a number it heard, read as that number only right before a unit or after "joint"."""
 
 
 def _number_at(
@@ -65,15 +65,16 @@ def _number_at(
 ) -> Mention | None:
     """The number starting at token i, if one is meant ("a" and "one" only before a unit or after a joint)."""
     number = parse_number(lowers, i)
-    if number is None and lowers[i] in _SOUNDS_LIKE and _unit_at(lexicon, doc, lowers, lemmas, i + 1):
-        number = (_SOUNDS_LIKE[lowers[i]], 1)  # what speech wrote for a number: "left too centimetres", "ate mm"
+    after_joint = bool(mentions) and mentions[-1].end == i and numbered(lexicon, mentions[-1])
+    heard = after_joint or _unit_at(lexicon, doc, lowers, lemmas, i + 1)
+    if number is None and lowers[i] in _SOUNDS_LIKE and heard:
+        number = (_SOUNDS_LIKE[lowers[i]], 1)  # what speech wrote for a number: "left too centimetres", "joint won"
     if number is None:
         return None
     value, length = number
     if i + length < len(lowers) and lowers[i + length] in ("speed", "power", "-"):
         return None  # "at half speed": how fast, not an amount; "the half-full bottle": how full
     unit_len = _unit_at(lexicon, doc, lowers, lemmas, i + length)
-    after_joint = bool(mentions) and mentions[-1].end == i and numbered(lexicon, mentions[-1])
     bare_article = length == 1 and lowers[i] in ("a", "an", "one")
     if unit_len or after_joint or not bare_article:
         return Mention(i, i + length, (("number", "number"),), doc[i : i + length].text, value)
@@ -255,7 +256,7 @@ def stated(tok: Any) -> bool:
     head_subject = next((ch for ch in tok.head.children if ch.dep_ == "nsubj"), None) if tok.dep_ == "xcomp" else None
     if head_subject is not None and (_someone(head_subject) or head_subject.lower_ in ("he", "she", "they")):
         return True  # "the kids keep grabbing the scissors"
-    told = subject is not None and subject.pos_ in ("NOUN", "PROPN")
+    told = subject is not None and (subject.pos_ in ("NOUN", "PROPN") or subject.lower_ in ("it", "he", "she", "they"))
     if subject is not None and subject.lower_ in _SPOKEN_TO:
         told = any(ch.dep_ in ("det", "poss") for ch in subject.children)  # "the robot moved", not "robot, move"
     past = tok.tag_ == "VBD" and tok.lower_ != tok.lemma_.lower()  # "moved", "fell"; not "put", tagged VBD or not
