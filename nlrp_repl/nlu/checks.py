@@ -97,7 +97,7 @@ class Checks:
         for b in bare_numbers:
             unit = self.doc[b.end] if b.end < len(self.doc) else None
             named = unit is not None and unit.pos_ in ("NOUN", "PROPN") and not self.lex.lookup(unit.lower_)
-            if unit is not None and named and unit_of_measure(unit.lower_):
+            if named and unit is not None and unit_of_measure(unit.lower_):
                 self.state.fail(
                     f"'{b.text} {unit.text}' is in a unit I cannot act on; I take lengths (cm, mm, m, inches)"
                     " and angles (degrees, radians, turns)"

@@ -176,7 +176,8 @@ def _bare_move(doc: Any, c: Clause) -> bool:
 def _then_after(doc: Any, conn: Mention) -> bool:
     """Whether "after" right before a verb means "then", as many learners write ("pick it up and after go up")."""
     after = doc[conn.end] if conn.end < len(doc) else None
-    return conn.text.lower() == "after" and after is not None and after.tag_ == "VB"
+    joined = conn.start > 0 and doc[conn.start - 1].lower_ in ("and", ",", "then")  # not "close it after put the fork"
+    return conn.text.lower() == "after" and joined and after is not None and after.tag_ == "VB"
 
 
 def _telegraphic(doc: Any, c: Clause, m: Mention) -> bool:
@@ -188,8 +189,9 @@ def _telegraphic(doc: Any, c: Clause, m: Mention) -> bool:
     """
     tok, after = doc[m.start], doc[m.end] if m.end < len(doc) else None
     thing_before = any(x.end == m.start and x.has("objects") for x in c.mentions) or doc[m.start - 1].is_punct
-    if tok.pos_ == "VERB" and tok.dep_ == "acl":
-        return thing_before and not any(ch.dep_ in ("det", "poss") for ch in tok.head.children)
+    if tok.pos_ == "VERB" and tok.dep_ == "acl":  # "put" as written, not "placed": "the block placed on the tray"
+        base = tok.lower_ == tok.lemma_.lower()
+        return base and thing_before and not any(ch.dep_ in ("det", "poss") for ch in tok.head.children)
     return tok.pos_ == "NOUN" and thing_before and after is not None and after.pos_ in ("ADP", "PRON")
 
 

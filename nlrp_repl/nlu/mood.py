@@ -97,10 +97,14 @@ def question(doc: Any, lexicon: Lexicon) -> Question | None:
     words = words[lead:]
     first = words[0]
     lemmas = {t.lemma_.lower() for t in doc}
-    if _tagged_request(doc, words) or _then_told(doc, lexicon) or (not asked and _told_after_comma(doc, lexicon)):
-        return None  # "lower the gripper 2 cm, would you?", "what are you waiting for? pick up the book"
     if _supposed(words) or _reported(doc):
         return Question("abilities" if {"can", "could"} & set(words) else "chat")  # "hypothetically, could you ..."
+    if (
+        _tagged_request(doc, words, lexicon)
+        or _then_told(doc, lexicon)
+        or (not asked and _told_after_comma(doc, lexicon))
+    ):
+        return None  # "lower the gripper 2 cm, would you?", "what are you waiting for? pick up the book"
     if _suggested(words, [t.lemma_.lower() for t in doc if not t.is_punct], lexicon):
         return None  # "why don't you close the drawer", "how about you grab the apple": a request
     words = _without_nt(words)
@@ -210,10 +214,10 @@ _SUPPOSING = (("hypothetically",), ("theoretically",), ("in", "theory"), ("suppo
 SAYING = frozenset({"say", "shout", "yell", "scream", "write", "read", "tell", "call", "mean", "whisper"})
 
 
-def _tagged_request(doc: Any, words: list[str]) -> bool:
-    """Whether a request ends with a tag question: "..., would you?", "..., will you please?"."""
-    if words[0] in ("if", "when", "suppose", "imagine"):
-        return False  # "if I asked you to grab the mug, could you?" supposes
+def _tagged_request(doc: Any, words: list[str], lexicon: Lexicon) -> bool:
+    """Whether a request ends with a tag question: "lower the gripper, would you?" (it opens with the action)."""
+    if not _opens_with_action(doc, lexicon):
+        return False  # "if I asked you to grab the mug, could you?", "you can reach it, can you?"
     tail = [w for w in words[-3:] if w != "please"]
     comma = any(t.text == "," for t in doc[max(0, len(doc) - 6) :])
     return (
@@ -250,17 +254,31 @@ def rhetorical_openings(doc: Any, lexicon: Lexicon) -> int:
 
 
 def _told_after_comma(doc: Any, lexicon: Lexicon) -> bool:
-    """Whether a wh-word opening leads to what to do after a comma: "why are you so slow, just put it in the box"."""
+    """Whether a wh-word opening leads to what to do after a comma: "why are you so slow, just put it in the box".
+
+    Not when the opening asks about saying ("what do you do when I say, grab the cup").
+    """
     first = next((t for t in doc if not t.is_punct), None)
     comma = next((t.i for t in doc if t.text == ","), None)
     if first is None or first.lower_ not in WH_WORDS or comma is None:
         return False
+    if any(t.lemma_.lower() in SAYING for t in doc[:comma]):
+        return False
     after = next((t for t in doc[comma + 1 :] if t.lower_ not in ("just", "now", "please", "so", "then", "ok")), None)
-    return (
-        after is not None
-        and after.pos_ == "VERB"
-        and any(c == "events" for c, _ in lexicon.index.get((after.lower_,), ()))
-    )
+    told = after is not None and not any(ch.dep_ == "nsubj" for ch in after.children)  # an order has no subject
+    return told and _action_word(after, lexicon)
+
+
+def _action_word(tok: Any, lexicon: Lexicon) -> bool:
+    """Whether a token is a verb the lexicon knows as an action."""
+    return tok.pos_ == "VERB" and any(c == "events" for c, _ in lexicon.index.get((tok.lower_,), ()))
+
+
+def _opens_with_action(doc: Any, lexicon: Lexicon) -> bool:
+    """Whether the sentence opens with an action word ("lower the gripper ..."), fillers aside."""
+    fillers = trigger_keys(lexicon.triggers, "filler")
+    first = next((t for t in doc if not t.is_punct and (t.lower_,) not in fillers), None)
+    return first is not None and any(c == "events" for c, _ in lexicon.index.get((first.lower_,), ()))
 
 
 def _supposed(words: list[str]) -> bool:

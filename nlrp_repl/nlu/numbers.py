@@ -82,8 +82,8 @@ def parse_number(tokens: Sequence[str], i: int) -> tuple[float, int] | None:
     digits = _digits(t)
     if digits is not None:
         value, j = digits, j + 1
-    elif t in ("a", "an") and j + 1 < n and tokens[j + 1] in FRACTIONS:  # "a quarter", "a half"
-        value, j = FRACTIONS[tokens[j + 1]], j + 2
+    elif t in ("a", "an") and j + 1 < n and tokens[j + 1] in FRACTIONS and _a_fraction(tokens, j + 1):
+        value, j = FRACTIONS[tokens[j + 1]], j + 2  # "a quarter", "a half", "an eighth of a turn"
     elif t in ("a", "an") and j + 1 < n and tokens[j + 1] in SCALES:  # "a hundred and twenty"
         card = _cardinal(["one", *tokens[j + 1 :]], 0)
         assert card is not None
@@ -123,6 +123,11 @@ def parse_number(tokens: Sequence[str], i: int) -> tuple[float, int] | None:
     if j + 1 < n and tokens[j] == "of" and tokens[j + 1] in ("a", "an") and value < 1:
         j += 2
     return sign * value, j - i
+
+
+def _a_fraction(tokens: Sequence[str], j: int) -> bool:
+    """Whether a fraction word that is also an ordinal is a fraction here: "a fifth of a turn", not "a fifth block"."""
+    return tokens[j] not in ORDINALS or (j + 1 < len(tokens) and tokens[j + 1] == "of")
 
 
 def unreadable(token: str) -> str | None:

@@ -41,8 +41,8 @@ _ISH = re.compile(r"(?<=\d)-?ish\b", re.IGNORECASE)
 """An amount said roughly ("5-ish cm"): the amount."""
 _OPENING_NO_WAIT = re.compile(r"^\s*(?:no,?\s+wait|wait,?\s+no)\s*[,.!-]\s*(?=\w)", re.IGNORECASE)
 """A correction that opens a sentence ("no wait, not the mug - grab the bottle"): "no,", not a stop."""
-_SPACED_DASH = re.compile(r"(?<=\w)\s+[-–—]\s+(?=\w)")
-"""A dash between words ("not the mug - grab the bottle"): a pause, as a comma."""
+_SPACED_DASH = re.compile(r"(?<=\w)\s+[-–—]\s+(?=[^\W\d])")
+"""A dash between words ("not the mug - grab the bottle"): a pause, as a comma (before a number it is a sign)."""
 _SPOKEN_STOP = re.compile(
     r"(?<![Tt]he )(?<![Aa] )(?<![Tt]his )(?<![Tt]hat )(?<=\w )(?:period|full stop)\b(?=\s*$|\s+\w)", re.IGNORECASE
 )

@@ -154,10 +154,16 @@ class Readings(Verbless):
             return replace(sdc, event=ending, level=entry.get("level"), place=None, relation=None, path=None), entry
         if sdc.event == "Give" and sdc.object:
             return self._action_given(sdc, c, ev_m, kind)
-        robot_part = kind == "robot" and sdc.event in ("Place", "Give", "Grab") and sdc.relation is None
+        robot_part = kind == "robot" and sdc.event in ("Place", "Grab") and sdc.relation is None
         if robot_part and (sdc.place in lex.category("directions") or (sdc.path and sdc.path.unit == "m")):
             st.note(ev_m.text, "event", f"Move: '{ev_m.text}' the {sdc.object} a way moves it there")
-            moved = replace(sdc, event="Move", level="operational", place=sdc.place or "Up")
+            verb = self.doc[ev_m.start]
+            implied = (lex.entry("events", "Move").get("implies") or {}).get(verb.lemma_.lower())  # "raise": up
+            particle = next(
+                (k for ch in verb.children if ch.dep_ == "prt" for c, k in lex.lookup(ch.lower_) if c == "directions"),
+                None,
+            )
+            moved = replace(sdc, event="Move", level="operational", place=sdc.place or implied or particle)
             return moved, lex.entry("events", "Move")  # "bring the claw down an inch", "take the arm up 3 cm"
         lifted = sdc.event == "Grab" and sdc.object is None and sdc.relation is None
         if lifted and (sdc.path is not None or sdc.place in lex.category("directions")):

@@ -59,6 +59,17 @@ def _copula(tok: Any) -> Any:
     return head if head.lemma_ == "be" and thing and told else None
 
 
+def _named_after(doc: Any, c: Clause, there: Mention) -> bool:
+    """Whether the place "there" points at is named right after it ("over there to the back right corner").
+
+    Right after: at most a comma, "to" or "the" between, so no negation ("put it there, not on the plate").
+    """
+    after = next((x for x in c.mentions if x.start >= there.end), None)
+    if after is None or not any(after.has(k) for k in ("relations", "regions", "directions")):
+        return False
+    return all(doc[k].lower_ in (",", "to", "the") for k in range(there.end, after.start))
+
+
 def _anaphora(m: Mention) -> bool:
     return ("trigger", "anaphora") in m.readings
 
@@ -181,13 +192,8 @@ class Scanning(Amounts, Referents):
             self._absolute = True
             st.note(m.text, "path", f"'{m.text}' before an amount: a target, not a step")
             return True
-        named = ("relations", "regions", "directions")
         deictic = nxt is not None and _anaphora(nxt) and doc[nxt.start].lower_ in ("there", "here")
-        if (
-            nxt is not None
-            and deictic
-            and any(x.start >= nxt.end and any(x.has(k) for k in named) for x in s.c.mentions)
-        ):
+        if nxt is not None and deictic and _named_after(doc, s.c, nxt):
             m.role = nxt.role = "ignored"  # "bring the cup over there to the back right corner": it is named
             st.note(doc[m.start : nxt.end].text, "ignored", f"'{nxt.text}' points at the place named after it")
             return True
@@ -237,8 +243,7 @@ class Scanning(Amounts, Referents):
         """There or here ("put it there"): the place named before."""
         if not (_anaphora(m) and self.doc[m.start].lower_ in ("there", "here") and not m.has("objects")):
             return False
-        named_after = any(x.start >= m.end and (x.has("relations") or x.has("regions")) for x in s.c.mentions)
-        if self.doc[m.start].lower_ == "there" and named_after:
+        if self.doc[m.start].lower_ == "there" and _named_after(self.doc, s.c, m):
             m.role = "ignored"  # "bring the cup over there to the back right corner": the place is named
             self.state.note(m.text, "ignored", "'there' points at the place named after it")
             return True

@@ -101,7 +101,7 @@ def _closest(word: str, vocab: dict[str, frozenset[str]], verb_first: bool = Fal
     for known in _by_initial(vocab).get(word[0], ()):
         if abs(len(known) - len(word)) > limit:
             continue
-        swapped = len(known) == 3 and known[0] == word[0] and known[1:] == word[2:0:-1]  # "mgu": the mug
+        swapped = len(known) == 3 and known[1:] == word[2:0:-1]  # "mgu": the mug (same first letter, as all here)
         if len(word) == 3 and not (len(known) == 4 and known[:2] == word[:2]) and not swapped:
             continue  # a three-letter slip is a letter left out ("giv", "bal") or the last two swapped, else a guess
         d = _distance(word, known, limit)

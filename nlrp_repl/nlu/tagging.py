@@ -66,14 +66,18 @@ def _number_at(
     """The number starting at token i, if one is meant ("a" and "one" only before a unit or after a joint)."""
     number = parse_number(lowers, i)
     after_joint = bool(mentions) and mentions[-1].end == i and numbered(lexicon, mentions[-1])
-    heard = after_joint or _unit_at(lexicon, doc, lowers, lemmas, i + 1)
+    joint_heard = after_joint and lowers[i] in ("too", "won", "ate") and parse_number(lowers, i + 1) is None
+    heard = joint_heard or _unit_at(lexicon, doc, lowers, lemmas, i + 1)
     if number is None and lowers[i] in _SOUNDS_LIKE and heard:
         number = (_SOUNDS_LIKE[lowers[i]], 1)  # what speech wrote for a number: "left too centimetres", "joint won"
     if number is None:
         return None
     value, length = number
-    if i + length < len(lowers) and lowers[i + length] in ("speed", "power", "-"):
-        return None  # "at half speed": how fast, not an amount; "the half-full bottle": how full
+    hyphen = i + length < len(lowers) and lowers[i + length] == "-"
+    if hyphen and not _unit_at(lexicon, doc, lowers, lemmas, i + length + 1):
+        return None  # "the half-full bottle": how full ("5-cm" keeps its unit)
+    if i + length < len(lowers) and lowers[i + length] in ("speed", "power"):
+        return None  # "at half speed": how fast, not an amount
     unit_len = _unit_at(lexicon, doc, lowers, lemmas, i + length)
     bare_article = length == 1 and lowers[i] in ("a", "an", "one")
     if unit_len or after_joint or not bare_article:
@@ -266,10 +270,10 @@ def stated(tok: Any) -> bool:
         return True  # "you put the cup on the plate earlier", "Sarah handed me the book a minute ago"
     if head_subject is not None and head_subject.lower_ in ("i", "we") and tok.head.lemma_ == "go":
         return True  # "I'm going to grab a coffee": what someone will do
-    main = tok.dep_ in ("ROOT", "conj", "ccomp") and not any(
-        ch.dep_ == "mark" for ch in tok.children
-    )  # not "after you"
-    if main and subject is not None and subject.lower_ == "you" and (tok.tag_ == "VBD" or _perfect(tok)):
+    unmarked = not any(ch.dep_ == "mark" for ch in tok.children)  # not "after you ..."
+    main = tok.dep_ in ("ROOT", "conj") and unmarked
+    done = (main and tok.tag_ == "VBD") or (_perfect(tok) and unmarked)  # "I wish you had grabbed the cup"
+    if done and subject is not None and subject.lower_ == "you":
         return True  # "you already closed the drawer", "could you have pushed it further?": what was done
     after_thing = tok.dep_ in ("acl", "advcl", "xcomp") and tok.head.pos_ in ("NOUN", "PROPN", "ADJ", "ADV")
     if tok.tag_ == "VBG" and after_thing and tok.head.lemma_.lower() not in ("mind", "try", "keep", "start"):
@@ -284,7 +288,7 @@ def stated(tok: Any) -> bool:
 
 _SPOKEN_TO = frozenset({"robot", "panda", "arm", "bot"})
 """The robot as the subject of a command typed without a comma ("robot put the cup in the box")."""
-_PAST_TIME = frozenset({"earlier", "yesterday", "ago", "previously", "beforehand"})
+_PAST_TIME = frozenset({"earlier", "yesterday", "ago", "previously"})
 """Words that put what a verb tells in the past ("you put it there earlier")."""
 
 

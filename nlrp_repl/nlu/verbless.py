@@ -82,7 +82,12 @@ class Verbless:
         if verb.lemma_.lower() == "like" and not any(ch.lower_ in ("would", "'d", "should") for ch in verb.children):
             return None  # "I like the cup" says what someone likes
         thing = next((m for m in c.mentions if m.start > verb.i and m.has("objects") and not m.unknown), None)
-        if thing is None or verb not in self.doc[thing.end - 1].ancestors:
+        head = self.doc[thing.end - 1] if thing is not None else None
+        wanted = head is not None and (  # the thing wanted, not "I want to know where the cup is"
+            (head.dep_ in ("dobj", "ccomp") and head.head.i == verb.i)  # "I want the bear in the box" (a ccomp)
+            or (head.head.lower_ == "please" and head.head.head.i == verb.i)  # "I need the scissors please"
+        )
+        if thing is None or not wanted:
             return None
         if kind_of(self.lex, thing.key("objects")) in ROBOT_KINDS:
             return None
