@@ -68,7 +68,8 @@ def _merge(doc: Any, merged: list[Clause], c: Clause) -> None:
 
     Without an event it carries the previous event on when it has its own place, direction or amount
     ("put the apple in the bowl and the banana on the plate", "up 5 cm and left 3 cm"); otherwise its
-    words join the previous clause ("grab the bear and the bottle").
+    words join the previous clause ("grab the bear and the bottle"); a piece with no mentions at all
+    ("..., slowly") extends it.
     """
     if not c.mentions and merged:
         merged[-1].end = max(merged[-1].end, c.end)  # "..., slowly": how, said after; a trailing "then"

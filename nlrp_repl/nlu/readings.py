@@ -144,7 +144,8 @@ class Readings(Verbless):
         """The action a clause means though its verb names another, if one.
 
         The state a push leaves ("push the drawer shut"), the motion "give" takes ("give the bottle a
-        spin"), a lift of nothing named ("lift up 10 cm").
+        spin"), a robot part brought a way ("bring the claw down an inch"), a lift of nothing named ("lift up
+        10 cm").
         """
         lex, st = self.lex, self.state
         ending = self._ending_state(c, ev_m) if sdc.event in ("Push", "Move") and sdc.object else None

@@ -240,7 +240,10 @@ class Scanning(Amounts, Referents):
             self._between(s.c, nxt)
 
     def _there(self, m: Mention, s: Scan) -> bool:
-        """There or here ("put it there"): the place named before."""
+        """There or here ("put it there"): the place named before.
+
+        None when it points at a place named right after it ("over there to the corner").
+        """
         if not (_anaphora(m) and self.doc[m.start].lower_ in ("there", "here") and not m.has("objects")):
             return False
         if self.doc[m.start].lower_ == "there" and _named_after(self.doc, s.c, m):

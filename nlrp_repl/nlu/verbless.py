@@ -41,9 +41,11 @@ class Verbless:
         return None
 
     def _bare_event(self, c: Clause) -> Mention | None:
-        """The event of a clause with no verb and no unknown word: a direction's ("up a bit"), or a put's.
+        """The event of a clause with no action word: a wish's, a direction's ("up a bit"), or a put's.
 
-        A thing, a relation and another thing ("cup -> box", "pen next to notebook") say where to put it.
+        A wish or a belonging (`_wished`) has a verb the lexicon lacks; the others have no unknown word. A
+        thing, a relation and another thing ("cup -> box", "pen next to notebook") say where to put it; a
+        sentence with a subject ("I'll be back after lunch") has no bare event.
         """
         wished = self._wished(c)
         if wished is not None or self._candidate_verb(c) is not None:

@@ -165,7 +165,10 @@ class Controller:
         return self.located.get(key) or self.sim.footprint(key)
 
     def scene_object(self, key: str | None, verb: str) -> str:
-        """The object `key` if it is on the table; Unreachable naming what is there otherwise."""
+        """The object `key` if it is on the table; Unreachable naming what is there otherwise.
+
+        The table itself is refused: everything stands on it.
+        """
         present = self.sim.object_keys()
         if key is None:
             raise Unreachable(f"{verb} what? On the table: {listing(present)}")
