@@ -60,7 +60,16 @@ class Checks:
     def _check(self, sdc: SDC, entry: Any, c: Clause, taken: set[int]) -> bool:
         needs = entry.get("needs") or ()
         st, lex = self.state, self.lex
-        away = next((t for t in self.doc[c.start : c.end] if t.lower_ in _AWAY and t.dep_ in ("advmod", "pobj")), None)
+        away = next(
+            (
+                t
+                for t in self.doc[c.start : c.end]
+                if t.lower_ in _AWAY
+                and t.dep_ in ("advmod", "pobj")
+                and not any(ch.dep_ in ("prep", "pobj") for ch in t.children)
+            ),
+            None,
+        )  # not "move the cup outside of the bowl"
         if away is not None:  # "bring me the apple from the fridge downstairs", "go outside"
             st.fail(f"I cannot go {away.text.lower()} as I am an arm fixed to this table: I reach only what is on it")
             return False

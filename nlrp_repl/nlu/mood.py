@@ -297,7 +297,8 @@ def _reported(doc: Any) -> bool:
         return False
     for tok in doc:
         subject = next((ch for ch in tok.children if ch.dep_ == "nsubj"), None)
-        if tok.lemma_.lower() in SAYING and subject is not None and subject.lower_ not in ("i", "we"):
+        said = any(t.is_quote for t in tok.subtree) and tok.dep_ not in ("relcl", "acl")  # not 'the box that says "x"'
+        if tok.lemma_.lower() in SAYING and subject is not None and subject.lower_ not in ("i", "we") and said:
             return True
     return False
 
