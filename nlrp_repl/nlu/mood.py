@@ -109,7 +109,7 @@ def question(doc: Any, lexicon: Lexicon) -> Question | None:
         return None  # "why don't you close the drawer", "how about you grab the apple": a request
     words = _without_nt(words)
     polite = first in MODALS | {"ca", "wo"} and len(words) > 2 and words[1] == "you"
-    if not polite and any(c == "events" for c, _ in lexicon.index.get((first,), ())) and doc[0].pos_ == "VERB":
+    if not polite and names_action(first, lexicon) and doc[0].pos_ == "VERB":
         return None  # "grab the bottle?": a command, however it ends
     wh_asked = first in WH_WORDS and first != "when"  # "how much can you lift?"; "when you can, stop" asks nothing
     if not polite and not wh_asked and _request_inside(words, lexicon):
@@ -235,7 +235,7 @@ def told_after_asking(doc: Any, lexicon: Lexicon) -> int | None:
     for sentence in list(doc.sents)[1:]:
         first = next((t for t in sentence if not t.is_punct), None)
         asked_before = any(t.text == "?" for t in doc[: sentence.start])
-        if first is not None and asked_before and any(c == "events" for c, _ in lexicon.index.get((first.lower_,), ())):
+        if first is not None and asked_before and names_action(first.lower_, lexicon):
             return sentence.start
     return None
 
@@ -269,16 +269,21 @@ def _told_after_comma(doc: Any, lexicon: Lexicon) -> bool:
     return told and _action_word(after, lexicon)
 
 
+def names_action(word: str, lexicon: Lexicon) -> bool:
+    """Whether a (lower-case) word is one the lexicon knows as an action."""
+    return any(c == "events" for c, _ in lexicon.index.get((word,), ()))
+
+
 def _action_word(tok: Any, lexicon: Lexicon) -> bool:
     """Whether a token is a verb the lexicon knows as an action."""
-    return tok.pos_ == "VERB" and any(c == "events" for c, _ in lexicon.index.get((tok.lower_,), ()))
+    return tok.pos_ == "VERB" and names_action(tok.lower_, lexicon)
 
 
 def _opens_with_action(doc: Any, lexicon: Lexicon) -> bool:
     """Whether the sentence opens with an action word ("lower the gripper ..."), fillers aside."""
     fillers = trigger_keys(lexicon.triggers, "filler")
     first = next((t for t in doc if not t.is_punct and (t.lower_,) not in fillers), None)
-    return first is not None and any(c == "events" for c, _ in lexicon.index.get((first.lower_,), ()))
+    return first is not None and names_action(first.lower_, lexicon)
 
 
 def _supposed(words: list[str]) -> bool:
@@ -333,12 +338,7 @@ def _request_inside(words: list[str], lexicon: Lexicon) -> bool:
             after = after[1:]  # "possible for you to"
         if asks and after and after[0] == "to" and len(after) > 1:
             after = after[1:]
-        if (
-            asks
-            and after
-            and after[0] not in CAPABILITY_VERBS
-            and any(c == "events" for c, _ in lexicon.index.get((after[0],), ()))
-        ):
+        if asks and after and after[0] not in CAPABILITY_VERBS and names_action(after[0], lexicon):
             return True
     return False
 

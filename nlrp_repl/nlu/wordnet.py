@@ -142,29 +142,30 @@ def _elsewhere_kind(synset: Any) -> str | None:
     return next((kind for name, kind in ELSEWHERE.items() if name in above), None)
 
 
-_MEASURES = ("mass_unit.n.01", "volume_unit.n.01")
+_MEASURES = frozenset({"mass_unit.n.01", "volume_unit.n.01"})
 
 
-@lru_cache(maxsize=256)
+@lru_cache(maxsize=512)
+def _above(word: str) -> tuple[frozenset[str], ...]:
+    """The names of everything above each noun sense of `word`, commonest sense first (its own name too)."""
+    wn = wordnet()
+    synsets = wn.synsets(wn.morphy(word, "n") or word, pos="n")
+    return tuple(frozenset(h.name() for path in s.hypernym_paths() for h in path) for s in synsets)
+
+
 def measure(word: str) -> bool:
     """Whether a noun is a unit of weight or volume ("5 kg", "two pounds", "a litre"): an amount, not a thing."""
-    wn = wordnet()
-    synsets = wn.synsets(wn.morphy(word, "n") or word, pos="n")
-    return bool(synsets) and any(h.name() in _MEASURES for path in synsets[0].hypernym_paths() for h in path)
+    senses = _above(word)
+    return bool(senses) and bool(senses[0] & _MEASURES)
 
 
-@lru_cache(maxsize=256)
 def person(word: str) -> bool:
     """Whether a noun's commonest sense is a person ("my kid", "the nurse"), someone other than the robot."""
-    wn = wordnet()
-    synsets = wn.synsets(wn.morphy(word, "n") or word, pos="n")
-    return bool(synsets) and any(h.name() == "person.n.01" for path in synsets[0].hypernym_paths() for h in path)
+    senses = _above(word)
+    return bool(senses) and "person.n.01" in senses[0]
 
 
-@lru_cache(maxsize=256)
 def unit_of_measure(word: str) -> bool:
     """Whether a noun is a unit of some measure and no made thing ("1000 newtons", "5 volts"; not "3 cups")."""
-    wn = wordnet()
-    synsets = wn.synsets(wn.morphy(word, "n") or word, pos="n")
-    above = [{h.name() for path in s.hypernym_paths() for h in path} for s in synsets]
-    return any("unit_of_measurement.n.01" in a for a in above) and not any("artifact.n.01" in a for a in above)
+    senses = _above(word)
+    return any("unit_of_measurement.n.01" in a for a in senses) and not any("artifact.n.01" in a for a in senses)
