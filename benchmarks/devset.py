@@ -43,6 +43,9 @@ BLIND23 = DEVSET.with_name("blind23-commands.jsonl")
 BLIND24 = DEVSET.with_name("blind24-commands.jsonl")
 BLIND25 = DEVSET.with_name("blind25-commands.jsonl")
 BLIND26 = DEVSET.with_name("blind26-commands.jsonl")
+BLIND27 = DEVSET.with_name("blind27-commands.jsonl")
+BLIND28 = DEVSET.with_name("blind28-commands.jsonl")
+BLIND29 = DEVSET.with_name("blind29-commands.jsonl")
 """Written blind (by someone who had not read the parser or the lexicon), then used for development too."""
 FIELDS = ("event", "object", "place", "relation", "path")
 SI = {

@@ -96,6 +96,9 @@ def run() -> list[tuple[str, str]]:
         ("twenty-fourth blind set", devset.BLIND24),
         ("twenty-fifth blind set", devset.BLIND25),
         ("twenty-sixth blind set", devset.BLIND26),
+        ("twenty-seventh blind set", devset.BLIND27),
+        ("twenty-eighth blind set", devset.BLIND28),
+        ("twenty-ninth blind set", devset.BLIND29),
     )
     for name, path in sets:
         lines = devset.load(path)

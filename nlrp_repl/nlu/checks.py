@@ -7,6 +7,7 @@ the table").  The controller checks this arm's reach and limits again, whatever 
 
 from __future__ import annotations
 
+import re
 from typing import Any
 
 from nlrp_repl.domain import SDC
@@ -19,6 +20,13 @@ BEYOND = {"m": 2.5, "deg": 720.0}
 """The least step no arm fixed to a table can make, by unit: 2.5 m (the Panda reaches 0.855 m), two full turns."""
 _AWAY = ("downstairs", "upstairs", "outside", "outdoors", "indoors", "elsewhere", "abroad", "overseas")
 """Where an arm fixed to its table cannot go ("go outside", "from upstairs")."""
+
+
+_TWO_ARMS = re.compile(
+    r"\b(?:(?:both|two) (?:of )?(?:your )?(?:hands|arms|grippers)|(?:left|right|other|second) arm|bimanual(?:ly)?)\b",
+    re.IGNORECASE,
+)
+"""What only a robot with two arms does ("with both hands", "from the left arm to the right arm")."""
 
 
 def _elsewhere(doc: Any, c: Clause, text: str | None, key: str | None, known: bool) -> tuple[str, str] | None:
@@ -72,6 +80,10 @@ class Checks:
         )  # not "move the cup outside of the bowl"
         if away is not None:  # "bring me the apple from the fridge downstairs", "go outside"
             st.fail(f"I cannot go {away.text.lower()} as I am an arm fixed to this table: I reach only what is on it")
+            return False
+        two = _TWO_ARMS.search(self.doc[c.start : c.end].text)
+        if two is not None:  # "lift the tray with both hands", "hand the mug from the left arm to the right arm"
+            st.fail(f"'{two.group(0)}': I have one arm and one hand, so a task for two is beyond me")
             return False
         reached = sdc.event in ("Reach", "Open", "Close")  # what is carried is no room; what is gone to may be
         thing = _elsewhere(self.doc, c, sdc.object_text, sdc.object, sdc.object_known) if reached else None

@@ -74,13 +74,18 @@ def _merge(doc: Any, merged: list[Clause], c: Clause) -> None:
     if not c.mentions and merged:
         merged[-1].end = max(merged[-1].end, c.end)  # "..., slowly": how, said after; a trailing "then"
         return
-    if not merged or _has_event(c.mentions) or _opens_with_verb(doc, c):
+    if not merged or _has_event(c.mentions):
         merged.append(c)
         return
     previous = merged[-1]
     bare_verb = len(previous.mentions) == 1 and previous.mentions[0].has("events")
     comma_only = c.connector is not None and all(doc[k].is_punct for k in range(c.connector.start, c.connector.end))
-    if bare_verb and comma_only and any(m.has("objects") for m in c.mentions):  # "push,, the cube 2cm right"
+    way = all(m.has("directions") or m.has("number") or m.has("units") for m in c.mentions)  # "left" read as a verb
+    if _opens_with_verb(doc, c) and not (bare_verb and comma_only and way):
+        merged.append(c)
+        return
+    if bare_verb and comma_only and any(m.has("objects") or m.has("directions") for m in c.mentions):
+        # "push,, the cube 2cm right", "move, left!"
         previous.end = c.end
         previous.mentions.extend(c.mentions)
         return

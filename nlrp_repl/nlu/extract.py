@@ -139,6 +139,9 @@ def _fill_all(doc: Any, clauses: list[Clause], filler: RoleFiller, recent: list[
             ):
                 state.note(s.path_text or "", "event", f"Move: the {s.object} is held, so raising it moves the hand up")
                 s = replace(s, event="Move", level="operational", object=None, object_text=None, place="Up")
+            if _said_again_exactly(s, sdcs):
+                state.note(s.path_text or "", "path", f"{s.place}: said again with its amount, one move")
+                sdcs.pop()  # "go back, 5 cm back", "down, lower 2 cm": the amount says how far, once
             opened = next((d.object for d in reversed(sdcs) if d.event == "Open" and d.object), None)
             opened = opened if opened and filler._kind(opened) not in ("robot", "joint") else None
             if s.event == "Grab" and s.place is None and opened and _taken_out(doc, c):
@@ -150,6 +153,20 @@ def _fill_all(doc: Any, clauses: list[Clause], filler: RoleFiller, recent: list[
             if s.object is not None and s.object_text is not None:
                 recent.append(s.object)
     return sdcs
+
+
+def _said_again_exactly(s: SDC, sdcs: list[SDC]) -> bool:
+    """Whether `s` moves the way the move just before it did, which had no amount, with one of its own."""
+    before = sdcs[-1] if sdcs else None
+    return (
+        before is not None
+        and s.event == before.event == "Move"
+        and s.level == before.level == "operational"
+        and s.place == before.place
+        and "path" in before.defaults
+        and s.path is not None
+        and "path" not in s.defaults
+    )
 
 
 def _taken_out(doc: Any, c: Clause) -> bool:

@@ -118,6 +118,19 @@ def per_index(build: Callable[[Any], T]) -> Callable[[Any], T]:
     return cached
 
 
+def phrase_at(lowers: Sequence[str], i: int, keys: frozenset[tuple[str, ...]], longest: int = 8) -> int:
+    """How many of the words from `i` on say one of the phrase `keys` (the longest), else 0.
+
+    The words are re-keyed as the lexicon keys its phrases, so that the tokens "there" "'s" say "there's".
+    """
+    for length in range(min(longest, len(lowers) - i), 0, -1):
+        words = lowers[i : i + length]
+        said = words[0] + "".join(w if w.startswith(("'", "n't")) else " " + w for w in words[1:])  # is n't: isn't
+        if phrase_key(said) in keys:
+            return length
+    return 0
+
+
 @lru_cache(maxsize=64)
 def trigger_keys(triggers: Triggers, name: str) -> frozenset[tuple[str, ...]]:
     """The phrase keys of one list of trigger words (computed once per lexicon snapshot)."""

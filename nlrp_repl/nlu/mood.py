@@ -10,7 +10,7 @@ from typing import Any
 
 from nlrp_repl.domain import Question
 from nlrp_repl.lexicon.model import ROBOT_KINDS, Lexicon
-from nlrp_repl.nlu.mentions import kind_of, trigger_keys
+from nlrp_repl.nlu.mentions import kind_of, phrase_at, trigger_keys
 from nlrp_repl.nlu.tagging import tag
 from nlrp_repl.nlu.wordnet import measure
 
@@ -282,8 +282,11 @@ def _action_word(tok: Any, lexicon: Lexicon) -> bool:
 def _opens_with_action(doc: Any, lexicon: Lexicon) -> bool:
     """Whether the sentence opens with an action word ("lower the gripper ..."), fillers aside."""
     fillers = trigger_keys(lexicon.triggers, "filler")
-    first = next((t for t in doc if not t.is_punct and (t.lower_,) not in fillers), None)
-    return first is not None and names_action(first.lower_, lexicon)
+    lowers = [t.lower_ for t in doc]
+    k = 0
+    while k < len(doc) and (doc[k].is_punct or (lowers[k],) in fillers or phrase_at(lowers, k, fillers) > 1):
+        k += max(1, phrase_at(lowers, k, fillers))  # "be a love and close your hand, would you?"
+    return k < len(doc) and names_action(lowers[k], lexicon)
 
 
 def _supposed(words: list[str]) -> bool:
@@ -333,6 +336,7 @@ def _request_inside(words: list[str], lexicon: Lexicon) -> bool:
             (words[k] in MODALS and words[k + 1] == "you")
             or (words[k] == "you" and words[k + 1] in MODALS)
             or (words[k] in ("possible", "trouble", "ok", "okay", "alright", "able") and words[k + 1] in ("to", "for"))
+            or (words[k] == "ask" and words[k + 1] in ("you", "for"))  # "might I ask you to ...", "too much to ask for"
         )
         if asks and after and after[0] == "you" and len(after) > 1:
             after = after[1:]  # "possible for you to"

@@ -14,7 +14,15 @@ _JOINT_SHORTHAND = re.compile(r"\b[Jj]([1-7])\b")
 _AXIS_SIGN = re.compile(r"(?<![\w.])([+-])([XxYyZz])\b")
 _AXIS_THEN_SIGN = re.compile(r"(?<![\w.])([XxYyZz])\s*([+-]|plus\b|minus\b)\s*(?=\d)", re.IGNORECASE)
 """An axis and a signed amount as pendants show them ("x +30mm", "z -1 cm"): the sign is the axis' way."""
-_MARKER = re.compile(r"(?:(?<=^)|(?<=[\s.;,]))(?:step\s+)?(?P<n>\d{1,2})\s*[.):]\s+(?=[A-Za-z])", re.IGNORECASE)
+_STEP_WORDS = ("one", "two", "three", "four", "five", "six", "seven", "eight", "nine", "ten")
+_MARKER = re.compile(
+    rf"(?:(?<=^)|(?<=[\s.;,:]))(?:step\s+(?P<w>{'|'.join(_STEP_WORDS)}|\d{{1,2}})\s*[.):,]?|\(?(?P<n>\d{{1,2}})\s*[.):])"
+    r"\s+(?=[A-Za-z])",
+    re.IGNORECASE,
+)
+"""A step's number: "1.", "2)", "(3)", "Step 4:", "step two,"."""
+_LIST_LABEL = re.compile(r"^\s*[A-Za-z]+\s*:\s*$")
+"""What may stand before a list's first step: "Steps:", "Instructions:"."""
 _HESITATION = r"(?:u+h+|u+m+|uhm|erm|ah|hmm+)"
 _LEADING_HESITATION = re.compile(rf"^{_HESITATION}\b[\s,]*", re.IGNORECASE)
 _HESITATION_AFTER = re.compile(
@@ -48,6 +56,15 @@ _SPOKEN_STOP = re.compile(
 )
 """Punctuation said to a phone ("move up two centimeters period then open it"): a full stop, not a word."""
 _DOUBLED = re.compile(r"\b(the|a|an|to|in|on|of)\s+\1\b", re.IGNORECASE)
+_REPEATED = re.compile(r"\b([a-z]+(?: [a-z]+)?)(?: \1\b)+", re.IGNORECASE)
+"""A word or two said again and again in a hurry ("move move move, left!", "go back go back"): said once."""
+_OUTCOME_LABEL = re.compile(
+    r"^\s*(?:the\s+)?(?:goal|target|objective|aim|desired (?:outcome|result|state|end state)|end state|"
+    r"final (?:configuration|state|arrangement|layout|position)|success(?: condition)?)\s*(?:is\s*)?[:\-–—]\s*",
+    re.IGNORECASE,
+)
+"""A label of the outcome wanted ("Goal: mug on plate", "Desired outcome: the drawer is closed")."""
+_STATE_SAID = re.compile(r"(?:the|a|an|my|your)\b[^,.;]*\b(?:is|are)\b", re.IGNORECASE)
 _GLUED_UNIT = re.compile(r"(?<=\d)(?=(?:mm|cm|m|deg|rad|in|ft|°)\b)", re.IGNORECASE)
 
 
@@ -90,11 +107,25 @@ def clean(text: str) -> str:
     text = _JOINT_SHORTHAND.sub(r"joint \1", text)  # "J4" as robot programmers write it
     text = _AXIS_SIGN.sub(lambda m: f"{'plus' if m.group(1) == '+' else 'minus'} {m.group(2).lower()} ", text)
     text = _AXIS_THEN_SIGN.sub(lambda m: f"{'minus' if m.group(2)[0] in '-mM' else 'plus'} {m.group(1).lower()} ", text)
+    text = _REPEATED.sub(r"\1", _outcome(text))
     text = _DOUBLED.sub(r"\1", _HESITATION_AFTER.sub(r"\1 ", _LEADING_HESITATION.sub("", text)))
     text = _ABBREVIATED_END.sub(r"\1 .", _ARROW.sub(" to ", _NO_WAIT.sub("no", _SPOKEN_STOP.sub(".", text))))
     text = _ISH.sub("", _CUT_OFF.sub(_restart, text))
     text = _SPACED_DASH.sub(", ", _OPENING_NO_WAIT.sub("no, ", text))
     return _SPACES.sub(" ", _GLUED_UNIT.sub(" ", _list_markers(text))).strip()
+
+
+def _outcome(text: str) -> str:
+    """The outcome wanted, without its label ("Goal: mug on plate").
+
+    Where it is said as a state, as wanted ("make sure the drawer is closed"): alone it would only tell how
+    things are.
+    """
+    m = _OUTCOME_LABEL.match(text)
+    if m is None:
+        return text
+    rest = text[m.end() :]
+    return f"make sure {rest}" if _STATE_SAID.match(rest) else rest
 
 
 def _restart(m: re.Match[str]) -> str:
@@ -112,13 +143,16 @@ def _list_markers(text: str) -> str:
     """
     found, expected = [], 1
     for m in _MARKER.finditer(text):
-        if int(m.group("n")) != expected or (expected == 1 and text[: m.start()].strip()):
+        said = (m.group("n") or m.group("w")).lower()
+        n = int(said) if said.isdigit() else _STEP_WORDS.index(said) + 1
+        before = text[: m.start()]
+        if n != expected or (expected == 1 and before.strip() and not _LIST_LABEL.match(before)):
             break
         found.append(m)
         expected += 1
     if not found:
         return text
-    out, last = [], 0
+    out, last = [], found[0].start()  # "Steps: (1) ...": the label goes with the first number
     for k, m in enumerate(found):
         out.append(text[last : m.start()])
         out.append(" then " if k else "")

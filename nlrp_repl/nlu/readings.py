@@ -13,7 +13,7 @@ from typing import Any
 
 from nlrp_repl.domain import SDC
 from nlrp_repl.lexicon.model import Lexicon, Triggers
-from nlrp_repl.nlu.mentions import Clause, Mention, State, kind_of, trigger_keys
+from nlrp_repl.nlu.mentions import Clause, Mention, State, kind_of, phrase_at, trigger_keys
 from nlrp_repl.nlu.verbless import Verbless
 
 REGION_OF_SIDE = {"LeftOf": "TableLeft", "RightOf": "TableRight", "InFrontOf": "TableFront", "Behind": "TableBack"}
@@ -43,6 +43,24 @@ def _correction(doc: Any, k: int, event: int) -> bool:
         and bool(thing)
         and all(t.pos_ in ("DET", "ADJ", "NOUN", "PROPN", "PRON", "NUM") for t in thing)
     )
+
+
+@lru_cache(maxsize=8)
+def _padding(triggers: Triggers) -> frozenset[tuple[str, ...]]:
+    """Fillers and manner phrases that hold a negation word: politeness and pace, not a prohibition.
+
+    "if it's no trouble", "there's no rush", "without hurrying".
+    """
+    negations = {w for key in trigger_keys(triggers, "negation") for w in key}
+    phrases = trigger_keys(triggers, "filler") | trigger_keys(triggers, "slow") | trigger_keys(triggers, "fast")
+    return frozenset(key for key in phrases if negations & set(key))
+
+
+def _padded(doc: Any, k: int, triggers: Triggers) -> bool:
+    """Whether token k lies in a polite or manner phrase that holds a negation word (see `_padding`)."""
+    lowers = [t.lower_ for t in doc]
+    keys = _padding(triggers)
+    return any(j + phrase_at(lowers, j, keys) > k for j in range(max(0, k - 7), k + 1))
 
 
 def _rhetorical(doc: Any, k: int) -> bool:
@@ -78,7 +96,7 @@ class Readings(Verbless):
                 continue  # "if you don't mind", "don't forget to ...": politeness and reminders, not "don't"
             if _rhetorical(doc, k):
                 continue  # "why don't you close it", "why not put it there", "can't you just grab it"
-            if tok.dep_ == "neg" and tok.head.i in heads:
+            if tok.dep_ == "neg" and tok.head.i in heads and not _padded(doc, k, self.lex.triggers):
                 return tok.text
             said = next((n for n in longest_first if n[0] == tok.lower_ and tuple(lowers[k : k + len(n)]) == n), None)
             longer = said is not None and k == ev_m.start and len(said) > ev_m.end - ev_m.start  # "hold off on ..."
@@ -87,6 +105,8 @@ class Readings(Verbless):
                     continue  # "no stop it", "no no stop": a stop said urgently is a stop
                 if _correction(doc, k, ev_m.start):
                     continue  # "no, grab the cup", "not the mug, pick up the glass": a correction, not a prohibition
+                if _padded(doc, k, self.lex.triggers):
+                    continue  # "if it isn't too much trouble, ...", "there's no rush, ...": not a "don't"
                 return doc[k : k + len(said or (tok.lower_,))].text
         if verb.lemma_ == "leave" and any(doc[k].lower_ == "alone" for k in range(ev_m.end, c.end)):
             return "leave ... alone"  # "leave the bottle alone"
@@ -134,9 +154,12 @@ class Readings(Verbless):
         """The speed the clause's manner words state (slowly 0.5, quickly 1.5), else None."""
         lowers = tuple(self.doc[k].lower_ for k in range(c.start, c.end))
         for name, speed in (("slow", 0.5), ("fast", 1.5)):
-            for key in trigger_keys(self.lex.triggers, name):
-                if key[0] in lowers and any(lowers[k : k + len(key)] == key for k in range(len(lowers))):
-                    self.state.note(" ".join(key), "speed", f"{speed:g}× speed: '{' '.join(key)}' says how")
+            keys = trigger_keys(self.lex.triggers, name)
+            for k in range(len(lowers)):
+                length = phrase_at(lowers, k, keys)
+                if length:
+                    said = " ".join(lowers[k : k + length])
+                    self.state.note(said, "speed", f"{speed:g}× speed: '{said}' says how")
                     return speed
         return None
 

@@ -12,7 +12,7 @@ from functools import lru_cache
 from typing import Any
 
 from nlrp_repl.lexicon.model import ROBOT_KINDS, Lexicon, Triggers, phrase_key
-from nlrp_repl.nlu.mentions import Mention, Reading, Tokens, numbered, per_index, trigger_keys
+from nlrp_repl.nlu.mentions import Mention, Reading, Tokens, numbered, per_index, phrase_at, trigger_keys
 from nlrp_repl.nlu.numbers import parse_number
 from nlrp_repl.nlu.wordnet import person, unit_of_measure
 
@@ -195,10 +195,8 @@ def _filler_at(lexicon: Lexicon, lowers: Sequence[str], i: int) -> int:
     first = phrase_key(lowers[i])[:1]
     if not first or first[0] not in _filler_starts(lexicon.triggers):
         return 0
-    for length in range(min(8, len(lowers) - i), 1, -1):
-        if phrase_key(" ".join(lowers[i : i + length])) in fillers:  # "i 'd" as the lexicon's "i'd"
-            return length
-    return 0
+    length = phrase_at(lowers, i, fillers)  # "i 'd" as the lexicon's "i'd"
+    return length if length > 1 else 0
 
 
 @lru_cache(maxsize=8)
@@ -263,9 +261,15 @@ def stated(tok: Any) -> bool:
     told = subject is not None and (subject.pos_ in ("NOUN", "PROPN") or subject.lower_ in ("it", "he", "she", "they"))
     if subject is not None and subject.lower_ in _SPOKEN_TO:
         told = any(ch.dep_ in ("det", "poss") for ch in subject.children)  # "the robot moved", not "robot, move"
-    past = tok.tag_ == "VBD" and tok.lower_ != tok.lemma_.lower()  # "moved", "fell"; not "put", tagged VBD or not
+    past = _past(tok)  # "moved", "fell"; not "put", tagged VBD or not
     if past and told and not any(ch.dep_ == "mark" for ch in tok.children):
         return True  # "the cup fell over", "in the previous step, the arm moved up 10 cm": what happened
+    it_does = subject is not None and subject.lower_ == "it" and tok.lemma_ not in ("go", "belong")
+    if tok.tag_ == "VBZ" and it_does and not any(ch.dep_ == "mark" for ch in tok.children):
+        return True  # "open the drawer carefully, it sticks": how a thing is, said in the present
+    logged = tok.dep_ == "ROOT" or (tok.dep_ in ("conj", "dep") and _past(tok.head))
+    if past and subject is None and logged and not any(ch.dep_ in ("aux", "mark") for ch in tok.children):
+        return True  # "Episode 12: grasped the bottle, then dropped it": a log of what was done
     if any(ch.lower_ in _PAST_TIME for ch in tok.children):
         return True  # "you put the cup on the plate earlier", "Sarah handed me the book a minute ago"
     if head_subject is not None and head_subject.lower_ in ("i", "we") and tok.head.lemma_ == "go":
@@ -286,6 +290,19 @@ def stated(tok: Any) -> bool:
     )  # "the cup has fallen", "second shift is starting"
 
 
+def _past(tok: Any) -> bool:
+    """Whether a verb is in the past tense by its form ("moved", "fell"; not "put", whatever its tag).
+
+    spaCy tags a sentence's first verb so as a participle ("grasped the bottle"): one without an auxiliary
+    is taken as past too.
+    """
+    bare_participle = tok.tag_ == "VBN" and not any(ch.dep_ in ("aux", "auxpass") for ch in tok.children)
+    changed = tok.lower_ != tok.lemma_.lower() and tok.lower_ not in _PRESENT_TOO
+    return (tok.tag_ == "VBD" or bare_participle) and changed
+
+
+_PRESENT_TOO = frozenset({"left", "lay", "wound"})
+"""Past forms that are other words too: "left 5 cm" (a way), "lay it down" (to lay), "the wound"."""
 _SPOKEN_TO = frozenset({"robot", "panda", "arm", "bot"})
 """The robot as the subject of a command typed without a comma ("robot put the cup in the box")."""
 _PAST_TIME = frozenset({"earlier", "yesterday", "ago", "previously"})

@@ -26,7 +26,8 @@ HOLDING_SPEED = 0.3
 
 
 def open_hand(ctrl: Controller, sdc: SDC) -> Plan:
-    """Open the fingers (letting go of what they hold)."""
+    """Open the fingers (letting go of what they hold); "open the bottle" (a cap, a lid) is refused."""
+    _own_hand(ctrl, sdc, "open")
     effect = "release" if ctrl.holding else None
     what = f"let go of the {ctrl.holding}" if ctrl.holding else "gripper open"
     return Plan([Segment("gripper", "opening", opening_m=OPENING_M, effect=effect)], what)
@@ -34,7 +35,26 @@ def open_hand(ctrl: Controller, sdc: SDC) -> Plan:
 
 def close_hand(ctrl: Controller, sdc: SDC) -> Plan:
     """Close the fingers; if they close on an object, the hand holds it (as after a grab)."""
+    _own_hand(ctrl, sdc, "close")
     return Plan([Segment("gripper", "closing", opening_m=0.0, effect="close")], "gripper closed")
+
+
+def _own_hand(ctrl: Controller, sdc: SDC, verb: str) -> None:
+    """Unreachable unless the SDC opens or closes the hand itself (or, opening, lets go of what it holds).
+
+    What opens or closes at the action level is the gripper: "open the bottle" or "close the box" asks for a cap
+    or a lid, which this hand cannot work, and "let go of the cup" while holding the bottle must not drop it.
+    """
+    thing = sdc.object
+    if thing is None or ctrl.kinds.get(thing) == "robot" or (verb == "open" and thing == ctrl.holding):
+        return
+    if verb == "open" and ctrl.holding is not None:
+        raise Unreachable(f"the hand holds the {ctrl.holding}, not the {thing}; nothing moved")
+    empty = "the hand holds nothing; " if verb == "open" else ""
+    raise Unreachable(
+        f"{empty}I can {verb} the gripper or a drawer, not the {thing} (a lid or a cap is beyond this hand); "
+        "nothing moved"
+    )
 
 
 def home(ctrl: Controller, sdc: SDC) -> Plan:

@@ -1,0 +1,85 @@
+"""A put, or a state, said as the outcome wanted rather than as an action.
+
+"the cup should end up in the box", "the block needs to be in the centre of the table", "make sure the
+scissors end up in the box", "make it so the drawer is shut", "I'd like the bear to wind up inside the box":
+the thing is to be put there, or the drawer shut.  Only where the sentence wants it (a modal, "make sure",
+"I'd like"): "the cup is in the box" tells how things are, and "the cup should have ended up in the box"
+what did not happen.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from nlrp_repl.lexicon.model import ROBOT_KINDS, Lexicon
+from nlrp_repl.nlu.mentions import Clause, Mention, kind_of
+
+_OUTCOMES = frozenset({"be", "end", "wind", "sit", "stand", "rest", "lie", "stay", "go", "belong", "finish"})
+"""Verbs that say where a thing is (to be): "be in", "end up in", "sit on"."""
+_ENDING = frozenset({"end", "wind", "finish"})
+"""Of them, those that say it only with "up": "end up in the box" (not "end the program")."""
+_MODALS = frozenset({"should", "must", "shall", "ought"})
+_NEEDING = frozenset({"need", "have", "ought", "want", "like"})
+"""Heads whose "to ..." says what is wanted: "needs to be", "has to end up", "I'd like the bear to wind up"."""
+_MAKING = frozenset({"make", "ensure", "see"})
+"""Heads of a wanted outcome: "make sure ...", "make it so ...", "ensure ...", "see to it that ..."."""
+
+
+def goal(doc: Any, lexicon: Lexicon, c: Clause) -> Mention | None:
+    """The event of a clause that says the outcome wanted (a Place, an Open or a Close), else None."""
+    for k in range(c.start, c.end):
+        tok = doc[k]
+        lemma = tok.lemma_.lower()
+        passive = any(ch.dep_ == "auxpass" for ch in tok.children)  # "the drawer should be closed"
+        if passive and _state(doc, lexicon, tok.i, c) is None:
+            continue
+        if not passive and (
+            lemma not in _OUTCOMES or (lemma in _ENDING and not any(ch.lower_ == "up" for ch in tok.children))
+        ):
+            continue
+        if not _wanted(tok) or any(ch.dep_ == "neg" or ch.lower_ == "have" for ch in tok.children):
+            continue  # "the cup should not be in the drawer", "it should have ended up in the box"
+        subject = next((ch for ch in tok.children if ch.dep_ in ("nsubj", "nsubjpass")), None)
+        if subject is None and tok.dep_ == "conj":
+            subject = next((ch for ch in tok.head.children if ch.dep_ in ("nsubj", "nsubjpass")), None)
+        if subject is None and tok.dep_ == "xcomp":
+            subject = next((ch for ch in tok.head.children if ch.dep_ in ("dobj", "ccomp") and ch.i < tok.i), None)
+        thing = next((m for m in c.mentions if subject is not None and m.start <= subject.i < m.end), None)
+        if thing is None or not thing.has("objects") or kind_of(lexicon, thing.key("objects")) in ROBOT_KINDS:
+            continue
+        after = [m for m in c.mentions if m.start > tok.i]
+        if any(m.has("relations") or m.has("regions") for m in after):
+            event: str | None = "Place"
+        else:
+            event = _state(doc, lexicon, tok.i if passive else tok.i + 1, c)  # "... the drawer is shut"
+        if event is not None:
+            return Mention(tok.i, tok.i + 1, (("events", event),), tok.text, role="event:bare")
+    return None
+
+
+def _state(doc: Any, lexicon: Lexicon, start: int, c: Clause) -> str | None:
+    """Open or Close, when the clause's words from `start` on say that state ("is shut", "should be open")."""
+    for k in range(start, c.end):
+        words = ((doc[k].lower_,), (doc[k].lemma_.lower(),))
+        events = {key for w in words for cat, key in lexicon.index.get(w, ()) if cat == "events"}
+        found = events & {"Open", "Close"}
+        if len(found) == 1:
+            return found.pop()
+    return None
+
+
+def _wanted(tok: Any) -> bool:
+    """Whether the outcome verb `tok` is wanted: under a modal, "needs to", "make sure", "I'd like ... to"."""
+    if tok.dep_ == "conj" and tok.head.i != tok.i and _wanted(tok.head):
+        return True  # "make it so the mug is in the drawer and the drawer is shut"
+    if any(ch.dep_ == "aux" and ch.lower_ in _MODALS for ch in tok.children):
+        return True
+    head = tok.head
+    if tok.dep_ == "xcomp" and head.lemma_.lower() in _NEEDING:
+        return True
+    for above in (head, head.head):  # "make sure the cup is ...": sure's clause; "make it so the cup is ..."
+        if above.i != tok.i and above.lemma_.lower() in _MAKING and tok.dep_ in ("ccomp", "advcl", "xcomp", "dep"):
+            return True
+        if above.lemma_.lower() in _MAKING and head.lower_ in ("sure", "so", "certain"):
+            return True
+    return False
