@@ -41,7 +41,8 @@ def test_taught_word_works_at_once_and_after_restart(lexicon_dir: Path) -> None:
     assert reply.status == "taught"
     assert "yank → Grab, saved" in reply.changes
     assert s.understand("yank the bottle").parse.clauses[0].event == "Grab"
-    assert s.understand("yanked the bottle").parse.clauses[0].event == "Grab"  # inflections via the lemma
+    assert s.understand("try yanking the bottle").parse.clauses[0].event == "Grab"  # inflections via the lemma
+    assert s.understand("yanked the bottle").parse.clauses == ()  # the past tense tells what was done
     again = Session(lexicon_dir)  # a restart
     assert again.understand("yank the teddy bear").parse.clauses[0].object == "TeddyBear"
     data = json.loads((lexicon_dir / "learned.json").read_text())

@@ -43,7 +43,9 @@ def goal(doc: Any, lexicon: Lexicon, c: Clause) -> Mention | None:
         if subject is None and tok.dep_ == "conj":
             subject = next((ch for ch in tok.head.children if ch.dep_ in ("nsubj", "nsubjpass")), None)
         if subject is None and tok.dep_ == "xcomp":
-            subject = next((ch for ch in tok.head.children if ch.dep_ in ("dobj", "ccomp") and ch.i < tok.i), None)
+            subject = next(  # "the bottle needs to be ...", "I'd like the bear to wind up ..." (the bear)
+                (ch for ch in tok.head.children if ch.dep_ in ("nsubj", "dobj", "ccomp") and ch.pos_ != "PRON"), None
+            )
         thing = next((m for m in c.mentions if subject is not None and m.start <= subject.i < m.end), None)
         if thing is None or not thing.has("objects") or kind_of(lexicon, thing.key("objects")) in ROBOT_KINDS:
             continue

@@ -284,9 +284,18 @@ def _opens_with_action(doc: Any, lexicon: Lexicon) -> bool:
     fillers = trigger_keys(lexicon.triggers, "filler")
     lowers = [t.lower_ for t in doc]
     k = 0
-    while k < len(doc) and (doc[k].is_punct or (lowers[k],) in fillers or phrase_at(lowers, k, fillers) > 1):
+    while k < len(doc) and (doc[k].is_punct or (lowers[k],) in fillers or _leading_in(lowers, k, fillers)):
         k += max(1, phrase_at(lowers, k, fillers))  # "be a love and close your hand, would you?"
     return k < len(doc) and names_action(lowers[k], lexicon)
+
+
+def _leading_in(lowers: list[str], k: int, fillers: frozenset[tuple[str, ...]]) -> bool:
+    """Whether a filler phrase at k leads into the verb after it ("be a love and", "might I ask you to").
+
+    Not one that is the sentence's own subject and modal ("you can reach it, can you?" asks).
+    """
+    length = phrase_at(lowers, k, fillers)
+    return length > 1 and lowers[k + length - 1] in ("and", "to")
 
 
 def _supposed(words: list[str]) -> bool:

@@ -107,12 +107,21 @@ def clean(text: str) -> str:
     text = _JOINT_SHORTHAND.sub(r"joint \1", text)  # "J4" as robot programmers write it
     text = _AXIS_SIGN.sub(lambda m: f"{'plus' if m.group(1) == '+' else 'minus'} {m.group(2).lower()} ", text)
     text = _AXIS_THEN_SIGN.sub(lambda m: f"{'minus' if m.group(2)[0] in '-mM' else 'plus'} {m.group(1).lower()} ", text)
-    text = _REPEATED.sub(r"\1", _outcome(text))
+    text = _REPEATED.sub(_said_once, _outcome(text))
     text = _DOUBLED.sub(r"\1", _HESITATION_AFTER.sub(r"\1 ", _LEADING_HESITATION.sub("", text)))
     text = _ABBREVIATED_END.sub(r"\1 .", _ARROW.sub(" to ", _NO_WAIT.sub("no", _SPOKEN_STOP.sub(".", text))))
     text = _ISH.sub("", _CUT_OFF.sub(_restart, text))
     text = _SPACED_DASH.sub(", ", _OPENING_NO_WAIT.sub("no, ", text))
     return _SPACES.sub(" ", _GLUED_UNIT.sub(" ", _list_markers(text))).strip()
+
+
+def _said_once(m: re.Match[str]) -> str:
+    """A repeat said once (see _REPEATED), unless it joins steps: "up then up then up" is three moves."""
+    said = m.group(1)
+    return m.group(0) if _JOINING & set(said.lower().split()) else said
+
+
+_JOINING = frozenset({"then", "and", "next", "after", "also", "again", "twice"})
 
 
 def _outcome(text: str) -> str:

@@ -178,6 +178,12 @@ class Readings(Verbless):
             return replace(sdc, event=ending, level=entry.get("level"), place=None, relation=None, path=None), entry
         if sdc.event == "Give" and sdc.object:
             return self._action_given(sdc, c, ev_m, kind)
+        home = [m for m in c.mentions if m is not ev_m and m.has("events") and m.key("events") == "Home"]
+        homed = kind == "robot" and bool(home)
+        if homed and sdc.event in ("Place", "Grab", "Move", "Give"):  # "bring the arm back home"
+            st.note(ev_m.text, "event", f"Home: '{ev_m.text}' the {sdc.object} home")
+            entry = lex.entry("events", "Home")
+            return SDC("Home", entry.get("level")), entry
         robot_part = kind == "robot" and sdc.event in ("Place", "Grab") and sdc.relation is None
         if robot_part and (sdc.place in lex.category("directions") or (sdc.path and sdc.path.unit == "m")):
             st.note(ev_m.text, "event", f"Move: '{ev_m.text}' the {sdc.object} a way moves it there")

@@ -241,6 +241,16 @@ class Referents(Readings):
         self.state.note(m.text, "place", f"{found}: '{m.text}' refers to an object named before")
         return found
 
+    def _described_one(self, m: Mention) -> bool:
+        """Whether "one" is described as which thing it is ("the shiny one", "the one nearest you")."""
+        tok = self.doc[m.start]
+        if tok.lower_ != "one" or m.end - m.start != 1:
+            return False
+        if any(ch.dep_ in ("amod", "prep", "acl", "relcl", "advmod") for ch in tok.children):
+            return True  # "the shiny one", "the one at the back"
+        described_after = tok.i + 1 < len(self.doc) and self.doc[tok.i + 1].pos_ in ("ADJ", "ADV", "ADP")
+        return described_after and any(ch.dep_ == "det" and ch.lower_ == "the" for ch in tok.children)
+
     def _object_key(
         self, m: Mention, previous: str | None, objects: list[tuple[Mention, str]], held_ok: bool = False
     ) -> str | None:
@@ -251,6 +261,9 @@ class Referents(Readings):
         if previous is None and held_ok:
             self.state.note(m.text, "object", f"'{m.text}' with nothing named before: what the hand holds")
             return None  # "drop it", "let go of it": the held object, whatever it is
+        if previous is None and self._described_one(m):
+            self.state.note(m.text, "object", f"Thing: '{m.text}' with nothing named before is any object so described")
+            return "Thing"  # "point at the one nearest you", "pick up the shiny one at the back"
         if previous is None:
             self.state.fail(
                 f"'{m.text}' refers to nothing yet: name the object, e.g. 'grab the bottle'",

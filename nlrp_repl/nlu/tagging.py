@@ -268,6 +268,7 @@ def stated(tok: Any) -> bool:
     if tok.tag_ == "VBZ" and it_does and not any(ch.dep_ == "mark" for ch in tok.children):
         return True  # "open the drawer carefully, it sticks": how a thing is, said in the present
     logged = tok.dep_ == "ROOT" or (tok.dep_ in ("conj", "dep") and _past(tok.head))
+    logged = logged and tok.lower_ not in _PRESENT_TOO  # "left 5cm" is a way, not a log
     if past and subject is None and logged and not any(ch.dep_ in ("aux", "mark") for ch in tok.children):
         return True  # "Episode 12: grasped the bottle, then dropped it": a log of what was done
     if any(ch.lower_ in _PAST_TIME for ch in tok.children):
@@ -296,8 +297,12 @@ def _past(tok: Any) -> bool:
     spaCy tags a sentence's first verb so as a participle ("grasped the bottle"): one without an auxiliary
     is taken as past too.
     """
-    bare_participle = tok.tag_ == "VBN" and not any(ch.dep_ in ("aux", "auxpass") for ch in tok.children)
-    changed = tok.lower_ != tok.lemma_.lower() and tok.lower_ not in _PRESENT_TOO
+    bare_participle = (
+        tok.tag_ == "VBN"
+        and tok.lower_ not in _PRESENT_TOO  # "20 mm left": a way
+        and not any(ch.dep_ in ("aux", "auxpass") for ch in tok.children)
+    )
+    changed = tok.lower_ != tok.lemma_.lower()
     return (tok.tag_ == "VBD" or bare_participle) and changed
 
 
