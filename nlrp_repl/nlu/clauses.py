@@ -107,8 +107,12 @@ def _merge(doc: Any, merged: list[Clause], c: Clause) -> None:
         bare_pair = (
             c.inherit_event is None
             and not _has_event(previous.mentions)
-            and all(any(m.has("directions") for m in x.mentions) for x in (previous, c))
-        )  # "up 5 cm and left 3 cm": two moves, each by its direction
+            and (
+                (own_place and any(m.has("objects") and not m.unknown for m in previous.mentions))
+                or all(any(m.has("directions") for m in x.mentions) for x in (previous, c))
+            )
+        )  # "up 5 cm and left 3 cm": two moves, each by its direction; "the mug goes on the plate, and then the
+        # plate goes on the tray": two puts
         if c.inherit_event is not None or bare_pair:
             merged.append(c)
             return

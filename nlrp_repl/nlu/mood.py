@@ -274,6 +274,12 @@ def names_action(word: str, lexicon: Lexicon) -> bool:
     return any(c == "events" for c, _ in lexicon.index.get((word,), ()))
 
 
+def _names_action_or_gerund(word: str, lexicon: Lexicon) -> bool:
+    """Whether a word, or the verb its -ing form is of ("passing", "handing", "placing"), names an action."""
+    stems = (word[:-3], word[:-3] + "e", word[:-4]) if word.endswith("ing") and len(word) > 5 else ()
+    return any(names_action(w, lexicon) for w in (word, *stems))
+
+
 def _action_word(tok: Any, lexicon: Lexicon) -> bool:
     """Whether a token is a verb the lexicon knows as an action."""
     return tok.pos_ == "VERB" and names_action(tok.lower_, lexicon)
@@ -351,7 +357,9 @@ def _request_inside(words: list[str], lexicon: Lexicon) -> bool:
             after = after[1:]  # "possible for you to"
         if asks and after and after[0] == "to" and len(after) > 1:
             after = after[1:]
-        if asks and after and after[0] not in CAPABILITY_VERBS and names_action(after[0], lexicon):
+        if asks and after and after[0] == "mind" and len(after) > 1:
+            after = after[1:]  # "..., would you mind passing me the mug?"
+        if asks and after and after[0] not in CAPABILITY_VERBS and _names_action_or_gerund(after[0], lexicon):
             return True
     return False
 

@@ -63,6 +63,30 @@ def _padded(doc: Any, k: int, triggers: Triggers) -> bool:
     return any(j + phrase_at(lowers, j, keys) > k for j in range(max(0, k - 7), k + 1))
 
 
+def _within(verb: Any, head: Any) -> bool:
+    """Whether `verb` is what `head` says, not a clause beside it.
+
+    "it is not ok to grab the knife" (grab within "is"), not "it's not working, stop" (stop beside "working").
+    """
+    tok = verb
+    while tok.i != tok.head.i:
+        if tok.dep_ in ("conj", "parataxis"):
+            return False
+        tok = tok.head
+        if tok.i == head.i:
+            return True
+    return False
+
+
+def _said_of_another(verb: Any) -> bool:
+    """Whether a verb has a subject of its own that is a thing, not the speaker or the one spoken to.
+
+    "my hands aren't what they used to be", "it's not working": a state; "I don't want you to grab it" forbids.
+    """
+    people = ("you", "i", "we")
+    return any(ch.dep_ in ("nsubj", "nsubjpass", "expl") and ch.lower_ not in people for ch in verb.children)
+
+
 def _rhetorical(doc: Any, k: int) -> bool:
     """Whether the negation at token k asks for the action: after "why", or in "can't you", "won't you"."""
     before = [doc[j].lower_ for j in range(max(0, k - 2), k)]
@@ -96,6 +120,9 @@ class Readings(Verbless):
                 continue  # "if you don't mind", "don't forget to ...": politeness and reminders, not "don't"
             if _rhetorical(doc, k):
                 continue  # "why don't you close it", "why not put it there", "can't you just grab it"
+            beside = tok.head.i != verb.i and not _within(verb, tok.head)
+            if tok.dep_ == "neg" and beside and _said_of_another(tok.head):
+                continue  # "my hands aren't what they used to be, would you mind ...", "it's not working, stop"
             if tok.dep_ == "neg" and tok.head.i in heads and not _padded(doc, k, self.lex.triggers):
                 return tok.text
             said = next((n for n in longest_first if n[0] == tok.lower_ and tuple(lowers[k : k + len(n)]) == n), None)

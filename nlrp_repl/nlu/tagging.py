@@ -164,7 +164,9 @@ def _as_action(lexicon: Lexicon, doc: Any, i: int, length: int, readings: tuple[
     if length > 1 and action_only and last.lower_ in ("on", "in", "into", "onto") and things:
         return tuple(r for r in readings if r[0] != "events")  # "the cup goes on the plate": no "go on"
     state = doc[i].dep_ == "acomp" and not any(ch.dep_ == "dobj" for ch in doc[i].children)  # not "close it"
-    no_action = length == 1 and ((_noun_use(doc[i]) and not urgent_stop) or state or _modifier(doc, i))
+    future = length == 1 and doc[i].lemma_ == "go" and i + 2 < len(doc) and doc[i + 1].lower_ == "to"
+    future = future and doc[i + 2].tag_ == "VB"  # "you're going to hit the mug": no going anywhere
+    no_action = length == 1 and ((_noun_use(doc[i]) and not urgent_stop) or state or _modifier(doc, i) or future)
     if no_action or stated(doc[i]):
         return tuple(r for r in readings if r[0] != "events")
     return _not_another_verb(lexicon, doc, i + length, readings)
@@ -275,6 +277,13 @@ def stated(tok: Any) -> bool:
         return True  # "you put the cup on the plate earlier", "Sarah handed me the book a minute ago"
     if head_subject is not None and head_subject.lower_ in ("i", "we") and tok.head.lemma_ == "go":
         return True  # "I'm going to grab a coffee": what someone will do
+    if tok.head.lemma_ in ("seem", "appear") and tok.dep_ == "xcomp":
+        return True  # "it seems to have stopped": how things look
+    going = tok.dep_ == "xcomp" and tok.head.lemma_ in ("go", "about")  # "you're going to hit the mug"
+    ahead = going or any(ch.lower_ in ("will", "'ll", "wo") for ch in tok.children)
+    warned = ahead and "you" in (getattr(subject, "lower_", ""), getattr(head_subject, "lower_", ""))
+    if tok.lemma_ in _MISHAPS and warned:
+        return True  # "careful, you're going to hit the mug": a warning, not what to do
     unmarked = not any(ch.dep_ == "mark" for ch in tok.children)  # not "after you ..."
     main = tok.dep_ in ("ROOT", "conj") and unmarked
     done = (main and tok.tag_ == "VBD") or (_perfect(tok) and unmarked)  # "I wish you had grabbed the cup"
@@ -306,6 +315,8 @@ def _past(tok: Any) -> bool:
     return (tok.tag_ == "VBD" or bare_participle) and changed
 
 
+_MISHAPS = frozenset({"hit", "knock", "drop", "break", "crash", "bump", "spill", "smash", "tip", "topple"})
+"""What one warns the robot it is about to do ("you'll knock the cup over", "you're going to hit the mug")."""
 _PRESENT_TOO = frozenset({"left", "lay", "wound"})
 """Past forms that are other words too: "left 5 cm" (a way), "lay it down" (to lay), "the wound"."""
 _SPOKEN_TO = frozenset({"robot", "panda", "arm", "bot"})
