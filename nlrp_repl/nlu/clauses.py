@@ -11,6 +11,7 @@ from typing import Any
 
 from nlrp_repl.lexicon.model import phrase_key
 from nlrp_repl.nlu.mentions import Clause, Mention, State
+from nlrp_repl.nlu.tagging import stated
 
 _NEVER = ("never", "not", "don't", "dont", "n't")
 
@@ -25,6 +26,8 @@ def _has_event(ms: Sequence[Mention]) -> bool:
 
 def split(doc: Any, mentions: list[Mention]) -> list[Clause]:
     """Pass 2: clauses in the order written, each with the connector that introduced it."""
+    reported = _reported(doc)
+    mentions = [m for m in mentions if m.start not in reported or ("trigger", "anaphora") not in m.readings]
     clauses: list[Clause] = []
     start, connector = 0, None
     current: list[Mention] = []
@@ -150,6 +153,21 @@ def _opens_with_verb(doc: Any, c: Clause) -> bool:
     while opening < len(words) - 1 and (words[opening].lower_ in ("do", "just") or words[opening].dep_ == "neg"):
         opening += 1
     return bool(words) and words[opening].pos_ == "VERB"
+
+
+def _reported(doc: Any) -> set[int]:
+    """The tokens of sentences that tell what someone did, before a sentence of what to do.
+
+    "damn it, you dropped it. pick the cup back up": the first sentence's "it" is no thing to pick up (its
+    things are kept: "the cup fell. grab it").
+    """
+    sentences = list(getattr(doc, "doc", doc).sents)
+    out: set[int] = set()
+    for sentence in sentences[:-1]:
+        root = sentence.root
+        if root.pos_ == "VERB" and stated(root):
+            out.update(range(sentence.start, sentence.end))
+    return out
 
 
 CLAUSE_HEADS = ("ROOT", "conj", "ccomp", "dep", "parataxis")

@@ -21,6 +21,8 @@ _ENDING = frozenset({"end", "wind", "finish"})
 _MODALS = frozenset({"should", "must", "shall", "ought"})
 _NEEDING = frozenset({"need", "have", "ought", "want", "like"})
 """Heads whose "to ..." says what is wanted: "needs to be", "has to end up", "I'd like the bear to wind up"."""
+_PLEASED = frozenset({"help", "be", "love", "like", "appreciate", "prefer"})
+"""Heads of "... if the cup were in the box" that want it: "it would help", "it would be great", "I'd love it"."""
 _MAKING = frozenset({"make", "ensure", "see"})
 """Heads of a wanted outcome: "make sure ...", "make it so ...", "ensure ...", "see to it that ..."."""
 
@@ -70,8 +72,28 @@ def _state(doc: Any, lexicon: Lexicon, start: int, c: Clause) -> str | None:
     return None
 
 
+def hint(doc: Any, lexicon: Lexicon, c: Clause) -> Mention | None:
+    """A hand-over asked for by saying what the speaker cannot do, else None.
+
+    "I can't reach the scissors", "the water bottle, dear: it's just out of my reach".
+    """
+    for tok in doc[c.start : c.end]:
+        mine = any(ch.dep_ == "nsubj" and ch.lower_ == "i" for ch in tok.children)
+        cannot = mine and tok.lemma_.lower() in ("reach", "get") and any(ch.dep_ == "neg" for ch in tok.children)
+        out_of_reach = tok.lower_ == "reach" and tok.i >= 2 and doc[tok.i - 1].lower_ in ("my", "her", "his")
+        out_of_reach = out_of_reach and doc[tok.i - 2].lower_ == "of"
+        if not (cannot or out_of_reach):
+            continue
+        thing = next((m for m in c.mentions if m.has("objects") and not m.unknown), None)
+        if thing is not None and kind_of(lexicon, thing.key("objects")) == "scene":
+            return Mention(tok.i, tok.i + 1, (("events", "Give"),), tok.text, role="event:bare")
+    return None
+
+
 def _wanted(tok: Any) -> bool:
     """Whether the outcome verb `tok` is wanted: under a modal, "needs to", "make sure", "I'd like ... to"."""
+    if any(ch.dep_ == "mark" and ch.lower_ == "if" for ch in tok.children) and tok.head.lemma_.lower() in _PLEASED:
+        return True  # "it would help me ever so much if the bottle were in the box"
     if tok.dep_ == "conj" and tok.head.i != tok.i and _wanted(tok.head):
         return True  # "make it so the mug is in the drawer and the drawer is shut"
     if any(ch.dep_ == "aux" and ch.lower_ in _MODALS for ch in tok.children):

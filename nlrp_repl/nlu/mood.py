@@ -232,8 +232,11 @@ def _then_told(doc: Any, lexicon: Lexicon) -> bool:
 
 def told_after_asking(doc: Any, lexicon: Lexicon) -> int | None:
     """Where what to do begins after a question ("can you see the cup? grab it"), as a token index, else None."""
+    fillers = trigger_keys(lexicon.triggers, "filler")
+    lowers = [t.lower_ for t in doc]
     for sentence in list(doc.sents)[1:]:
-        first = next((t for t in sentence if not t.is_punct), None)
+        start = sentence.start + phrase_at(lowers, sentence.start, fillers)  # "... ? I said put the cup ..."
+        first = next((t for t in doc[start : sentence.end] if not t.is_punct), None)
         asked_before = any(t.text == "?" for t in doc[: sentence.start])
         if first is not None and asked_before and names_action(first.lower_, lexicon):
             return sentence.start

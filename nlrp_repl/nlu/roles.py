@@ -14,7 +14,7 @@ from nlrp_repl.domain import SDC, Level, Quantity
 from nlrp_repl.lexicon.model import Lexicon, phrase_key
 from nlrp_repl.nlu.amounts import quantity_of
 from nlrp_repl.nlu.checks import Checks
-from nlrp_repl.nlu.goals import goal
+from nlrp_repl.nlu.goals import goal, hint
 from nlrp_repl.nlu.mentions import Clause, Mention, State
 from nlrp_repl.nlu.scan import Scanning
 from nlrp_repl.nlu.tagging import stated
@@ -186,7 +186,7 @@ class RoleFiller(Checks, Scanning):
 
         None too for a prohibition ("don't touch the bottle"), which is noted and dropped.
         """
-        ev_m = goal(self.doc, self.lex, c) or _event_mention(self.doc, c)  # "the cup should end up in the box"
+        ev_m = goal(self.doc, self.lex, c) or hint(self.doc, self.lex, c) or _event_mention(self.doc, c)
         told = _told(self.doc, self.lex, c) if ev_m is None else None
         if told is not None:  # "..., my daughter set it up like that": no verb carried on, no bare move
             self.state.fail(f"'{told.text}' tells what was done here, not what to do, so there is nothing to do")

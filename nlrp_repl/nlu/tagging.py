@@ -296,8 +296,8 @@ def stated(tok: Any) -> bool:
         tok.tag_ in ("VBN", "VBG")
         and any(ch.dep_ in ("aux", "auxpass") and ch.lemma_ in ("be", "have") for ch in tok.children)
         and subject is not None
-        and subject.pos_ in ("NOUN", "PROPN")
-    )  # "the cup has fallen", "second shift is starting"
+        and (subject.pos_ in ("NOUN", "PROPN") or subject.lower_ in ("it", "this", "that"))
+    )  # "the cup has fallen", "second shift is starting", "it's gone wrong again"
 
 
 def _past(tok: Any) -> bool:
