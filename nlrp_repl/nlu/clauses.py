@@ -6,11 +6,12 @@ the plate") or, holding only objects, joins it ("grab the bear and the bottle").
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Sequence
 from typing import Any
 
-from nlrp_repl.lexicon.model import phrase_key
-from nlrp_repl.nlu.mentions import Clause, Mention, State
+from nlrp_repl.lexicon.model import Lexicon, phrase_key
+from nlrp_repl.nlu.mentions import Clause, Mention, State, kind_of
 from nlrp_repl.nlu.tagging import stated
 
 _NEVER = ("never", "not", "don't", "dont", "n't")
@@ -24,10 +25,14 @@ def _has_event(ms: Sequence[Mention]) -> bool:
     return any(m.has("events") for m in ms)
 
 
-def split(doc: Any, mentions: list[Mention]) -> list[Clause]:
-    """Pass 2: clauses in the order written, each with the connector that introduced it."""
+def split(doc: Any, mentions: list[Mention], lexicon: Lexicon | None = None) -> list[Clause]:
+    """Pass 2: clauses in the order written, each with the connector that introduced it.
+
+    With the lexicon, a sentence that only reports (`_reported`) keeps no more than its first graspable thing.
+    """
     reported = _reported(doc)
-    mentions = [m for m in mentions if m.start not in reported or ("trigger", "anaphora") not in m.readings]
+    kept = {next((m.start for m in mentions if m.start in part and _antecedent(m, lexicon)), -1) for part in reported}
+    mentions = [m for m in mentions if not any(m.start in part for part in reported) or m.start in kept]
     clauses: list[Clause] = []
     start, connector = 0, None
     current: list[Mention] = []
@@ -155,19 +160,35 @@ def _opens_with_verb(doc: Any, c: Clause) -> bool:
     return bool(words) and words[opening].pos_ == "VERB"
 
 
-def _reported(doc: Any) -> set[int]:
-    """The tokens of sentences that tell what someone did, before a sentence of what to do.
+def _reported(doc: Any) -> list[range]:
+    """The token ranges of sentences that tell what someone did, before a sentence of what to do.
 
-    "damn it, you dropped it. pick the cup back up": the first sentence's "it" is no thing to pick up (its
-    things are kept: "the cup fell. grab it").
+    "damn it, you dropped it. pick the cup back up": the first sentence's "it" is no thing to pick up; only the
+    first thing it names is kept, for an "it" after it ("the cup fell. grab it").
     """
-    sentences = list(getattr(doc, "doc", doc).sents)
-    out: set[int] = set()
-    for sentence in sentences[:-1]:
-        root = sentence.root
-        if root.pos_ == "VERB" and stated(root):
-            out.update(range(sentence.start, sentence.end))
+    parts = [p for s in getattr(doc, "doc", doc).sents for p in _at_semicolons(s)]
+    out: list[range] = []
+    for part in parts[:-1]:
+        root = next((t for t in part if t.head.i == t.i or not (part.start <= t.head.i < part.end)), None)
+        if root is not None and root.pos_ == "VERB" and stated(root):
+            out.append(range(part.start, part.end))
     return out
+
+
+def _at_semicolons(sentence: Any) -> list[Any]:
+    """A sentence's parts between semicolons ("my grandson said you could; might you put ...")."""
+    cuts = [t.i + 1 for t in sentence if t.text == ";"]
+    bounds = [sentence.start, *cuts, sentence.end]
+    return [sentence.doc[a:b] for a, b in itertools.pairwise(bounds) if b > a]
+
+
+def _antecedent(m: Mention, lexicon: Lexicon | None) -> bool:
+    """Whether a mention in a report may be kept: a thing it names may be "it" after it.
+
+    Its verbs, places and pronouns are no part of what to do.
+    """
+    thing = m.has("objects") and not m.has("events") and not m.unknown
+    return thing and lexicon is not None and kind_of(lexicon, m.key("objects")) in ("scene", "container")
 
 
 CLAUSE_HEADS = ("ROOT", "conj", "ccomp", "dep", "parataxis")

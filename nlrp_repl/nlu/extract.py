@@ -59,7 +59,7 @@ def extract(doc: Any, lexicon: Lexicon, text: str | None = None, previous_object
             return Extraction(_not_understood(text, state, tree))
         result = ParseResult(text, "command", tuple(towered), explanation=tuple(state.steps), tree=tree)
         return Extraction(result, last_object=towered[-1].object)
-    clauses = split(doc, mentions)
+    clauses = split(doc, mentions, lexicon)
     if len(clauses) > 1:
         state.note(
             " | ".join(doc[c.start : c.end].text for c in clauses),

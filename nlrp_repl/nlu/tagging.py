@@ -277,6 +277,9 @@ def stated(tok: Any) -> bool:
         return True  # "you put the cup on the plate earlier", "Sarah handed me the book a minute ago"
     if head_subject is not None and head_subject.lower_ in ("i", "we") and tok.head.lemma_ == "go":
         return True  # "I'm going to grab a coffee": what someone will do
+    said_by = next((ch for ch in tok.head.children if ch.dep_ == "nsubj"), None) if tok.dep_ == "ccomp" else None
+    if said_by is not None and tok.head.lemma_ in _SAYING and (_someone(said_by) or said_by.lower_ in ("he", "she")):
+        return True  # "my grandson said you could put things away": what someone else said
     if tok.head.lemma_ in ("seem", "appear") and tok.dep_ == "xcomp":
         return True  # "it seems to have stopped": how things look
     going = tok.dep_ == "xcomp" and tok.head.lemma_ in ("go", "about")  # "you're going to hit the mug"
@@ -315,6 +318,7 @@ def _past(tok: Any) -> bool:
     return (tok.tag_ == "VBD" or bare_participle) and changed
 
 
+_SAYING = frozenset({"say", "tell", "mention", "claim", "think", "reckon"})
 _MISHAPS = frozenset({"hit", "knock", "drop", "break", "crash", "bump", "spill", "smash", "tip", "topple"})
 """What one warns the robot it is about to do ("you'll knock the cup over", "you're going to hit the mug")."""
 _PRESENT_TOO = frozenset({"left", "lay", "wound"})
