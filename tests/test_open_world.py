@@ -116,9 +116,8 @@ def test_the_blind_sets_are_understood_and_their_non_commands_never_move(parser,
 
     Floors, not the figures (the benchmark prints those): event and commands acted >= 90 %, non-commands not
     acted on >= 85 % (the twenty-fifth's tool tasks, "unscrew the bottle cap", are read as turns the world then
-    refuses for want of a cap).  The twenty-eighth (hurried and very indirect users) is below the aim: its floor
-    is what it reached, 75 %, until its hints ("I can't reach the scissors"), reports before a request ("my
-    grandson said ...; might you ...") and asides are read.
+    refuses for want of a cap).  The twenty-eighth (hurried and very indirect users) reached 90.4 %, one clause
+    over the aim: its floor is two clauses lower, so that a parse that differs on another CPU does not fail it.
     """
     result = score(base_lexicon, lambda t: parser.parse(t).result, load(path))
     floor = BELOW_THE_AIM.get(path.name.split("-")[0], 0.9)
@@ -127,8 +126,8 @@ def test_the_blind_sets_are_understood_and_their_non_commands_never_move(parser,
     assert result.commands_acted / result.commands >= floor, result.misses
 
 
-BELOW_THE_AIM = {"blind28": 0.75}
-"""Sets whose event figure is under the 90 % aim still: the floor each reached (see the README's Figures)."""
+BELOW_THE_AIM = {"blind28": 0.88}
+"""Sets whose event figure is at the 90 % aim by a clause or so: a floor a little under it (see the README)."""
 
 
 def test_between_two_objects_is_read_with_both(parser) -> None:
@@ -181,6 +180,20 @@ def test_a_cup_put_between_two_objects_stands_between_them(tmp_path: Path) -> No
         ("hold up!", [("Stop", None, None, None)]),
         ("Bring the arm back home.", [("Home", None, None, None)]),
         ("Pick up the shiny one at the back.", [("Grab", "Thing", None, None)]),
+        # hints, reports and warnings around what to do
+        ("I can't reach the scissors, I'm afraid.", [("Give", "Scissors", None, None)]),
+        ("The water bottle, dear, it's just out of my reach.", [("Give", "Bottle", None, None)]),
+        ("It would help me ever so much if the bottle were in the box.", [("Place", "Bottle", "Box", "In")]),
+        ("damn it, you dropped it. pick the cup back up", [("Grab", "Cup", None, None)]),
+        ("the cup fell. grab it", [("Grab", "Cup", None, None)]),
+        ("My grandson said you could put things away; might you put the scissors in the box?",
+         [("Place", "Scissors", "Box", "In")]),
+        ("it's not working, stop", [("Stop", None, None, None)]),
+        ("you're gonna hit the mug, move right!", [("Move", None, "Right", None)]),
+        ("ARE YOU DEAF? I said put the cup in the bowl", [("Place", "Cup", "Bowl", "In")]),
+        ("the mug goes on the plate, and then the plate goes on the tray.",
+         [("Place", "Cup", "Plate", "On"), ("Place", "Plate", "Tray", "On")]),
+        ("Would you mind ever so much pausing for a moment?", [("Stop", None, None, None)]),
     ],
 )  # fmt: skip
 def test_what_people_say_around_a_command_is_read_as_meant(parser, text: str, want: list) -> None:
@@ -199,6 +212,10 @@ def test_what_people_say_around_a_command_is_read_as_meant(parser, text: str, wa
         "The cup is in the box.",
         "Lift the tray with both hands, keeping it level.",
         "Hand the mug from the left arm to the right arm.",
+        "it is not ok to grab the knife",
+        "I don't want you to grab the cup",
+        "careful, you'll knock the cup over",
+        "I'm going to grab a coffee",
     ],
 )
 def test_logs_outcomes_that_did_not_happen_and_two_arm_tasks_are_not_acted_on(parser, text: str) -> None:

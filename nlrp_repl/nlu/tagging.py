@@ -95,7 +95,7 @@ def _pronoun(doc: Any, lowers: Sequence[str], i: int) -> bool:
 def tag(doc: Any, lexicon: Lexicon) -> list[Mention]:
     """Pass 1: every lexicon phrase, number and trigger in the sentence, left to right."""
     lowers = [t.lower_ for t in doc]
-    lemmas = [t.lemma_.lower() for t in doc]
+    lemmas = [_gerund_stem(lexicon, t) or t.lemma_.lower() for t in doc]
     mentions: list[Mention] = []
     i, n = 0, len(lowers)
     while i < n:
@@ -148,6 +148,29 @@ def tag(doc: Any, lexicon: Lexicon) -> list[Mention]:
         if m.has("attributes") and m.has("objects") and nxt.start == m.end and nxt.has("objects"):
             m.readings = tuple(r for r in m.readings if r[0] != "objects")  # "the orange block": a colour, no fruit
     return mentions
+
+
+def _gerund_stem(lexicon: Lexicon, tok: Any) -> str | None:
+    """The action word a gerund tagged as a noun is of ("would you mind ever so much pausing": pause), if any.
+
+    Only as what a verb takes or as a clause's head, without a determiner or possessive before it ("the
+    turning", "the loading dock" name things).
+    """
+    word = tok.lower_
+    if tok.pos_ != "NOUN" or not word.endswith("ing") or len(word) < 6 or tok.lemma_.lower() != word:
+        return None
+    if tok.dep_ not in ("dobj", "ROOT", "xcomp", "ccomp", "conj"):
+        return None  # "the loading dock": a describing word
+    if any(ch.dep_ in ("det", "poss") for ch in tok.children):
+        return None
+    return next(
+        (
+            s
+            for s in (word[:-3], word[:-3] + "e", word[:-4])
+            if any(c == "events" for c, _ in lexicon.index.get((s,), ()))
+        ),
+        None,
+    )
 
 
 def _as_action(lexicon: Lexicon, doc: Any, i: int, length: int, readings: tuple[Reading, ...]) -> tuple[Reading, ...]:
