@@ -14,6 +14,7 @@ from typing import Any
 from nlrp_repl.domain import SDC
 from nlrp_repl.lexicon.model import Lexicon, Triggers
 from nlrp_repl.nlu.mentions import Clause, Mention, State, kind_of, phrase_at, trigger_keys
+from nlrp_repl.nlu.tagging import alternative_at
 from nlrp_repl.nlu.verbless import Verbless
 
 REGION_OF_SIDE = {"LeftOf": "TableLeft", "RightOf": "TableRight", "InFrontOf": "TableFront", "Behind": "TableBack"}
@@ -130,8 +131,8 @@ class Readings(Verbless):
             if (k < ev_m.start or longer) and (said is not None or (tok.lemma_.lower(),) in negation):
                 if tok.lower_ == "no" and ev_m.key("events") == "Stop":
                     continue  # "no stop it", "no no stop": a stop said urgently is a stop
-                if _correction(doc, k, ev_m.start):
-                    continue  # "no, grab the cup", "not the mug, pick up the glass": a correction, not a prohibition
+                if _correction(doc, k, ev_m.start) or alternative_at(doc, k) is not None:
+                    continue  # "no, grab the cup", "not the mug, pick up the glass", "rather than the box, put ..."
                 if _padded(doc, k, self.lex.triggers):
                     continue  # "if it isn't too much trouble, ...", "there's no rush, ...": not a "don't"
                 return doc[k : k + len(said or (tok.lower_,))].text

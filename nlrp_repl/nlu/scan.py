@@ -284,6 +284,8 @@ class Scanning(Amounts, Referents):
         """A direction word: which way, or (before an object word) which one."""
         if not m.has("directions"):
             return False
+        if m.role == "ignored":
+            return True  # "furthest away": set aside with its superlative
         tok, ev_m, st = self.doc[m.start], s.ev_m, self.state
         needs = s.entry.get("needs") or ()
         if tok.lower_ == "back" and any(x.start == m.end and x.has("directions") for x in s.c.mentions):
@@ -326,8 +328,15 @@ class Scanning(Amounts, Referents):
         before = [doc[k].lower_ for k in range(max(s.c.start, m.start - 2), m.start)]
         on_the = before[-2:] in (["on", "the"], ["at", "the"]) or before[-1:] in (["on"], ["at"])
         after_thing = any(x.end <= m.start and x.has("objects") and x.start > s.ev_m.start for x in s.c.mentions)
-        later_way = any(x.start >= m.end and x.has("directions") for x in s.c.mentions)
-        return on_the and after_thing and later_way
+        later = [x for x in s.c.mentions if x.start >= m.end and x.has("directions")]
+        tok = doc[m.start]
+        superlative = tok.tag_ == "JJS" or tok.lower_.endswith("most")  # "the block closest to you", "furthest"
+        if superlative and after_thing and later:
+            beside = doc[m.end].lower_ if m.end < len(doc) else ""
+            for x in later[:1] if beside in ("away", "off", "out") else []:
+                x.role = "ignored"  # "the box that's furthest away towards me": "away" is of "furthest"
+            return len(later) > (beside in ("away", "off", "out"))
+        return on_the and after_thing and bool(later)
 
     def _second_event(self, m: Mention, s: Scan) -> bool:
         if not m.has("events"):

@@ -403,6 +403,29 @@ def _alike(a: Mention, b: Mention) -> bool:
     return any(a.has(kind) and b.has(kind) for kind in _SAME_KIND)
 
 
+_INSTEAD = (("rather", "than"), ("instead", "of"))
+"""What brings in the alternative not meant: "put the mug on the tray rather than on the plate"."""
+
+
+def alternative_at(doc: Any, k: int) -> range | None:
+    """The tokens of the thing or place not meant after "rather than"/"instead of" at k (up to a comma or a verb)."""
+    if k + 1 >= len(doc) or (doc[k].lower_, doc[k + 1].lower_) not in _INSTEAD:
+        return None
+    end = k + 2
+    while end < len(doc) and not doc[end].is_punct and doc[end].pos_ not in ("VERB", "AUX", "CCONJ"):
+        end += 1
+    return range(k, end) if end > k + 2 else None
+
+
+def _without_alternatives(doc: Any, mentions: list[Mention]) -> list[Mention]:
+    """Mentions without the thing or place said not to be meant (`alternative_at`).
+
+    "rather than grabbing it" (a verb after it) is left to the negation.
+    """
+    spans = [r for k in range(len(doc)) if (r := alternative_at(doc, k)) is not None]
+    return [m for m in mentions if not any(m.start in r for r in spans)]
+
+
 def without_corrections(doc: Any, mentions: list[Mention]) -> list[Mention]:
     """Mentions without those a speaker took back: "up five no ten cm", "right er left", "5 cm, no, 3 cm".
 
@@ -410,6 +433,7 @@ def without_corrections(doc: Any, mentions: list[Mention]) -> list[Mention]:
     (a number and its unit; a direction, a number and a unit; a relation and its object; a colour):
     the words before are dropped, the last thing said is meant ("in the red no the blue bowl").
     """
+    mentions = _without_alternatives(doc, mentions)
     words = {t.lower_ for t in doc}
     if not any(c[-1] in words for c in _CORRECTIONS):
         return mentions  # the usual sentence: nothing taken back
