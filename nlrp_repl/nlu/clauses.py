@@ -172,7 +172,32 @@ def _reported(doc: Any) -> list[range]:
         root = next((t for t in part if t.head.i == t.i or not (part.start <= t.head.i < part.end)), None)
         if root is not None and root.pos_ == "VERB" and stated(root):
             out.append(range(part.start, part.end))
+    for tok in doc:
+        if _condition(tok):  # "if the apple is on the table, put it in the bowl": not where to put it
+            subtree = [t.i for t in tok.subtree]
+            out.append(range(min(subtree), max(subtree) + 1))
     return out
+
+
+_ABLE = frozenset({"reach", "see", "find", "manage", "spot", "lift", "get", "do"})
+"""What "if you can ..." asks the robot to be able to do, not to do: "if you can reach the bear, pick it up"."""
+
+
+def _condition(tok: Any) -> bool:
+    """Whether a verb opens a condition on the command it leads into ("if the cup is empty, ...").
+
+    A state ("if the drawer is open", "once the cup is in the box") or an ability ("if you can reach the
+    bear"); not a polite request ("if you could put the cup in the box, ...").
+    """
+    mark = next((ch.lower_ for ch in tok.children if ch.dep_ == "mark"), None)
+    if tok.dep_ != "advcl" or mark not in ("if", "once", "when", "whenever", "unless"):
+        return False
+    if any(ch.dep_ in ("nsubj", "nsubjpass", "expl") for ch in tok.head.children):
+        return False  # "it would help me if the bottle were in the box": a wish, not a condition on a command
+    subject = next((ch for ch in tok.children if ch.dep_ in ("nsubj", "nsubjpass")), None)
+    state = tok.lemma_ in ("be", "have", "seem", "look", "feel") and (mark == "if" or tok.lemma_ == "be")
+    able = mark == "if" and tok.lemma_ in _ABLE and any(ch.lower_ in ("can", "could") for ch in tok.children)
+    return subject is not None and (state or able)
 
 
 def _at_semicolons(sentence: Any) -> list[Any]:

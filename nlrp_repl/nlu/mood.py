@@ -93,11 +93,14 @@ def question(doc: Any, lexicon: Lexicon) -> Question | None:
     if not words:
         return None
     asked = doc.text.rstrip().endswith("?")
-    lead = _lead(words)
+    lead = _lead(words, doc)
     words = words[lead:]
     first = words[0]
     lemmas = {t.lemma_.lower() for t in doc}
-    if _supposed(words) or _reported(doc):
+    thanked = tuple(words[:2]) == ("thanks", "for") or tuple(words[:3]) == ("thank", "you", "for")
+    if thanked and not any(t.text in (",", ".", ";", "!") for t in doc[:-1]):
+        return Question("chat")  # "thanks for handing me both cups": for what was done
+    if _supposed(words) or _reported(doc) or _counterfactual(doc, words):
         return Question("abilities" if {"can", "could"} & set(words) else "chat")  # "hypothetically, could you ..."
     if (
         _tagged_request(doc, words, lexicon)
@@ -174,10 +177,17 @@ SUGGESTIONS = (("why", "do", "n't", "you"), ("why", "dont", "you"), ("why", "not
 """Openings that suggest an action rather than ask ("why not put the fork next to the plate?")."""
 
 
-def _lead(words: list[str]) -> int:
+def _lead(words: list[str], doc: Any) -> int:
     """How many filler words open a spoken question ("so did you drop the block or not"), else 0."""
     lead = next((k for k, w in enumerate(words) if w not in _LEAD_FILLERS), 0)
+    first = next((t for t in doc if not t.is_punct), None)
+    named = first is not None and first.pos_ in ("PROPN", "NOUN", "INTJ")
+    if lead == 0 and named and len(words) > 2 and words[1] in AUX_OPENERS and words[2] in _PEOPLE:
+        return 1  # "sarah did you move the box", "robot can you see the cup": a name, then the question
     return lead if lead and words[lead] in AUX_OPENERS else 0
+
+
+_PEOPLE = frozenset({"you", "we", "i", "they", "he", "she"})
 
 
 def _requested(words: list[str]) -> bool:
@@ -305,6 +315,12 @@ def _leading_in(lowers: list[str], k: int, fillers: frozenset[tuple[str, ...]]) 
     """
     length = phrase_at(lowers, k, fillers)
     return length > 1 and lowers[k + length - 1] in ("and", "to")
+
+
+def _counterfactual(doc: Any, words: list[str]) -> bool:
+    """Whether "if" opens what did not happen: "if you dropped the mug it would probably break"."""
+    past = any(t.tag_ == "VBD" and t.lower_ != t.lemma_.lower() for t in list(doc)[1:5])
+    return words[0] == "if" and past and any(w in ("would", "'d") for w in words)
 
 
 def _supposed(words: list[str]) -> bool:

@@ -244,7 +244,7 @@ class Referents(Readings):
     def _described_one(self, m: Mention) -> bool:
         """Whether "one" is described as which thing it is ("the shiny one", "the one nearest you")."""
         tok = self.doc[m.start]
-        if tok.lower_ != "one" or m.end - m.start != 1:
+        if tok.lower_ not in ("one", "ones") or m.end - m.start != 1:
             return False
         if any(ch.dep_ in ("amod", "prep", "acl", "relcl", "advmod") for ch in tok.children):
             return True  # "the shiny one", "the one at the back"
