@@ -94,6 +94,9 @@ def parse_number(tokens: Sequence[str], i: int) -> tuple[float, int] | None:
         value, j = math.pi, j + 1
         if j + 1 < n and tokens[j] in ("over", "/") and _digits(tokens[j + 1]):
             value, j = value / (_digits(tokens[j + 1]) or 1.0), j + 2
+    elif t == "point" and j + 1 < n and _decimals(tokens, j + 1)[0]:  # "point five metres": 0.5
+        decimals, j = _decimals(tokens, j + 1)
+        value = float(f"0.{decimals}")
     elif t == "half":
         value, j = 0.5, j + 1
         if j < n and tokens[j] in ("a", "an", "of"):  # "half a metre"
@@ -108,11 +111,7 @@ def parse_number(tokens: Sequence[str], i: int) -> tuple[float, int] | None:
         if j < n and tokens[j] in FRACTIONS and tokens[j] not in ("half", "quarter", "third"):
             value, j = value * FRACTIONS[tokens[j]], j + 1  # "three quarters"
         elif j + 1 < n and tokens[j] == "point":  # "one point five"
-            decimals = ""
-            k = j + 1
-            while k < n and ((tokens[k] in UNITS and UNITS[tokens[k]] < 10) or tokens[k].isdigit()):
-                decimals += str(UNITS[tokens[k]]) if tokens[k] in UNITS else tokens[k]
-                k += 1
+            decimals, k = _decimals(tokens, j + 1)
             if decimals:
                 value, j = float(f"{int(value)}.{decimals}"), k
     # "and a half", "and a quarter"
@@ -123,6 +122,15 @@ def parse_number(tokens: Sequence[str], i: int) -> tuple[float, int] | None:
     if j + 1 < n and tokens[j] == "of" and tokens[j + 1] in ("a", "an") and value < 1:
         j += 2
     return sign * value, j - i
+
+
+def _decimals(tokens: Sequence[str], k: int) -> tuple[str, int]:
+    """The digits said after "point" from token k ("five", "two five", "25"), and where they end."""
+    decimals = ""
+    while k < len(tokens) and ((tokens[k] in UNITS and UNITS[tokens[k]] < 10) or tokens[k].isdigit()):
+        decimals += str(UNITS[tokens[k]]) if tokens[k] in UNITS else tokens[k]
+        k += 1
+    return decimals, k
 
 
 def _a_fraction(tokens: Sequence[str], j: int) -> bool:
