@@ -55,6 +55,11 @@ def split(doc: Any, mentions: list[Mention], lexicon: Lexicon | None = None) -> 
     merged: list[Clause] = []
     for c in clauses:
         _merge(doc, merged, c)
+    merged = [
+        c
+        for k, c in enumerate(merged)
+        if not (k + 1 < len(merged) and _takes_back(doc, c, merged[k + 1])) and not _retracted(doc, c)
+    ]
     if (
         merged
         and not _has_event(merged[0].mentions)
@@ -158,6 +163,38 @@ def _opens_with_verb(doc: Any, c: Clause) -> bool:
     while opening < len(words) - 1 and (words[opening].lower_ in ("do", "just") or words[opening].dep_ == "neg"):
         opening += 1
     return bool(words) and words[opening].pos_ == "VERB"
+
+
+_TAKING_BACK = frozenset({"no", "sorry", "actually", "nope", "scratch"})
+"""Words that take back the action said just before: "close the gripper, no, open it"."""
+
+
+def _takes_back(doc: Any, before: Clause, after: Clause) -> bool:
+    """Whether `after` opens by taking `before` back and says another action ("close the gripper no wait open it").
+
+    Only when both have an action word and the one after is not a stop ("no no stop" stops whatever it was).
+    """
+    events = [m for m in after.mentions if m.has("events")]
+    if not events or not _has_event(before.mentions) or events[0].key("events") == "Stop":
+        return False
+    last = max(m.end for m in before.mentions if not _is_connector(m))
+    said = [doc[k].lower_ for k in range(last, events[0].start) if not doc[k].is_punct]
+    return bool(said) and said[0] in _TAKING_BACK and all(w in _TAKING_BACK | _ASIDE for w in said)
+
+
+_ASIDE = frozenset({"wait", "that", "i", "mean", "then", "and"})
+_RETRACTING = frozenset({"don't", "dont", "n't", "not", "never", "cancel", "scratch", "forget"})
+"""Words that, after a command, take it back whole: "open the gripper, no, don't", "grab the cup, never mind"."""
+
+
+def _retracted(doc: Any, c: Clause) -> bool:
+    """Whether the words after a clause's last mention only take it back ("..., no, don't", "..., never mind")."""
+    named = [m.end for m in c.mentions if not _is_connector(m)]
+    if not named or not _has_event(c.mentions):
+        return False
+    said = [doc[k].lower_ for k in range(max(named), c.end) if not doc[k].is_punct]
+    words = _TAKING_BACK | _RETRACTING | {"do", "n't", "mind", "it", "actually", "wait", "that"}
+    return bool(set(said) & _RETRACTING) and all(w in words for w in said)
 
 
 def _reported(doc: Any) -> list[range]:

@@ -408,13 +408,19 @@ _INSTEAD = (("rather", "than"), ("instead", "of"))
 
 
 def alternative_at(doc: Any, k: int) -> range | None:
-    """The tokens of the thing or place not meant after "rather than"/"instead of" at k (up to a comma or a verb)."""
-    if k + 1 >= len(doc) or (doc[k].lower_, doc[k + 1].lower_) not in _INSTEAD:
+    """The tokens of the thing or place not meant after "rather than"/"instead of"/", not" at k.
+
+    Up to a comma or a verb.
+    """
+    if k + 1 >= len(doc):
         return None
-    end = k + 2
+    after_comma = doc[k].lower_ == "not" and k > 0 and doc[k - 1].text == "," and doc[k + 1].pos_ in ("ADP", "DET")
+    if (doc[k].lower_, doc[k + 1].lower_) not in _INSTEAD and not after_comma:
+        return None  # "put the cup down, not on the plate", "grab the bottle, not the mug": not meant
+    end = k + 1 if after_comma else k + 2
     while end < len(doc) and not doc[end].is_punct and doc[end].pos_ not in ("VERB", "AUX", "CCONJ"):
         end += 1
-    return range(k, end) if end > k + 2 else None
+    return range(k, end) if end > k + (1 if after_comma else 2) else None
 
 
 def _without_alternatives(doc: Any, mentions: list[Mention]) -> list[Mention]:
