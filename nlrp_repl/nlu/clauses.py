@@ -30,11 +30,13 @@ def split(doc: Any, mentions: list[Mention], lexicon: Lexicon | None = None) -> 
 
     With the lexicon, a sentence that only reports (`_reported`) keeps no more than its first graspable thing.
     """
-    reported = _reported(doc)
+    reported = _reported(doc) + _idle(doc, mentions)
     kept = {next((m.start for m in mentions if m.start in part and _antecedent(m, lexicon)), -1) for part in reported}
     mentions = [m for m in mentions if not any(m.start in part for part in reported) or m.start in kept]
     clauses: list[Clause] = []
     start, connector = 0, None
+    for r in sorted(reported, key=lambda r: r.start):
+        start = max(start, r.stop) if r.start <= start else start  # set-aside sentences open the text: skip them
     current: list[Mention] = []
     leading: Mention | None = None
     for k, m in enumerate(mentions):
@@ -213,6 +215,26 @@ def _reported(doc: Any) -> list[range]:
         if _condition(tok):  # "if the apple is on the table, put it in the bowl": not where to put it
             subtree = [t.i for t in tok.subtree]
             out.append(range(min(subtree), max(subtree) + 1))
+    return out
+
+
+def _idle(doc: Any, mentions: list[Mention]) -> list[range]:
+    """Sentences before the last that ask nothing of the arm: no action word, no thing, place or way named.
+
+    "Cheer up, buddy! Lift your arm up high.", "Peekaboo! ...", "Abracadabra! ...": play and talk, set aside
+    with what they say ("up"), so that the command after them is read alone.
+    """
+    parts = [p for s in getattr(doc, "doc", doc).sents for p in _at_semicolons(s)]
+    out = []
+    for part in parts[:-1]:
+        inside = [m for m in mentions if part.start <= m.start < part.end and not _is_connector(m)]
+        ended = part[-1].text in ("!", ".")
+        asks = [m for m in inside if any(m.has(k) for k in ("events", "objects", "number", "directions", "relations"))]
+        particle_or_name = all(
+            (m.has("directions") and doc[m.start].dep_ == "prt") or (m.has("objects") and m.unknown) for m in asks
+        )  # "cheer up", "buddy": no way to go, no thing to take
+        if ended and particle_or_name:
+            out.append(range(part.start, part.end))
     return out
 
 

@@ -156,13 +156,17 @@ def _fill_all(doc: Any, clauses: list[Clause], filler: RoleFiller, recent: list[
 
 
 def _said_again_exactly(s: SDC, sdcs: list[SDC]) -> bool:
-    """Whether `s` moves the way the move just before it did, which had no amount, with one of its own."""
+    """Whether `s` moves (or turns) as the one just before it did, which had no amount, with one of its own.
+
+    "go back, 5 cm back", "spin the bottle! rotate the bottle 180 degrees": the amount says how far, once.
+    """
     before = sdcs[-1] if sdcs else None
     return (
         before is not None
-        and s.event == before.event == "Move"
-        and s.level == before.level == "operational"
-        and s.place == before.place
+        and s.event == before.event
+        and s.event in ("Move", "Rotate")
+        and s.level == before.level
+        and (s.place, s.object) == (before.place, before.object)
         and "path" in before.defaults
         and s.path is not None
         and "path" not in s.defaults

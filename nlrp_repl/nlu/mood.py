@@ -96,6 +96,9 @@ def question(doc: Any, lexicon: Lexicon) -> Question | None:
     lead = _lead(words, doc)
     words = words[lead:]
     first = words[0]
+    causative = phrase_at(words, 0, trigger_keys(lexicon.triggers, "filler"))
+    if causative > 2 and words[causative - 1] in ("robot", "arm", "to") and not asked:
+        return None  # "have the robot grasp the red cube ...": what the robot is to do
     lemmas = {t.lemma_.lower() for t in doc}
     thanked = tuple(words[:2]) == ("thanks", "for") or tuple(words[:3]) == ("thank", "you", "for")
     if thanked and not any(t.text in (",", ".", ";", "!") for t in doc[:-1]):
@@ -221,6 +224,8 @@ _SUPPOSING = (("hypothetically",), ("theoretically",), ("in", "theory"), ("suppo
               ("imagine",), ("pretend",), ("what", "if"), ("just", "pretend"), ("if", "i", "asked"),
               ("if", "i", "told"))  # fmt: skip
 """Openings of what is only supposed ("pretend you are picking up the bear", "what if you dropped it")."""
+_IF_WANTED = (("if", "you", "wanted"), ("if", "you", "really", "wanted"), ("if", "you", "had", "to"),
+              ("if", "you", "tried"), ("if", "you", "really", "tried"))  # fmt: skip
 SAYING = frozenset({"say", "shout", "yell", "scream", "write", "read", "tell", "call", "mean", "whisper"})
 
 
@@ -327,6 +332,8 @@ def _supposed(words: list[str]) -> bool:
     """Whether the sentence only supposes an action: "hypothetically, ...", "if the cup were empty, ..."."""
     if any(tuple(words[: len(o)]) == o for o in _SUPPOSING):
         return True
+    if any(tuple(words[k : k + len(w)]) == w for w in _IF_WANTED for k in range(len(words))):
+        return True  # "could you lift a car if you really wanted to?": what it could do
     return words[0] == "if" and "were" in words[:6]  # a counterfactual: "if the cup were empty, you could ..."
 
 

@@ -21,6 +21,8 @@ _MARKER = re.compile(
     re.IGNORECASE,
 )
 """A step's number: "1.", "2)", "(3)", "Step 4:", "step two,"."""
+_LONE_STEP = re.compile(r"^\s*step\s+\d{1,2}\s*[.:)]\s+(?=[A-Za-z])(?!.*\bstep\s+\d)", re.IGNORECASE)
+"""One numbered step alone ("Step 3: Grasp the cube"), no other step after it."""
 _LIST_LABEL = re.compile(r"^\s*[A-Za-z]+\s*:\s*$")
 """What may stand before a list's first step: "Steps:", "Instructions:"."""
 _HESITATION = r"(?:u+h+|u+m+|uhm|erm|ah|hmm+)"
@@ -64,6 +66,14 @@ _OUTCOME_LABEL = re.compile(
     re.IGNORECASE,
 )
 """A label of the outcome wanted ("Goal: mug on plate", "Desired outcome: the drawer is closed")."""
+_EXAMPLE_LABEL = re.compile(
+    r"^\s*(?:(?:an?\s+)?example(?:\s+(?:query|prompt|command|instruction|sentence))?|instruction|prompt|command|"
+    r"task|user|input|query|say)\s*[:\-–—]\s*",
+    re.IGNORECASE,
+)
+"""A label before a command as written in a README or a handout ("Example query: ...", "Instruction: ...")."""
+_QUOTED = re.compile(r"^\s*([\"'“‘])(?P<said>[^\"'“”‘’]+)[\"'”’]\s*[.!]?\s*$")
+"""A command that is all one quotation ("'pick up the red one'"): the words inside."""
 _STATE_SAID = re.compile(r"(?:the|a|an|my|your)\b[^,.;]*\b(?:is|are)\b", re.IGNORECASE)
 _GLUED_UNIT = re.compile(r"(?<=\d)(?=(?:mm|cm|m|deg|rad|in|ft|°)\b)", re.IGNORECASE)
 
@@ -125,11 +135,16 @@ _JOINING = frozenset({"then", "and", "next", "after", "also", "again", "twice"})
 
 
 def _outcome(text: str) -> str:
-    """The outcome wanted, without its label ("Goal: mug on plate").
+    """The command without a label or quotation marks round it, and the outcome wanted without its label.
+
+    "Example query: ...", "'pick up the red one'", "Goal: mug on plate".
 
     Where it is said as a state, as wanted ("make sure the drawer is closed"): alone it would only tell how
     things are.
     """
+    text = _EXAMPLE_LABEL.sub("", text, count=1)
+    quoted = _QUOTED.match(text)
+    text = quoted.group("said") if quoted else text
     m = _OUTCOME_LABEL.match(text)
     if m is None:
         return text
@@ -150,6 +165,9 @@ def _list_markers(text: str) -> str:
     Only a run that starts at the beginning with 1 and counts up by one is a list, so that a stated
     amount ("move up 2. then ...") is never taken for a step number.
     """
+    lone = _LONE_STEP.match(text)
+    if lone is not None:
+        return text[lone.end() :]  # "Step 3: grasp the cube": one step of a handout's list
     found, expected = [], 1
     for m in _MARKER.finditer(text):
         said = (m.group("n") or m.group("w")).lower()

@@ -246,7 +246,7 @@ class Readings(Verbless):
             if not noun or not article:  # "a spin", "a quarter turn"
                 continue
             events = {key for cat, key in self.lex.index.get((tok.lemma_.lower(),), ()) if cat == "events"}
-            for action in sorted(events & {"Rotate", "Push"}):
+            for action in sorted(events & {"Rotate", "Push", "Grab"}):  # "a spin", "a push", "give the bear a lift"
                 self.state.note(ev_m.text, "event", f"{action}: '{ev_m.text}' the {sdc.object} a {tok.text}")
                 entry = self.lex.entry("events", action)
                 level = (entry.get("object_levels") or {}).get(kind or "") or entry.get("level")

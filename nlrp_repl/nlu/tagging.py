@@ -187,6 +187,7 @@ def _as_action(lexicon: Lexicon, doc: Any, i: int, length: int, readings: tuple[
     if length > 1 and action_only and last.lower_ in ("on", "in", "into", "onto") and things:
         return tuple(r for r in readings if r[0] != "events")  # "the cup goes on the plate": no "go on"
     state = doc[i].dep_ == "acomp" and not any(ch.dep_ == "dobj" for ch in doc[i].children)  # not "close it"
+    state = state or (doc[i].pos_ == "ADJ" and i + 1 < len(doc) and doc[i + 1].lower_ == "of")  # "clear of the arm"
     future = length == 1 and doc[i].lemma_ == "go" and i + 2 < len(doc) and doc[i + 1].lower_ == "to"
     future = future and doc[i + 2].tag_ == "VB"  # "you're going to hit the mug": no going anywhere
     no_action = length == 1 and ((_noun_use(doc[i]) and not urgent_stop) or state or _modifier(doc, i) or future)
@@ -423,6 +424,16 @@ def alternative_at(doc: Any, k: int) -> range | None:
     return range(k, end) if end > k + (1 if after_comma else 2) else None
 
 
+def _without_name_at_end(doc: Any, mentions: list[Mention]) -> list[Mention]:
+    """Mentions without the robot called by name at the end ("give me the cup, robot"): no thing to act on."""
+    last = max((k for k in range(len(doc)) if not doc[k].is_punct), default=-1)
+    return [
+        m
+        for m in mentions
+        if not (m.end - 1 == last and m.start > 0 and doc[m.start - 1].text == "," and doc[last].lower_ in _SPOKEN_TO)
+    ]
+
+
 def _without_alternatives(doc: Any, mentions: list[Mention]) -> list[Mention]:
     """Mentions without the thing or place said not to be meant (`alternative_at`).
 
@@ -439,7 +450,7 @@ def without_corrections(doc: Any, mentions: list[Mention]) -> list[Mention]:
     (a number and its unit; a direction, a number and a unit; a relation and its object; a colour):
     the words before are dropped, the last thing said is meant ("in the red no the blue bowl").
     """
-    mentions = _without_alternatives(doc, mentions)
+    mentions = _without_alternatives(doc, _without_name_at_end(doc, mentions))
     words = {t.lower_ for t in doc}
     if not any(c[-1] in words for c in _CORRECTIONS):
         return mentions  # the usual sentence: nothing taken back
