@@ -2,8 +2,10 @@
 
 A box is packed from a corner (see `placing.spots_inside`); a bowl has no corners.  Its first thing goes
 in the middle, later ones on a ring round it, each as far as can be from what is in it already: a bowl
-of the blocks scene's white size takes six 4 cm blocks so.  Whether the hand and what it holds fit at
-a spot is still the plan's checks' question (the floor of a bowl is smaller than its rim).
+of the blocks scene's white size takes six 4 cm blocks so.  Spots between the ring's, and on a ring a little
+wider, come after them all, for when the contents lie a few millimetres from where they were meant to.  Whether
+the hand and what it holds fit at a spot is still the plan's checks' question (the floor of a bowl is smaller
+than its rim).
 """
 
 from __future__ import annotations
@@ -24,6 +26,8 @@ pixels; a square tray 1.0-1.04)."""
 RING_SHARE = 0.5
 """The ring of spots round the middle, as a share of the rim's radius."""
 INNER_RING_SHARE = 0.28
+WIDER_RING_SHARE = 0.58
+"""A ring a little wider than the first, between its spots, tried after all the others."""
 SPOT_GAP_M = 0.072
 """Spots on a ring at least this far apart: a 4 cm block turned any way, and the fingers beside it [m]."""
 RELEASE_ROOM_M = 0.02
@@ -61,9 +65,14 @@ def spots_in_round(container: Footprint, contents: Sequence[np.ndarray]) -> list
             f"the bowl is seen nowhere sensible (centre {center.tolist()}, {2 * rim} m across); nothing moved"
         )
     towards_robot = math.atan2(-center[1], -center[0])
-    candidates = [center, *ring(center, RING_SHARE * rim, towards_robot)]
+    outer = ring(center, RING_SHARE * rim, towards_robot)
+    candidates = [center, *outer]
     candidates += ring(center, INNER_RING_SHARE * rim, towards_robot + math.pi / 4)
-    return farthest_first(candidates, contents)
+    spare: list[np.ndarray] = []
+    if outer:  # between the ring's spots, and a little wider: room the contents as they lie may leave
+        between = towards_robot + math.pi / len(outer)
+        spare = ring(center, RING_SHARE * rim, between) + ring(center, WIDER_RING_SHARE * rim, between)
+    return farthest_first(candidates, contents) + farthest_first(spare, contents)
 
 
 def farthest_first(
