@@ -24,11 +24,12 @@ from typing import Any
 from nlrp_repl.domain import SDC, ParseResult, TreeToken
 from nlrp_repl.lexicon.model import Lexicon
 from nlrp_repl.nlu.clauses import order, split
+from nlrp_repl.nlu.corrections import without_corrections
 from nlrp_repl.nlu.mentions import Clause, Mention, State, Tokens
 from nlrp_repl.nlu.numbers import unreadable
 from nlrp_repl.nlu.procedures import MAX_CLAUSES, expand, repeats, too_long, without_repeat_counts
 from nlrp_repl.nlu.roles import RoleFiller
-from nlrp_repl.nlu.tagging import tag, without_corrections
+from nlrp_repl.nlu.tagging import tag
 from nlrp_repl.nlu.towers import tower
 
 

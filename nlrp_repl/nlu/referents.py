@@ -11,7 +11,7 @@ from dataclasses import dataclass, replace
 from typing import Any
 
 from nlrp_repl.domain import SDC, Quantity
-from nlrp_repl.lexicon.model import phrase_key
+from nlrp_repl.lexicon.model import Lexicon, phrase_key
 from nlrp_repl.nlu.mentions import Clause, Mention
 from nlrp_repl.nlu.numbers import parse_ordinal
 from nlrp_repl.nlu.readings import Readings
@@ -241,16 +241,6 @@ class Referents(Readings):
         self.state.note(m.text, "place", f"{found}: '{m.text}' refers to an object named before")
         return found
 
-    def _described_one(self, m: Mention) -> bool:
-        """Whether "one" is described as which thing it is ("the shiny one", "the one nearest you")."""
-        tok = self.doc[m.start]
-        if tok.lower_ not in ("one", "ones") or m.end - m.start != 1:
-            return False
-        if any(ch.dep_ in ("amod", "prep", "acl", "relcl", "advmod") for ch in tok.children):
-            return True  # "the shiny one", "the one at the back"
-        described_after = tok.i + 1 < len(self.doc) and self.doc[tok.i + 1].pos_ in ("ADJ", "ADV", "ADP")
-        return described_after and any(ch.dep_ == "det" and ch.lower_ == "the" for ch in tok.children)
-
     def _object_key(
         self, m: Mention, previous: str | None, objects: list[tuple[Mention, str]], held_ok: bool = False
     ) -> str | None:
@@ -261,22 +251,16 @@ class Referents(Readings):
         if previous is None and held_ok:
             self.state.note(m.text, "object", f"'{m.text}' with nothing named before: what the hand holds")
             return None  # "drop it", "let go of it": the held object, whatever it is
-        if previous is None and self._described_one(m):
+        if previous is None and _described_one(self.doc, m):
             self.state.note(m.text, "object", f"Thing: '{m.text}' with nothing named before is any object so described")
             return "Thing"  # "point at the one nearest you", "pick up the shiny one at the back"
         if previous is None:
             self.state.fail(
-                f"'{m.text}' refers to nothing yet: name the object, e.g. 'grab the bottle'",
-                ["grab the bottle"],
+                f"'{m.text}' refers to nothing yet: name the object, e.g. 'grab the bottle'", ["grab the bottle"]
             )
             return None
         self.state.note(m.text, "object", f"{previous}: '{m.text}' refers to the previous clause's object")
         return previous
-
-    def _last_joint(self) -> int | None:
-        """The highest joint number the lexicon's joints name ("the last axis": the wrist's, 7 on the Panda)."""
-        numbers = [int(e.get("joint")) for e in self.lex.category("objects").values() if e.get("joint") is not None]
-        return max(numbers, default=None)
 
     def _joint_number(self, c: Clause, obj_m: Mention, numbers: list[Mention]) -> int | None:
         for b in list(numbers):
@@ -287,11 +271,28 @@ class Referents(Readings):
                 return int(b.value)
         for k in range(max(c.start, obj_m.start - 2), obj_m.start):
             word = self.doc[k].lower_
-            ordinal = self._last_joint() if word == "last" else parse_ordinal(word)
+            ordinal = _last_joint(self.lex) if word == "last" else parse_ordinal(word)
             if ordinal is not None:
                 self._joint_text = self.doc[k : obj_m.end].text
                 return ordinal
         return None
+
+
+def _last_joint(lexicon: Lexicon) -> int | None:
+    """The highest joint number the lexicon's joints name ("the last axis": the wrist's, 7 on the Panda)."""
+    numbers = [int(e.get("joint")) for e in lexicon.category("objects").values() if e.get("joint") is not None]
+    return max(numbers, default=None)
+
+
+def _described_one(doc: Any, m: Mention) -> bool:
+    """Whether "one" is described as which thing it is ("the shiny one", "the one nearest you")."""
+    tok = doc[m.start]
+    if tok.lower_ not in ("one", "ones") or m.end - m.start != 1:
+        return False
+    if any(ch.dep_ in ("amod", "prep", "acl", "relcl", "advmod") for ch in tok.children):
+        return True  # "the shiny one", "the one at the back"
+    described_after = tok.i + 1 < len(doc) and doc[tok.i + 1].pos_ in ("ADJ", "ADV", "ADP")
+    return described_after and any(ch.dep_ == "det" and ch.lower_ == "the" for ch in tok.children)
 
 
 def _listed(doc: Any, c: Clause, obj_m: Mention) -> bool:

@@ -16,6 +16,7 @@ from nlrp_repl.nlu.amounts import quantity_of
 from nlrp_repl.nlu.checks import Checks
 from nlrp_repl.nlu.goals import goal, hint
 from nlrp_repl.nlu.mentions import Clause, Mention, State
+from nlrp_repl.nlu.prohibitions import forbidding
 from nlrp_repl.nlu.scan import Scanning
 from nlrp_repl.nlu.tagging import stated
 
@@ -210,7 +211,7 @@ class RoleFiller(Checks, Scanning):
             return None
         self._recent, self._absolute, self._place_other, self._sides = recent, False, None, []
         if not inherited and ev_m.role != "event:bare":
-            negation = self._negation(c, ev_m)
+            negation = forbidding(self.doc, self.lex, c, ev_m)
             if negation is not None:
                 self.negated.append(self.doc[c.start : c.end].text.strip(" ,."))
                 rule = f"'{negation}' forbids '{ev_m.text}': this clause is not carried out"
