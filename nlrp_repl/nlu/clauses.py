@@ -60,7 +60,9 @@ def split(doc: Any, mentions: list[Mention], lexicon: Lexicon | None = None) -> 
     merged = [
         c
         for k, c in enumerate(merged)
-        if not (k + 1 < len(merged) and _takes_back(doc, c, merged[k + 1])) and not _retracted(doc, c)
+        if not (k + 1 < len(merged) and (_takes_back(doc, c, merged[k + 1]) or _cancels(doc, merged[k + 1])))
+        and not _retracted(doc, c)
+        and not (k > 0 and _cancels(doc, c))
     ]
     if (
         merged
@@ -181,12 +183,26 @@ def _takes_back(doc: Any, before: Clause, after: Clause) -> bool:
         return False
     last = max(m.end for m in before.mentions if not _is_connector(m))
     said = [doc[k].lower_ for k in range(last, events[0].start) if not doc[k].is_punct]
-    return bool(said) and said[0] in _TAKING_BACK and all(w in _TAKING_BACK | _ASIDE for w in said)
+    allowed = _TAKING_BACK | _RETRACTING | _ASIDE | {"instead"}
+    return bool(set(said) & _TAKING_BACK) and all(w in allowed for w in said)  # not "..., and never point it"
 
 
 _ASIDE = frozenset({"wait", "that", "i", "mean", "then", "and"})
 _RETRACTING = frozenset({"don't", "dont", "n't", "not", "never", "cancel", "scratch", "forget"})
 """Words that, after a command, take it back whole: "open the gripper, no, don't", "grab the cup, never mind"."""
+
+
+def _cancels(doc: Any, c: Clause) -> bool:
+    """Whether a clause only cancels the one before it: "close the drawer - actually cancel that, open ...".
+
+    ("cancel" alone, a stop word, still stops.)
+    """
+    said = {doc[k].lower_ for k in range(c.start, c.end) if not doc[k].is_punct}
+    return (
+        bool(said & {"cancel", "scratch"})
+        and bool(said & {"that", "it"})
+        and said <= _TAKING_BACK | _RETRACTING | _ASIDE | {"it", "cancel"}
+    )
 
 
 def _retracted(doc: Any, c: Clause) -> bool:
@@ -352,8 +368,8 @@ def _split_at_second_verb(doc: Any, c: Clause) -> list[Clause]:
             ((tok.pos_ == "VERB" and tok.dep_ in CLAUSE_HEADS) or _mistagged_verb(doc, tok) or _telegraphic(doc, c, m))
             and m.start > 0
             and doc[m.start - 1].lower_ != "to"
-            and any(x.has("objects") or x.has("directions") or x.has("number") for x in between)
-            and not _resulting_state(doc, c, m)
+            and (any(x.has("objects") or x.has("directions") or x.has("number") for x in between) or tok.is_sent_start)
+            and not _resulting_state(doc, c, m)  # ("stop. close the gripper.": a sentence of its own)
         ):
             return [
                 Clause(c.start, m.start, c.mentions[:k], c.connector),

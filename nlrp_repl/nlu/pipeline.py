@@ -37,7 +37,7 @@ _ABBREVIATED_END = re.compile(r"\b([A-Za-z]|mm|cm|deg|rad)\.(?=\s|$)")
 """A letter or a unit before a full stop ("in Y.", "by 3 cm."), which the tokenizer would read as an abbreviation."""
 _ARROW = re.compile(r"\s*(?:->|=>|→)\s*")
 """An arrow between two things ("cup -> box"): the first goes to the second."""
-_NO_WAIT = re.compile(r"(?<=\w )(?:no,?\s+wait|wait,?\s+no)\b(?=,?\s+\w)", re.IGNORECASE)
+_NO_WAIT = re.compile(r"(?<=[\w,] )(?:no,?\s+wait|wait,?\s+no)\b(?=,?\s+\w)", re.IGNORECASE)
 """A spoken correction between words ("in the bowl no wait on the plate"): as "no" (alone it is a stop)."""
 _LITTLE = r"(?:the|a|an|to|in|into|on|onto|at|my|your|this|that)"
 _CUT_OFF = re.compile(
