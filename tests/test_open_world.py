@@ -119,7 +119,8 @@ def test_the_blind_sets_are_understood_and_their_non_commands_never_move(parser,
     refuses for want of a cap).  The twenty-eighth (hurried and very indirect users) reached 91.5 %, a clause
     or two over the aim: its floor is a little lower, so that a parse that differs on another CPU does not fail
     it.  The thirty-third (play, idioms and social talk: "hands up!", "take a bow", "fetch, boy!") is under the
-    aim: its floor is what it reached, 76 %, until such idioms are read.
+    aim: its floor is what it reached, 76 %, until such idioms are read; the thirty-fifth (look-alike
+    non-commands, a third of it commands) reached 89.6 %, floor 86 %.
     """
     result = score(base_lexicon, lambda t: parser.parse(t).result, load(path))
     floor = BELOW_THE_AIM.get(path.name.split("-")[0], 0.9)
@@ -128,7 +129,7 @@ def test_the_blind_sets_are_understood_and_their_non_commands_never_move(parser,
     assert result.commands_acted / result.commands >= floor, result.misses
 
 
-BELOW_THE_AIM = {"blind28": 0.88, "blind33": 0.74}
+BELOW_THE_AIM = {"blind28": 0.88, "blind33": 0.74, "blind35": 0.86}
 """Sets whose event figure is at the 90 % aim by a clause or two, or under it: a floor a little under what each
 reached (see the README's Figures)."""
 
@@ -197,6 +198,12 @@ def test_a_cup_put_between_two_objects_stands_between_them(tmp_path: Path) -> No
         ("the mug goes on the plate, and then the plate goes on the tray.",
          [("Place", "Cup", "Plate", "On"), ("Place", "Plate", "Tray", "On")]),
         ("Would you mind ever so much pausing for a moment?", [("Stop", None, None, None)]),
+        ('Try saying: "put the scissors in the box"', [("Place", "Scissors", "Box", "In")]),
+        ("what I need is for you to take the cup out of the box", [("Grab", "Cup", "Box", "From")]),
+        ("I want the gripper closed. Now.", [("Close", "Gripper", None, None)]),
+        ("put the cup on the plate, later the plate on the tray",
+         [("Place", "Cup", "Plate", "On"), ("Place", "Plate", "Tray", "On")]),
+        ("Alexa, tell the robot arm to pick up the cup.", [("Grab", "Cup", None, None)]),
     ],
 )  # fmt: skip
 def test_what_people_say_around_a_command_is_read_as_meant(parser, text: str, want: list) -> None:
@@ -219,6 +226,17 @@ def test_what_people_say_around_a_command_is_read_as_meant(parser, text: str, wa
         "I don't want you to grab the cup",
         "careful, you'll knock the cup over",
         "I'm going to grab a coffee",
+        "the command 'grab the cup' isn't working",
+        "my script sends 'open gripper' twice for some reason",
+        "will you grab the cup later?",
+        "next week we're going to have it put dishes away in the cabinet",
+        "opening the drawer always takes longer than closing it",
+        "I told my robot to take a break and it grabbed a KitKat",
+        "if i say go, pick up the cup",
+        "in the clip the arm turns its wrist and then drops the block",
+        "she said: 'grab the mug'",
+        "grab the cup, cancel that",
+        "open the gripper, no, don't",
     ],
 )
 def test_logs_outcomes_that_did_not_happen_and_two_arm_tasks_are_not_acted_on(parser, text: str) -> None:

@@ -61,6 +61,7 @@ def split(doc: Any, mentions: list[Mention], lexicon: Lexicon | None = None) -> 
         c
         for k, c in enumerate(merged)
         if not (k + 1 < len(merged) and (_takes_back(doc, c, merged[k + 1]) or _cancels(doc, merged[k + 1])))
+        and not (k + 1 < len(merged) and _urges(doc, c) and _has_event(merged[k + 1].mentions))
         and not _retracted(doc, c)
         and not (k > 0 and _cancels(doc, c))
     ]
@@ -192,6 +193,12 @@ _RETRACTING = frozenset({"don't", "dont", "n't", "not", "never", "cancel", "scra
 """Words that, after a command, take it back whole: "open the gripper, no, don't", "grab the cup, never mind"."""
 
 
+def _urges(doc: Any, c: Clause) -> bool:
+    """Whether a clause only urges the one after it on: "go on, put the book behind the box" (no resume)."""
+    said = tuple(doc[k].lower_ for k in range(c.start, c.end) if not doc[k].is_punct)
+    return said in (("go", "on"), ("go", "ahead"), ("come", "on"))
+
+
 def _cancels(doc: Any, c: Clause) -> bool:
     """Whether a clause only cancels the one before it: "close the drawer - actually cancel that, open ...".
 
@@ -225,8 +232,9 @@ def _reported(doc: Any) -> list[range]:
     out: list[range] = []
     for part in parts[:-1]:
         root = next((t for t in part if t.head.i == t.i or not (part.start <= t.head.i < part.end)), None)
-        if root is not None and root.pos_ == "VERB" and stated(root):
-            out.append(range(part.start, part.end))
+        wish = root is not None and root.lemma_ in ("want", "need", "like", "wish", "love", "prefer")
+        if root is not None and root.pos_ == "VERB" and stated(root) and not wish:
+            out.append(range(part.start, part.end))  # not "I want the gripper closed. Now."
     for tok in doc:
         if _condition(tok):  # "if the apple is on the table, put it in the bowl": not where to put it
             subtree = [t.i for t in tok.subtree]

@@ -33,6 +33,8 @@ def goal(doc: Any, lexicon: Lexicon, c: Clause) -> Mention | None:
         tok = doc[k]
         lemma = tok.lemma_.lower()
         passive = any(ch.dep_ == "auxpass" for ch in tok.children)  # "the drawer should be closed"
+        wished = tok.dep_ in ("ccomp", "oprd", "xcomp") and tok.head.lemma_ in ("want", "need", "like")
+        passive = passive or (wished and _state(doc, lexicon, tok.i, c) is not None)  # "I want the gripper closed"
         if passive and _state(doc, lexicon, tok.i, c) is None:
             continue
         if not passive and (
@@ -49,11 +51,11 @@ def goal(doc: Any, lexicon: Lexicon, c: Clause) -> Mention | None:
                 (ch for ch in tok.head.children if ch.dep_ in ("nsubj", "dobj", "ccomp") and ch.pos_ != "PRON"), None
             )
         thing = next((m for m in c.mentions if subject is not None and m.start <= subject.i < m.end), None)
-        if thing is None or not thing.has("objects") or kind_of(lexicon, thing.key("objects")) in ROBOT_KINDS:
+        if thing is None or not thing.has("objects"):
             continue
         after = [m for m in c.mentions if m.start > tok.i]
         if any(m.has("relations") or m.has("regions") for m in after):
-            event: str | None = "Place"
+            event: str | None = "Place" if kind_of(lexicon, thing.key("objects")) not in ROBOT_KINDS else None
         else:
             event = _state(doc, lexicon, tok.i if passive else tok.i + 1, c)  # "... the drawer is shut"
         if event is not None:
@@ -92,6 +94,8 @@ def hint(doc: Any, lexicon: Lexicon, c: Clause) -> Mention | None:
 
 def _wanted(tok: Any) -> bool:
     """Whether the outcome verb `tok` is wanted: under a modal, "needs to", "make sure", "I'd like ... to"."""
+    if tok.head.lemma_ in ("want", "need", "like") and any(ch.lower_ in ("i", "we") for ch in tok.head.children):
+        return True  # "I want the gripper closed", "we need the drawer open"
     if any(ch.dep_ == "mark" and ch.lower_ == "if" for ch in tok.children) and tok.head.lemma_.lower() in _PLEASED:
         return True  # "it would help me ever so much if the bottle were in the box"
     if tok.dep_ == "conj" and tok.head.i != tok.i and _wanted(tok.head):

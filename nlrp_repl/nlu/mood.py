@@ -97,13 +97,13 @@ def question(doc: Any, lexicon: Lexicon) -> Question | None:
     words = words[lead:]
     first = words[0]
     causative = phrase_at(words, 0, trigger_keys(lexicon.triggers, "filler"))
-    if causative > 2 and words[causative - 1] in ("robot", "arm", "to") and not asked:
+    if causative > 2 and words[causative - 1] in ("robot", "arm", "to", "and") and not asked:
         return None  # "have the robot grasp the red cube ...": what the robot is to do
     lemmas = {t.lemma_.lower() for t in doc}
     thanked = tuple(words[:2]) == ("thanks", "for") or tuple(words[:3]) == ("thank", "you", "for")
     if thanked and not any(t.text in (",", ".", ";", "!") for t in doc[:-1]):
         return Question("chat")  # "thanks for handing me both cups": for what was done
-    if _supposed(words) or _reported(doc) or _counterfactual(doc, words):
+    if _supposed(words) or _reported(doc) or _counterfactual(doc, words) or _quoted_only(doc, lexicon):
         return Question("abilities" if {"can", "could"} & set(words) else "chat")  # "hypothetically, could you ..."
     if (
         _tagged_request(doc, words, lexicon)
@@ -222,8 +222,12 @@ _SOFTENERS = ("you", "just", "we", "please")
 
 _SUPPOSING = (("hypothetically",), ("theoretically",), ("in", "theory"), ("suppose",), ("supposing",),
               ("imagine",), ("pretend",), ("what", "if"), ("just", "pretend"), ("if", "i", "asked"),
-              ("if", "i", "told"))  # fmt: skip
-"""Openings of what is only supposed ("pretend you are picking up the bear", "what if you dropped it")."""
+              ("if", "i", "told"), ("if", "i", "say"), ("when", "i", "say"), ("once", "i", "say"),
+              ("in", "general"), ("in", "principle"), ("generally",), ("in", "this", "video"), ("in", "the", "video"),
+              ("in", "this", "clip"), ("in", "the", "clip"), ("in", "this", "picture"), ("in", "the", "picture"),
+              ("in", "this", "demo"))  # fmt: skip
+"""Openings of what is only supposed ("pretend you are picking up the bear", "what if you dropped it"), of a
+condition on what will be said ("if I say go, ..."), of what is true in general and of what a video shows."""
 _IF_WANTED = (("if", "you", "wanted"), ("if", "you", "really", "wanted"), ("if", "you", "had", "to"),
               ("if", "you", "tried"), ("if", "you", "really", "tried"))  # fmt: skip
 SAYING = frozenset({"say", "shout", "yell", "scream", "write", "read", "tell", "call", "mean", "whisper"})
@@ -320,6 +324,27 @@ def _leading_in(lowers: list[str], k: int, fillers: frozenset[tuple[str, ...]]) 
     """
     length = phrase_at(lowers, k, fillers)
     return length > 1 and lowers[k + length - 1] in ("and", "to")
+
+
+def _quoted_only(doc: Any, lexicon: Lexicon) -> bool:
+    """Whether every action word is inside quotation marks, the sentence about them.
+
+    "the command 'grab the cup' isn't working", "my script sends 'open gripper' twice".
+    """
+    inside, quoted, outside = False, False, False
+    for t in doc:
+        if t.text in _QUOTES:
+            inside = not inside
+        elif inside and names_action(t.lower_, lexicon):
+            if ("events", "Stop") in lexicon.lookup(t.lower_):
+                return False  # "I said 'stop'!": a stop, quoted or not, stops
+            quoted = True
+        elif not inside and t.pos_ == "VERB" and names_action(t.lower_, lexicon):
+            outside = True
+    return quoted and not outside
+
+
+_QUOTES = frozenset({'"', "'", "“", "”", "‘", "’", "`"})
 
 
 def _counterfactual(doc: Any, words: list[str]) -> bool:

@@ -72,8 +72,12 @@ _EXAMPLE_LABEL = re.compile(
     re.IGNORECASE,
 )
 """A label before a command as written in a README or a handout ("Example query: ...", "Instruction: ...")."""
-_QUOTED = re.compile(r"^\s*([\"'“‘])(?P<said>[^\"'“”‘’]+)[\"'”’]\s*[.!]?\s*$")
-"""A command that is all one quotation ("'pick up the red one'"): the words inside."""
+_QUOTED = re.compile(
+    r"^\s*(?:[\w ]{0,20}\b(?:example|instruction|prompt|command|query|input|try saying|demo)\b[\w ]{0,20}:\s*)?"
+    r"([\"'“‘])(?P<said>[^\"'“”‘’]+)[\"'”’]\s*[.!]?\s*$",
+    re.IGNORECASE,
+)
+"""A command that is all one quotation, after a short label or none ("Try saying: 'pick up the red one'")."""
 _STATE_SAID = re.compile(r"(?:the|a|an|my|your)\b[^,.;]*\b(?:is|are)\b", re.IGNORECASE)
 _GLUED_UNIT = re.compile(r"(?<=\d)(?=(?:mm|cm|m|deg|rad|in|ft|°)\b)", re.IGNORECASE)
 

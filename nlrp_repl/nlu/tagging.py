@@ -290,7 +290,8 @@ def stated(tok: Any) -> bool:
     past = _past(tok)  # "moved", "fell"; not "put", tagged VBD or not
     if past and told and not any(ch.dep_ == "mark" for ch in tok.children):
         return True  # "the cup fell over", "in the previous step, the arm moved up 10 cm": what happened
-    it_does = subject is not None and subject.lower_ == "it" and tok.lemma_ not in ("go", "belong")
+    doing = any(ch.dep_ in ("csubj", "nsubj") and ch.tag_ == "VBG" for ch in tok.children)  # "opening it takes ..."
+    it_does = (doing or (subject is not None and subject.lower_ == "it")) and tok.lemma_ not in ("go", "belong")
     if tok.tag_ == "VBZ" and it_does and not any(ch.dep_ == "mark" for ch in tok.children):
         return True  # "open the drawer carefully, it sticks": how a thing is, said in the present
     logged = tok.dep_ == "ROOT" or (tok.dep_ in ("conj", "dep") and _past(tok.head))
@@ -299,18 +300,8 @@ def stated(tok: Any) -> bool:
         return True  # "Episode 12: grasped the bottle, then dropped it": a log of what was done
     if any(ch.lower_ in _PAST_TIME for ch in tok.children):
         return True  # "you put the cup on the plate earlier", "Sarah handed me the book a minute ago"
-    if head_subject is not None and head_subject.lower_ in ("i", "we") and tok.head.lemma_ == "go":
-        return True  # "I'm going to grab a coffee": what someone will do
-    said_by = next((ch for ch in tok.head.children if ch.dep_ == "nsubj"), None) if tok.dep_ == "ccomp" else None
-    if said_by is not None and tok.head.lemma_ in _SAYING and (_someone(said_by) or said_by.lower_ in ("he", "she")):
-        return True  # "my grandson said you could put things away": what someone else said
-    if tok.head.lemma_ in ("seem", "appear") and tok.dep_ == "xcomp":
-        return True  # "it seems to have stopped": how things look
-    going = tok.dep_ == "xcomp" and tok.head.lemma_ in ("go", "about")  # "you're going to hit the mug"
-    ahead = going or any(ch.lower_ in ("will", "'ll", "wo") for ch in tok.children)
-    warned = ahead and "you" in (getattr(subject, "lower_", ""), getattr(head_subject, "lower_", ""))
-    if tok.lemma_ in _MISHAPS and warned:
-        return True  # "careful, you're going to hit the mug": a warning, not what to do
+    if _not_now(tok, subject, head_subject):
+        return True  # said, planned, compared or warned of: "I'll ask it to ...", "you're going to hit the mug"
     unmarked = not any(ch.dep_ == "mark" for ch in tok.children)  # not "after you ..."
     main = tok.dep_ in ("ROOT", "conj") and unmarked
     done = (main and tok.tag_ == "VBD") or (_perfect(tok) and unmarked)  # "I wish you had grabbed the cup"
@@ -325,6 +316,57 @@ def stated(tok: Any) -> bool:
         and subject is not None
         and (subject.pos_ in ("NOUN", "PROPN") or subject.lower_ in ("it", "this", "that"))
     )  # "the cup has fallen", "second shift is starting", "it's gone wrong again"
+
+
+def _not_now(tok: Any, subject: Any, head_subject: Any) -> bool:
+    """Whether a verb is not what to do now.
+
+    Later, compared, told someone before, planned, said by someone else, how things look, a mishap warned of.
+    """
+    if _later(tok):
+        return True  # "will you grab the cup later?", "next week we're going to have it put dishes away"
+    compared = tok.dep_ == "pcomp" and tok.head.lower_ in ("at", "than")
+    if tok.tag_ == "VBG" and (tok.dep_ in ("csubj", "nsubj") or compared):
+        return True  # "placing the mug is easier than getting it into the drawer", "good at picking things up"
+    told_whom = next((ch for ch in tok.head.children if ch.dep_ == "dobj"), None) if tok.dep_ == "xcomp" else None
+    told = told_whom is not None and tok.head.lemma_ in ("tell", "ask") and tok.head.tag_ == "VBD"
+    if told and getattr(told_whom, "lower_", "") not in ("you", "me"):
+        return True  # "I told my robot to take a break": what someone was told (not "tell the robot to ...")
+    will = head_subject is not None and head_subject.lower_ in ("i", "we")
+    if will and any(ch.lower_ in ("will", "'ll", "shall") for ch in tok.head.children):
+        return True  # "during the demo I'll ask it to hand the bottle to a volunteer": what someone will do
+    if head_subject is not None and head_subject.lower_ in ("i", "we") and tok.head.lemma_ == "go":
+        return True  # "I'm going to grab a coffee": what someone will do
+    said_by = next((ch for ch in tok.head.children if ch.dep_ == "nsubj"), None) if tok.dep_ == "ccomp" else None
+    if said_by is not None and tok.head.lemma_ in _SAYING and (_someone(said_by) or said_by.lower_ in ("he", "she")):
+        return True  # "my grandson said you could put things away": what someone else said
+    if tok.head.lemma_ in ("seem", "appear") and tok.dep_ == "xcomp":
+        return True  # "it seems to have stopped": how things look
+    going = tok.dep_ == "xcomp" and tok.head.lemma_ in ("go", "about")  # "you're going to hit the mug"
+    ahead = going or any(ch.lower_ in ("will", "'ll", "wo") for ch in tok.children)
+    warned = ahead and "you" in (getattr(subject, "lower_", ""), getattr(head_subject, "lower_", ""))
+    return tok.lemma_ in _MISHAPS and warned  # "careful, you're going to hit the mug": a warning, not what to do
+
+
+def _later(tok: Any) -> bool:
+    """Whether the verb, or one it depends on, is put later than now ("later", "tomorrow", "next week").
+
+    Not "later" between two clauses ("put the cup on the plate, later the plate on the tray": then).
+    """
+    verb = tok
+    while True:
+        for t in verb.children:
+            if t.lower_ in _LATER and not (t.lower_ == "later" and t.i > 0 and verb.doc[t.i - 1].is_punct):
+                return True
+            if t.lower_ in _PERIODS and any(ch.lower_ in ("next", "this", "tomorrow") for ch in t.children):
+                return True
+        if verb.head.i == verb.i:
+            return False
+        verb = verb.head
+
+
+_LATER = frozenset({"later", "tomorrow", "tmrw", "tmr", "tonight", "someday", "eventually", "afterwards"})
+_PERIODS = frozenset({"week", "month", "year", "time", "afternoon", "evening", "morning", "weekend", "session"})
 
 
 def _past(tok: Any) -> bool:
