@@ -138,6 +138,24 @@ def test_a_bowl_takes_its_first_thing_in_the_middle_and_the_next_away_from_what_
         containers.spots_in_round(_round((math.nan, 0.0), 0.2), [])
 
 
+def test_a_full_bowl_still_offers_spare_spots_after_its_ring() -> None:
+    """Five blocks in (the middle and four of the ring's spots, each a few mm off): spots between the ring's and a
+    little wider come after every spot of the middle and the two rings, and none lies on a block already in."""
+    center = np.array([0.5, -0.3])
+    bowl = _round((0.5, -0.3), 0.26)
+    main = 1 + len(containers.ring(center, containers.RING_SHARE * 0.13))
+    main += len(containers.ring(center, containers.INNER_RING_SHARE * 0.13))
+    inside = [p + np.array([0.004, -0.003]) for p in containers.spots_in_round(bowl, [])[:5]]
+    spots = containers.spots_in_round(bowl, inside)
+    spare = spots[main:]
+    assert len(spare) >= 10  # five between the ring's, and a wider ring
+    radii = {round(float(np.linalg.norm(p - center)), 3) for p in spare}
+    assert radii == {round(containers.RING_SHARE * 0.13, 3), round(containers.WIDER_RING_SHARE * 0.13, 3)}
+    rings = {round(float(np.linalg.norm(p - center)), 3) for p in spots[1:main]}
+    assert round(containers.WIDER_RING_SHARE * 0.13, 3) not in rings  # the wider ring only after all the others
+    assert all(min(float(np.linalg.norm(p - q)) for q in inside) > 0.02 for p in spare[:5])  # between, not on
+
+
 def test_letting_go_opens_the_fingers_a_little_past_what_they_hold() -> None:
     assert containers.release_opening_m(0.04) == pytest.approx(0.06)
     assert containers.release_opening_m(0.07) == pytest.approx(0.08)  # never past the full opening
