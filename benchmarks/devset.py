@@ -46,6 +46,12 @@ BLIND26 = DEVSET.with_name("blind26-commands.jsonl")
 BLIND27 = DEVSET.with_name("blind27-commands.jsonl")
 BLIND28 = DEVSET.with_name("blind28-commands.jsonl")
 BLIND29 = DEVSET.with_name("blind29-commands.jsonl")
+BLIND30 = DEVSET.with_name("blind30-commands.jsonl")
+BLIND31 = DEVSET.with_name("blind31-commands.jsonl")
+BLIND32 = DEVSET.with_name("blind32-commands.jsonl")
+BLIND33 = DEVSET.with_name("blind33-commands.jsonl")
+BLIND34 = DEVSET.with_name("blind34-commands.jsonl")
+BLIND35 = DEVSET.with_name("blind35-commands.jsonl")
 """Written blind (by someone who had not read the parser or the lexicon), then used for development too."""
 FIELDS = ("event", "object", "place", "relation", "path")
 SI = {

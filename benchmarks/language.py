@@ -99,6 +99,12 @@ def run() -> list[tuple[str, str]]:
         ("twenty-seventh blind set", devset.BLIND27),
         ("twenty-eighth blind set", devset.BLIND28),
         ("twenty-ninth blind set", devset.BLIND29),
+        ("thirtieth blind set", devset.BLIND30),
+        ("thirty-first blind set", devset.BLIND31),
+        ("thirty-second blind set", devset.BLIND32),
+        ("thirty-third blind set", devset.BLIND33),
+        ("thirty-fourth blind set", devset.BLIND34),
+        ("thirty-fifth blind set", devset.BLIND35),
     )
     for name, path in sets:
         lines = devset.load(path)

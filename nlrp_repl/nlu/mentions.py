@@ -123,12 +123,23 @@ def phrase_at(lowers: Sequence[str], i: int, keys: frozenset[tuple[str, ...]], l
 
     The words are re-keyed as the lexicon keys its phrases, so that the tokens "there" "'s" say "there's".
     """
+    first = phrase_key(lowers[i])[:1]
+    if not first or first[0] not in _starts(keys):
+        return 0  # no phrase begins with this word (the usual case: cheap)
     for length in range(min(longest, len(lowers) - i), 0, -1):
         words = lowers[i : i + length]
         said = words[0] + "".join(w if w.startswith(("'", "n't")) else " " + w for w in words[1:])  # is n't: isn't
         if phrase_key(said) in keys:
             return length
     return 0
+
+
+@lru_cache(maxsize=64)
+def _starts(keys: frozenset[tuple[str, ...]]) -> frozenset[str]:
+    """The words the phrase keys begin with, as a tokenizer splits them too ("don't": "don" and "do")."""
+    firsts = {key[0] for key in keys if key}
+    firsts |= {key[0][:-1] for key in keys if len(key) > 1 and key[0].endswith("n") and key[1] == "'"}
+    return frozenset(firsts)
 
 
 @lru_cache(maxsize=64)
