@@ -204,6 +204,14 @@ def test_a_cup_put_between_two_objects_stands_between_them(tmp_path: Path) -> No
         ("put the cup on the plate, later the plate on the tray",
          [("Place", "Cup", "Plate", "On"), ("Place", "Plate", "Tray", "On")]),
         ("Alexa, tell the robot arm to pick up the cup.", [("Grab", "Cup", None, None)]),
+        # a stop is never taken back, cancelled or set aside
+        ("grab the cup, cancel that", [("Stop", None, None, None)]),
+        ("stop, no, grab the cup", [("Stop", None, None, None), ("Grab", "Cup", None, None)]),
+        ("the cup is falling, stop; open the gripper", [("Stop", None, None, None), ("Open", "Gripper", None, None)]),
+        ("stop, we'll continue tomorrow", [("Stop", None, None, None)]),
+        ('I said "hold on"!', [("Stop", None, None, None)]),
+        ("halt do you hear me", [("Stop", None, None, None)]),
+        ("stop, left 5 cm", [("Stop", None, None, None), ("Move", None, "Left", None)]),
     ],
 )  # fmt: skip
 def test_what_people_say_around_a_command_is_read_as_meant(parser, text: str, want: list) -> None:
@@ -235,8 +243,16 @@ def test_what_people_say_around_a_command_is_read_as_meant(parser, text: str, wa
         "if i say go, pick up the cup",
         "in the clip the arm turns its wrist and then drops the block",
         "she said: 'grab the mug'",
-        "grab the cup, cancel that",
         "open the gripper, no, don't",
+        "I don't want the gripper closed",
+        "the drawer doesn't need to be closed",
+        "it would be a disaster if the knife were in the bowl",
+        "the cup must be in the box by now",
+        "the cup should be nowhere near the box",
+        'never use this command: "open the gripper"',
+        "don't give me the scissors even if I can't reach them",
+        "do not rush to hand me the knife",
+        "grab the knife, just kidding",
     ],
 )
 def test_logs_outcomes_that_did_not_happen_and_two_arm_tasks_are_not_acted_on(parser, text: str) -> None:

@@ -12,7 +12,7 @@ from typing import Any
 
 from nlrp_repl.lexicon.model import Lexicon, phrase_key
 from nlrp_repl.nlu.mentions import Clause, Mention, State, kind_of
-from nlrp_repl.nlu.tagging import stated
+from nlrp_repl.nlu.tagging import PRESENT_TOO, stated
 
 _NEVER = ("never", "not", "don't", "dont", "n't")
 
@@ -30,7 +30,7 @@ def split(doc: Any, mentions: list[Mention], lexicon: Lexicon | None = None) -> 
 
     With the lexicon, a sentence that only reports (`_reported`) keeps no more than its first graspable thing.
     """
-    reported = _reported(doc) + _idle(doc, mentions)
+    reported = _reported(doc, mentions) + _idle(doc, mentions)
     kept = {next((m.start for m in mentions if m.start in part and _antecedent(m, lexicon)), -1) for part in reported}
     mentions = [m for m in mentions if not any(m.start in part for part in reported) or m.start in kept]
     clauses: list[Clause] = []
@@ -60,10 +60,13 @@ def split(doc: Any, mentions: list[Mention], lexicon: Lexicon | None = None) -> 
     merged = [
         c
         for k, c in enumerate(merged)
-        if not (k + 1 < len(merged) and (_takes_back(doc, c, merged[k + 1]) or _cancels(doc, merged[k + 1])))
-        and not (k + 1 < len(merged) and _urges(doc, c) and _has_event(merged[k + 1].mentions))
-        and not _retracted(doc, c)
-        and not (k > 0 and _cancels(doc, c))
+        if _stops(c)  # a stop is never taken back, cancelled or set aside
+        or not (
+            (k + 1 < len(merged) and (_takes_back(doc, c, merged[k + 1]) or _cancels(doc, merged[k + 1])))
+            or (k + 1 < len(merged) and _urges(doc, c) and _has_event(merged[k + 1].mentions))
+            or _retracted(doc, c)
+            or (k > 0 and _cancels(doc, c) and not _stops(merged[k - 1]))
+        )
     ]
     if (
         merged
@@ -99,6 +102,7 @@ def _merge(doc: Any, merged: list[Clause], c: Clause) -> None:
     bare_verb = len(previous.mentions) == 1 and previous.mentions[0].has("events")
     comma_only = c.connector is not None and all(doc[k].is_punct for k in range(c.connector.start, c.connector.end))
     way = all(m.has("directions") or m.has("number") or m.has("units") for m in c.mentions)  # "left" read as a verb
+    way = way and not (bare_verb and previous.mentions[0].key("events") == "Stop")  # "stop, left 5 cm": two
     if _opens_with_verb(doc, c) and not (bare_verb and comma_only and way):
         merged.append(c)
         return
@@ -185,12 +189,18 @@ def _takes_back(doc: Any, before: Clause, after: Clause) -> bool:
     last = max(m.end for m in before.mentions if not _is_connector(m))
     said = [doc[k].lower_ for k in range(last, events[0].start) if not doc[k].is_punct]
     allowed = _TAKING_BACK | _RETRACTING | _ASIDE | {"instead"}
-    return bool(set(said) & _TAKING_BACK) and all(w in allowed for w in said)  # not "..., and never point it"
+    opening = said[0] in _TAKING_BACK | {"wait"} if said else False  # not "and then actually put it ...", "and, sorry,"
+    return opening and bool(set(said) & _TAKING_BACK) and all(w in allowed for w in said)
 
 
 _ASIDE = frozenset({"wait", "that", "i", "mean", "then", "and"})
-_RETRACTING = frozenset({"don't", "dont", "n't", "not", "never", "cancel", "scratch", "forget"})
+_RETRACTING = frozenset({"don't", "dont", "n't", "not", "never", "cancel", "scratch", "forget", "kidding", "joking"})
 """Words that, after a command, take it back whole: "open the gripper, no, don't", "grab the cup, never mind"."""
+
+
+def _stops(c: Clause) -> bool:
+    """Whether a clause has a stop word ("stop, no, grab the cup" still stops)."""
+    return any(m.has("events") and m.key("events") == "Stop" for m in c.mentions)
 
 
 def _urges(doc: Any, c: Clause) -> bool:
@@ -218,11 +228,18 @@ def _retracted(doc: Any, c: Clause) -> bool:
     if not named or not _has_event(c.mentions):
         return False
     said = [doc[k].lower_ for k in range(max(named), c.end) if not doc[k].is_punct]
-    words = _TAKING_BACK | _RETRACTING | {"do", "n't", "mind", "it", "actually", "wait", "that"}
+    words = (
+        _TAKING_BACK | _RETRACTING | {"do", "n't", "mind", "it", "actually", "wait", "that", "just", "only", "i", "'m"}
+    )
     return bool(set(said) & _RETRACTING) and all(w in words for w in said)
 
 
-def _reported(doc: Any) -> list[range]:
+def _stop_in(mentions: list[Mention], part: Any) -> bool:
+    """Whether a stop word is said in a part of the text ("the cup is falling, stop; ...")."""
+    return any(part.start <= m.start < part.end and m.has("events") and m.key("events") == "Stop" for m in mentions)
+
+
+def _reported(doc: Any, mentions: list[Mention]) -> list[range]:
     """The token ranges of sentences that tell what someone did, before a sentence of what to do.
 
     "damn it, you dropped it. pick the cup back up": the first sentence's "it" is no thing to pick up; only the
@@ -232,8 +249,10 @@ def _reported(doc: Any) -> list[range]:
     out: list[range] = []
     for part in parts[:-1]:
         root = next((t for t in part if t.head.i == t.i or not (part.start <= t.head.i < part.end)), None)
-        wish = root is not None and root.lemma_ in ("want", "need", "like", "wish", "love", "prefer")
-        if root is not None and root.pos_ == "VERB" and stated(root) and not wish:
+        wish = root is not None and (
+            root.lemma_ in ("want", "need", "like", "wish", "love", "prefer") or root.lower_ in PRESENT_TOO
+        )
+        if root is not None and root.pos_ == "VERB" and stated(root) and not wish and not _stop_in(mentions, part):
             out.append(range(part.start, part.end))  # not "I want the gripper closed. Now."
     for tok in doc:
         if _condition(tok):  # "if the apple is on the table, put it in the bowl": not where to put it

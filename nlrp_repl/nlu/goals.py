@@ -14,15 +14,15 @@ from typing import Any
 from nlrp_repl.lexicon.model import ROBOT_KINDS, Lexicon
 from nlrp_repl.nlu.mentions import Clause, Mention, kind_of
 
-_OUTCOMES = frozenset({"be", "end", "wind", "sit", "stand", "rest", "lie", "stay", "go", "belong", "finish"})
+_OUTCOMES = frozenset({"be", "end", "wind", "sit", "stand", "rest", "lie", "go", "belong", "finish"})
 """Verbs that say where a thing is (to be): "be in", "end up in", "sit on"."""
 _ENDING = frozenset({"end", "wind", "finish"})
 """Of them, those that say it only with "up": "end up in the box" (not "end the program")."""
 _MODALS = frozenset({"should", "must", "shall", "ought"})
 _NEEDING = frozenset({"need", "have", "ought", "want", "like"})
 """Heads whose "to ..." says what is wanted: "needs to be", "has to end up", "I'd like the bear to wind up"."""
-_PLEASED = frozenset({"help", "be", "love", "like", "appreciate", "prefer"})
-"""Heads of "... if the cup were in the box" that want it: "it would help", "it would be great", "I'd love it"."""
+_PLEASED = frozenset({"help", "love", "like", "appreciate", "prefer"})
+"""Heads of "... if the cup were in the box" that want it: "it would help", "I'd love it"."""
 _MAKING = frozenset({"make", "ensure", "see"})
 """Heads of a wanted outcome: "make sure ...", "make it so ...", "ensure ...", "see to it that ..."."""
 
@@ -41,8 +41,8 @@ def goal(doc: Any, lexicon: Lexicon, c: Clause) -> Mention | None:
             lemma not in _OUTCOMES or (lemma in _ENDING and not any(ch.lower_ == "up" for ch in tok.children))
         ):
             continue
-        if not _wanted(tok) or any(ch.dep_ == "neg" or ch.lower_ == "have" for ch in tok.children):
-            continue  # "the cup should not be in the drawer", "it should have ended up in the box"
+        if not _wanted(tok) or _not_wanted(tok, doc, c):
+            continue  # "the cup should not be in the drawer", "I don't want the gripper closed", "by now"
         subject = next((ch for ch in tok.children if ch.dep_ in ("nsubj", "nsubjpass")), None)
         if subject is None and tok.dep_ == "conj":
             subject = next((ch for ch in tok.head.children if ch.dep_ in ("nsubj", "nsubjpass")), None)
@@ -74,16 +74,39 @@ def _state(doc: Any, lexicon: Lexicon, start: int, c: Clause) -> str | None:
     return None
 
 
+def _not_wanted(tok: Any, doc: Any, c: Clause) -> bool:
+    """Whether the outcome is not wanted after all, or only expected or past.
+
+    A negation on it or on what wants it ("I don't want the gripper closed", "the drawer doesn't need to be
+    closed"), "nowhere near", a perfect ("should have ended up"), the past ("had to be", "needed to be"),
+    an expectation ("must be in the box by now", "already"), someone else's word ("my boss says ...").
+    """
+    heads = [tok, tok.head, tok.head.head]
+    if any(ch.dep_ == "neg" or ch.lower_ in ("have", "never") for h in heads for ch in h.children):
+        return True
+    if any(h.tag_ in ("VBD", "VBN") and h.lemma_ in ("have", "need") for h in heads):
+        return True
+    words = {doc[k].lower_ for k in range(c.start, c.end)}
+    expected = bool(words & {"nowhere", "already", "yet"}) or {"by", "now"} <= words
+    said = [h for h in heads[1:] if h.lemma_ in ("say", "tell", "think", "reckon")]
+    return expected or any(ch.dep_ == "nsubj" and ch.lower_ != "i" for h in said for ch in h.children)
+
+
 def hint(doc: Any, lexicon: Lexicon, c: Clause) -> Mention | None:
     """A hand-over asked for by saying what the speaker cannot do, else None.
 
     "I can't reach the scissors", "the water bottle, dear: it's just out of my reach".
     """
+    if any(doc[k].pos_ == "VERB" and doc[k].lemma_ not in ("reach", "get", "be") for k in range(c.start, c.end)):
+        return None  # "keep the knife out of my reach", "don't give me the scissors even if I can't reach them"
     for tok in doc[c.start : c.end]:
         mine = any(ch.dep_ == "nsubj" and ch.lower_ == "i" for ch in tok.children)
-        cannot = mine and tok.lemma_.lower() in ("reach", "get") and any(ch.dep_ == "neg" for ch in tok.children)
+        can = any(ch.lower_ in ("ca", "can") for ch in tok.children)  # not "I couldn't reach it yesterday"
+        cannot = (
+            mine and can and tok.lemma_.lower() in ("reach", "get") and any(ch.dep_ == "neg" for ch in tok.children)
+        )
         out_of_reach = tok.lower_ == "reach" and tok.i >= 2 and doc[tok.i - 1].lower_ in ("my", "her", "his")
-        out_of_reach = out_of_reach and doc[tok.i - 2].lower_ == "of"
+        out_of_reach = out_of_reach and doc[tok.i - 2].lower_ == "of" and "good" not in {t.lower_ for t in doc}
         if not (cannot or out_of_reach):
             continue
         thing = next((m for m in c.mentions if m.has("objects") and not m.unknown), None)

@@ -103,7 +103,8 @@ def question(doc: Any, lexicon: Lexicon) -> Question | None:
     thanked = tuple(words[:2]) == ("thanks", "for") or tuple(words[:3]) == ("thank", "you", "for")
     if thanked and not any(t.text in (",", ".", ";", "!") for t in doc[:-1]):
         return Question("chat")  # "thanks for handing me both cups": for what was done
-    if _supposed(words) or _reported(doc) or _counterfactual(doc, words) or _quoted_only(doc, lexicon):
+    stops = lexicon.rules.holds_stop(doc.text)  # the day's rules below never swallow a stop
+    if _supposed(words, stops) or _reported(doc) or _counterfactual(doc, words) or _quoted_only(doc, lexicon, stops):
         return Question("abilities" if {"can", "could"} & set(words) else "chat")  # "hypothetically, could you ..."
     if (
         _tagged_request(doc, words, lexicon)
@@ -184,12 +185,13 @@ def _lead(words: list[str], doc: Any) -> int:
     """How many filler words open a spoken question ("so did you drop the block or not"), else 0."""
     lead = next((k for k, w in enumerate(words) if w not in _LEAD_FILLERS), 0)
     first = next((t for t in doc if not t.is_punct), None)
-    named = first is not None and first.pos_ in ("PROPN", "NOUN", "INTJ")
+    named = first is not None and first.pos_ in ("PROPN", "NOUN", "INTJ") and first.lower_ not in _STOPS_AS_NAMES
     if lead == 0 and named and len(words) > 2 and words[1] in AUX_OPENERS and words[2] in _PEOPLE:
         return 1  # "sarah did you move the box", "robot can you see the cup": a name, then the question
     return lead if lead and words[lead] in AUX_OPENERS else 0
 
 
+_STOPS_AS_NAMES = frozenset({"halt", "whoa", "freeze", "stop", "wait", "pause", "abort", "cancel"})
 _PEOPLE = frozenset({"you", "we", "i", "they", "he", "she"})
 
 
@@ -326,18 +328,21 @@ def _leading_in(lowers: list[str], k: int, fillers: frozenset[tuple[str, ...]]) 
     return length > 1 and lowers[k + length - 1] in ("and", "to")
 
 
-def _quoted_only(doc: Any, lexicon: Lexicon) -> bool:
+def _quoted_only(doc: Any, lexicon: Lexicon, stops: bool) -> bool:
     """Whether every action word is inside quotation marks, the sentence about them.
 
     "the command 'grab the cup' isn't working", "my script sends 'open gripper' twice".
     """
+    if stops:
+        return False  # 'I said "hold on"!': a stop, quoted or not, stops
     inside, quoted, outside = False, False, False
     for t in doc:
-        if t.text in _QUOTES:
-            inside = not inside
+        possessive = (
+            t.text in ("'", "’") and t.i > 0 and doc[t.i - 1].lower_.endswith("s") and not doc[t.i - 1].whitespace_
+        )
+        if t.text in _QUOTES and not possessive:
+            inside = not inside  # (not the apostrophe of "the girls' bear")
         elif inside and names_action(t.lower_, lexicon):
-            if ("events", "Stop") in lexicon.lookup(t.lower_):
-                return False  # "I said 'stop'!": a stop, quoted or not, stops
             quoted = True
         elif not inside and t.pos_ == "VERB" and names_action(t.lower_, lexicon):
             outside = True
@@ -353,11 +358,11 @@ def _counterfactual(doc: Any, words: list[str]) -> bool:
     return words[0] == "if" and past and any(w in ("would", "'d") for w in words)
 
 
-def _supposed(words: list[str]) -> bool:
+def _supposed(words: list[str], stops: bool = False) -> bool:
     """Whether the sentence only supposes an action: "hypothetically, ...", "if the cup were empty, ..."."""
-    if any(tuple(words[: len(o)]) == o for o in _SUPPOSING):
+    if any(tuple(words[: len(o)]) == o for o in _SUPPOSING) and not (stops and words[0] in ("in", "generally")):
         return True
-    if any(tuple(words[k : k + len(w)]) == w for w in _IF_WANTED for k in range(len(words))):
+    if not stops and any(tuple(words[k : k + len(w)]) == w for w in _IF_WANTED for k in range(len(words))):
         return True  # "could you lift a car if you really wanted to?": what it could do
     return words[0] == "if" and "were" in words[:6]  # a counterfactual: "if the cup were empty, you could ..."
 
@@ -402,7 +407,7 @@ def _request_inside(words: list[str], lexicon: Lexicon) -> bool:
             (words[k] in MODALS and words[k + 1] == "you")
             or (words[k] == "you" and words[k + 1] in MODALS)
             or (words[k] in ("possible", "trouble", "ok", "okay", "alright", "able") and words[k + 1] in ("to", "for"))
-            or (words[k] == "ask" and words[k + 1] in ("you", "for"))  # "might I ask you to ...", "too much to ask for"
+            or (words[k] == "ask" and words[k + 1] in ("you", "for") and k > 0 and words[k - 1] in ("i", "we", "to"))
         )
         if asks and after and after[0] == "you" and len(after) > 1:
             after = after[1:]  # "possible for you to"

@@ -73,7 +73,8 @@ _EXAMPLE_LABEL = re.compile(
 )
 """A label before a command as written in a README or a handout ("Example query: ...", "Instruction: ...")."""
 _QUOTED = re.compile(
-    r"^\s*(?:[\w ]{0,20}\b(?:example|instruction|prompt|command|query|input|try saying|demo)\b[\w ]{0,20}:\s*)?"
+    r"^\s*(?:(?:an? |the )?(?:voice |demo |user )?(?:command |query )?(?:example(?: (?:query|prompt|command))?|"
+    r"instruction|prompt|try saying|query|input|command example)\s*:\s*)?"
     r"([\"'“‘])(?P<said>[^\"'“”‘’]+)[\"'”’]\s*[.!]?\s*$",
     re.IGNORECASE,
 )
@@ -130,9 +131,16 @@ def clean(text: str) -> str:
 
 
 def _said_once(m: re.Match[str]) -> str:
-    """A repeat said once (see _REPEATED), unless it joins steps: "up then up then up" is three moves."""
+    """A repeat said once (see _REPEATED), unless it joins steps or is a number's digits.
+
+    "up then up then up" is three moves; "zero point five five metres" is 0.55 m.
+    """
     said = m.group(1)
-    return m.group(0) if _JOINING & set(said.lower().split()) else said
+    words = set(said.lower().split())
+    return m.group(0) if words & _JOINING or words & _DIGIT_WORDS else said
+
+
+_DIGIT_WORDS = frozenset({"zero", "oh", "one", "two", "three", "four", "five", "six", "seven", "eight", "nine"})
 
 
 _JOINING = frozenset({"then", "and", "next", "after", "also", "again", "twice"})

@@ -191,7 +191,8 @@ def _as_action(lexicon: Lexicon, doc: Any, i: int, length: int, readings: tuple[
     future = length == 1 and doc[i].lemma_ == "go" and i + 2 < len(doc) and doc[i + 1].lower_ == "to"
     future = future and doc[i + 2].tag_ == "VB"  # "you're going to hit the mug": no going anywhere
     no_action = length == 1 and ((_noun_use(doc[i]) and not urgent_stop) or state or _modifier(doc, i) or future)
-    if no_action or stated(doc[i]):
+    stop = ("events", "Stop") in readings and not _past(doc[i])  # "the drawer stayed closed" tells; "stop" stops
+    if no_action or (stated(doc[i]) and not urgent_stop and not stop):
         return tuple(r for r in readings if r[0] != "events")
     return _not_another_verb(lexicon, doc, i + length, readings)
 
@@ -295,7 +296,7 @@ def stated(tok: Any) -> bool:
     if tok.tag_ == "VBZ" and it_does and not any(ch.dep_ == "mark" for ch in tok.children):
         return True  # "open the drawer carefully, it sticks": how a thing is, said in the present
     logged = tok.dep_ == "ROOT" or (tok.dep_ in ("conj", "dep") and _past(tok.head))
-    logged = logged and tok.lower_ not in _PRESENT_TOO  # "left 5cm" is a way, not a log
+    logged = logged and tok.lower_ not in PRESENT_TOO  # "left 5cm" is a way, not a log
     if past and subject is None and logged and not any(ch.dep_ in ("aux", "mark") for ch in tok.children):
         return True  # "Episode 12: grasped the bottle, then dropped it": a log of what was done
     if any(ch.lower_ in _PAST_TIME for ch in tok.children):
@@ -377,7 +378,7 @@ def _past(tok: Any) -> bool:
     """
     bare_participle = (
         tok.tag_ == "VBN"
-        and tok.lower_ not in _PRESENT_TOO  # "20 mm left": a way
+        and tok.lower_ not in PRESENT_TOO  # "20 mm left": a way
         and not any(ch.dep_ in ("aux", "auxpass") for ch in tok.children)
     )
     changed = tok.lower_ != tok.lemma_.lower()
@@ -387,7 +388,7 @@ def _past(tok: Any) -> bool:
 _SAYING = frozenset({"say", "tell", "mention", "claim", "think", "reckon"})
 _MISHAPS = frozenset({"hit", "knock", "drop", "break", "crash", "bump", "spill", "smash", "tip", "topple"})
 """What one warns the robot it is about to do ("you'll knock the cup over", "you're going to hit the mug")."""
-_PRESENT_TOO = frozenset({"left", "lay", "wound"})
+PRESENT_TOO = frozenset({"left", "lay", "wound"})
 """Past forms that are other words too: "left 5 cm" (a way), "lay it down" (to lay), "the wound"."""
 SPOKEN_TO = frozenset({"robot", "panda", "arm", "bot"})
 """The robot as the subject of a command typed without a comma ("robot put the cup in the box")."""
