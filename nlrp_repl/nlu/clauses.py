@@ -245,9 +245,8 @@ def _reported(doc: Any, mentions: list[Mention]) -> list[range]:
     "damn it, you dropped it. pick the cup back up": the first sentence's "it" is no thing to pick up; only the
     first thing it names is kept, for an "it" after it ("the cup fell. grab it").
     """
-    parts = [p for s in getattr(doc, "doc", doc).sents for p in _at_semicolons(s)]
     out: list[range] = []
-    for part in parts[:-1]:
+    for part in _parts(doc)[:-1]:
         root = next((t for t in part if t.head.i == t.i or not (part.start <= t.head.i < part.end)), None)
         wish = root is not None and (
             root.lemma_ in ("want", "need", "like", "wish", "love", "prefer") or root.lower_ in PRESENT_TOO
@@ -267,9 +266,8 @@ def _idle(doc: Any, mentions: list[Mention]) -> list[range]:
     "Cheer up, buddy! Lift your arm up high.", "Peekaboo! ...", "Abracadabra! ...": play and talk, set aside
     with what they say ("up"), so that the command after them is read alone.
     """
-    parts = [p for s in getattr(doc, "doc", doc).sents for p in _at_semicolons(s)]
     out = []
-    for part in parts[:-1]:
+    for part in _parts(doc)[:-1]:
         inside = [m for m in mentions if part.start <= m.start < part.end and not _is_connector(m)]
         ended = part[-1].text in ("!", ".")
         asks = [m for m in inside if any(m.has(k) for k in ("events", "objects", "number", "directions", "relations"))]
@@ -300,6 +298,11 @@ def _condition(tok: Any) -> bool:
     state = tok.lemma_ in ("be", "have", "seem", "look", "feel") and (mark == "if" or tok.lemma_ == "be")
     able = mark == "if" and tok.lemma_ in _ABLE and any(ch.lower_ in ("can", "could") for ch in tok.children)
     return subject is not None and (state or able)
+
+
+def _parts(doc: Any) -> list[Any]:
+    """The text's sentences, each cut at its semicolons."""
+    return [p for s in getattr(doc, "doc", doc).sents for p in _at_semicolons(s)]
 
 
 def _at_semicolons(sentence: Any) -> list[Any]:

@@ -32,10 +32,11 @@ def goal(doc: Any, lexicon: Lexicon, c: Clause) -> Mention | None:
     for k in range(c.start, c.end):
         tok = doc[k]
         lemma = tok.lemma_.lower()
-        passive = any(ch.dep_ == "auxpass" for ch in tok.children)  # "the drawer should be closed"
+        state = _state(doc, lexicon, tok.i, c)  # "closed", "shut", "open" from here on
         wished = tok.dep_ in ("ccomp", "oprd", "xcomp") and tok.head.lemma_ in ("want", "need", "like")
-        passive = passive or (wished and _state(doc, lexicon, tok.i, c) is not None)  # "I want the gripper closed"
-        if passive and _state(doc, lexicon, tok.i, c) is None:
+        passive = any(ch.dep_ == "auxpass" for ch in tok.children) or (wished and state is not None)
+        # ("the drawer should be closed", "I want the gripper closed")
+        if passive and state is None:
             continue
         if not passive and (
             lemma not in _OUTCOMES or (lemma in _ENDING and not any(ch.lower_ == "up" for ch in tok.children))
@@ -57,7 +58,7 @@ def goal(doc: Any, lexicon: Lexicon, c: Clause) -> Mention | None:
         if any(m.has("relations") or m.has("regions") for m in after):
             event: str | None = "Place" if kind_of(lexicon, thing.key("objects")) not in ROBOT_KINDS else None
         else:
-            event = _state(doc, lexicon, tok.i if passive else tok.i + 1, c)  # "... the drawer is shut"
+            event = state if passive else _state(doc, lexicon, tok.i + 1, c)  # "... the drawer is shut"
         if event is not None:
             return Mention(tok.i, tok.i + 1, (("events", event),), tok.text, role="event:bare")
     return None

@@ -134,6 +134,11 @@ def phrase_at(lowers: Sequence[str], i: int, keys: frozenset[tuple[str, ...]], l
     return 0
 
 
+def verb_stems(word: str) -> tuple[str, ...]:
+    """The verbs an -ing form may be of ("passing": pass, passe, pas; "placing": plac, place), else none."""
+    return (word[:-3], word[:-3] + "e", word[:-4]) if word.endswith("ing") and len(word) > 5 else ()
+
+
 @lru_cache(maxsize=64)
 def _starts(keys: frozenset[tuple[str, ...]]) -> frozenset[str]:
     """The words the phrase keys begin with, as a tokenizer splits them too ("don't": "don" and "do")."""

@@ -10,7 +10,7 @@ from typing import Any
 
 from nlrp_repl.domain import Question
 from nlrp_repl.lexicon.model import ROBOT_KINDS, Lexicon
-from nlrp_repl.nlu.mentions import kind_of, phrase_at, trigger_keys
+from nlrp_repl.nlu.mentions import kind_of, phrase_at, trigger_keys, verb_stems
 from nlrp_repl.nlu.tagging import tag
 from nlrp_repl.nlu.wordnet import measure
 
@@ -300,8 +300,7 @@ def names_action(word: str, lexicon: Lexicon) -> bool:
 
 def _names_action_or_gerund(word: str, lexicon: Lexicon) -> bool:
     """Whether a word, or the verb its -ing form is of ("passing", "handing", "placing"), names an action."""
-    stems = (word[:-3], word[:-3] + "e", word[:-4]) if word.endswith("ing") and len(word) > 5 else ()
-    return any(names_action(w, lexicon) for w in (word, *stems))
+    return any(names_action(w, lexicon) for w in (word, *verb_stems(word)))
 
 
 def _action_word(tok: Any, lexicon: Lexicon) -> bool:

@@ -12,7 +12,7 @@ from functools import lru_cache
 from typing import Any
 
 from nlrp_repl.lexicon.model import ROBOT_KINDS, Lexicon, Triggers, phrase_key
-from nlrp_repl.nlu.mentions import Mention, Reading, numbered, per_index, phrase_at, trigger_keys
+from nlrp_repl.nlu.mentions import Mention, Reading, numbered, per_index, phrase_at, trigger_keys, verb_stems
 from nlrp_repl.nlu.numbers import parse_number
 from nlrp_repl.nlu.wordnet import person, unit_of_measure
 
@@ -163,14 +163,7 @@ def _gerund_stem(lexicon: Lexicon, tok: Any) -> str | None:
         return None  # "the loading dock": a describing word
     if any(ch.dep_ in ("det", "poss") for ch in tok.children):
         return None
-    return next(
-        (
-            s
-            for s in (word[:-3], word[:-3] + "e", word[:-4])
-            if any(c == "events" for c, _ in lexicon.index.get((s,), ()))
-        ),
-        None,
-    )
+    return next((s for s in verb_stems(word) if any(c == "events" for c, _ in lexicon.index.get((s,), ()))), None)
 
 
 def _as_action(lexicon: Lexicon, doc: Any, i: int, length: int, readings: tuple[Reading, ...]) -> tuple[Reading, ...]:
