@@ -116,7 +116,7 @@ def test_the_blind_sets_are_understood_and_their_non_commands_never_move(parser,
 
     Floors, not the figures (the benchmark prints those): event and commands acted >= 90 %, non-commands not
     acted on >= 85 % (the twenty-fifth's tool tasks, "unscrew the bottle cap", are read as turns the world then
-    refuses for want of a cap).  The twenty-eighth (hurried and very indirect users) reached 91.5 %, a clause
+    refuses for want of a cap).  The twenty-eighth (hurried and very indirect users) reached 90.4 %, a clause
     or two over the aim: its floor is a little lower, so that a parse that differs on another CPU does not fail
     it.  The thirty-third (play, idioms and social talk: "hands up!", "take a bow", "fetch, boy!") is under the
     aim: its floor is what it reached, 76 %, until such idioms are read; the thirty-fifth (look-alike
