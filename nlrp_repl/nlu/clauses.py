@@ -200,7 +200,11 @@ _RETRACTING = frozenset({"don't", "dont", "n't", "not", "never", "cancel", "scra
 
 def _stops(c: Clause) -> bool:
     """Whether a clause has a stop word ("stop, no, grab the cup" still stops)."""
-    return any(m.has("events") and m.key("events") == "Stop" for m in c.mentions)
+    return any(_is_stop(m) for m in c.mentions)
+
+
+def _is_stop(m: Mention) -> bool:
+    return m.has("events") and m.key("events") == "Stop"
 
 
 def _urges(doc: Any, c: Clause) -> bool:
@@ -218,7 +222,7 @@ def _cancels(doc: Any, c: Clause) -> bool:
     return (
         bool(said & {"cancel", "scratch"})
         and bool(said & {"that", "it"})
-        and said <= _TAKING_BACK | _RETRACTING | _ASIDE | {"it", "cancel"}
+        and said <= _TAKING_BACK | _RETRACTING | _ASIDE | {"it"}
     )
 
 
@@ -228,15 +232,13 @@ def _retracted(doc: Any, c: Clause) -> bool:
     if not named or not _has_event(c.mentions):
         return False
     said = [doc[k].lower_ for k in range(max(named), c.end) if not doc[k].is_punct]
-    words = (
-        _TAKING_BACK | _RETRACTING | {"do", "n't", "mind", "it", "actually", "wait", "that", "just", "only", "i", "'m"}
-    )
+    words = _TAKING_BACK | _RETRACTING | {"do", "mind", "it", "wait", "that", "just", "only", "i", "'m"}
     return bool(set(said) & _RETRACTING) and all(w in words for w in said)
 
 
 def _stop_in(mentions: list[Mention], part: Any) -> bool:
     """Whether a stop word is said in a part of the text ("the cup is falling, stop; ...")."""
-    return any(part.start <= m.start < part.end and m.has("events") and m.key("events") == "Stop" for m in mentions)
+    return any(part.start <= m.start < part.end and _is_stop(m) for m in mentions)
 
 
 def _reported(doc: Any, mentions: list[Mention]) -> list[range]:

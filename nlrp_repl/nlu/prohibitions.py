@@ -51,9 +51,8 @@ def _padding(triggers: Triggers) -> frozenset[tuple[str, ...]]:
     return frozenset(key for key in phrases if negations & set(key))
 
 
-def _padded(doc: Any, k: int, triggers: Triggers) -> bool:
+def _padded(lowers: list[str], k: int, triggers: Triggers) -> bool:
     """Whether token k lies in a polite or manner phrase that holds a negation word (see `_padding`)."""
-    lowers = [t.lower_ for t in doc]
     keys = _padding(triggers)
     return any(j + phrase_at(lowers, j, keys) > k for j in range(max(0, k - 7), k + 1))
 
@@ -105,7 +104,7 @@ def forbidding(doc: Any, lexicon: Lexicon, c: Clause, ev_m: Mention) -> str | No
         beside = tok.head.i != verb.i and not _within(verb, tok.head)
         if tok.dep_ == "neg" and beside and _said_of_another(tok.head):
             continue  # "my hands aren't what they used to be, would you mind ...", "it's not working, stop"
-        if tok.dep_ == "neg" and tok.head.i in heads and not _padded(doc, k, lexicon.triggers):
+        if tok.dep_ == "neg" and tok.head.i in heads and not _padded(lowers, k, lexicon.triggers):
             return tok.text
         said = next((n for n in longest_first if n[0] == tok.lower_ and tuple(lowers[k : k + len(n)]) == n), None)
         longer = said is not None and k == ev_m.start and len(said) > ev_m.end - ev_m.start  # "hold off on ..."
@@ -114,7 +113,7 @@ def forbidding(doc: Any, lexicon: Lexicon, c: Clause, ev_m: Mention) -> str | No
                 continue  # "no stop it", "no no stop": a stop said urgently is a stop
             if _correction(doc, k, ev_m.start) or alternative_at(doc, k) is not None:
                 continue  # "no, grab the cup", "not the mug, pick up the glass", "rather than the box, put ..."
-            if _padded(doc, k, lexicon.triggers):
+            if _padded(lowers, k, lexicon.triggers):
                 continue  # "if it isn't too much trouble, ...", "there's no rush, ...": not a "don't"
             return doc[k : k + len(said or (tok.lower_,))].text
     if verb.lemma_ == "leave" and any(doc[k].lower_ == "alone" for k in range(ev_m.end, c.end)):
