@@ -42,11 +42,11 @@ REPO = Path(__file__).resolve().parent.parent
 def segmentation_figures(
     scene: str = "tabletop", n: int = SCENES, seed: int = SEED, hand_share: float = 0.0, net: NetSegmenter | None = None
 ) -> dict[str, object]:
-    """IoU per class (the net's labels, and after the depth's correction), localisation errors [mm]
-    (all sightings, and those not cut off or partly hidden), inference times [ms] over n fresh scenes, and
+    """IoU per class (the net's labels after the depth's correction; its regions judged whole), localisation
+    errors [mm] (all sightings, and those not cut off or partly hidden), inference times [ms] over n fresh scenes, and
     how often grounding names the colour of an object whose name says it ("RedBlock": Red) from the net's mask."""
-    net = net or NetSegmenter()
     spec = load_scene(scene)
+    net = (net or NetSegmenter()).seeing(sorted({o.of for o in spec.objects}))
     randomiser = Randomiser(spec, seed, classes=net.classes, hand_share=hand_share)
     of = {o.key: o.of for o in spec.objects}
     lexicon, _ = load_lexicon(None)
@@ -58,10 +58,10 @@ def segmentation_figures(
     objects = 0
     try:
         for example in randomiser.examples(n):
+            predicted.append(net.first_look(example.frame)[1])  # the net alone, the depth's correction made
             t = time.perf_counter()
             labels, _ = net.segment(example.frame)
             infer_ms.append((time.perf_counter() - t) * 1000)
-            predicted.append(labels)
             corrected.append(on_the_table(example.frame, labels, net.classes))
             truth.append(example.labels)
             bodies = example.frame.segmentation
@@ -117,7 +117,8 @@ def grasp_figures(trials: int = GRASP_TRIALS) -> dict[str, tuple[dict[str, tuple
 
 def inference_rows(n: int = INFERENCE_IMAGES, seed: int = SEED + 7) -> list[tuple[str, str]]:
     """Per-image time of what `net` runs (ONNX in OpenCV's DNN module: heights, input, forward pass, prior
-    correction) beside the torch checkpoint it was exported from, on the same images; and how far they differ.
+    correction; then the regions judged whole) beside the torch checkpoint it was exported from, on the same
+    images; and how far the net's two runtimes differ.
 
     Each runtime goes through all the images in one block (after one image to warm up): interleaved image by
     image, each one's idle worker threads, still spinning, slowed the other down 2-3×.
@@ -127,7 +128,8 @@ def inference_rows(n: int = INFERENCE_IMAGES, seed: int = SEED + 7) -> list[tupl
 
     from nlrp_repl.perception import net as torch_net
 
-    onnx = NetSegmenter()
+    onnx = NetSegmenter(whole=False)  # the net alone, as torch runs it (no depth correction)
+    judged = NetSegmenter().seeing(sorted({o.of for o in load_scene("tabletop").objects}))
     model, card = torch_net.load(CHECKPOINT)
     weights = card.get("class_weights")
     frames = []
@@ -138,8 +140,9 @@ def inference_rows(n: int = INFERENCE_IMAGES, seed: int = SEED + 7) -> list[tupl
         finally:
             randomiser.close()
     runtimes = {
-        "ONNX in OpenCV DNN": onnx.segment,
+        "ONNX in OpenCV DNN": lambda frame: onnx.net.predict(frame.rgb, heights(frame)),
         "torch": lambda frame: torch_net.predict(model, frame.rgb, heights(frame), weights),
+        "ONNX, then its regions judged whole": judged.segment,
     }
     times: dict[str, list[float]] = {}
     outputs: dict[str, list[tuple[np.ndarray, np.ndarray]]] = {}
@@ -150,7 +153,7 @@ def inference_rows(n: int = INFERENCE_IMAGES, seed: int = SEED + 7) -> list[tupl
             t = time.perf_counter()
             outputs[name].append(segment(frame))
             times[name].append((time.perf_counter() - t) * 1000)
-    (onnx_out, torch_out) = outputs.values()
+    onnx_out, torch_out = outputs["ONNX in OpenCV DNN"], outputs["torch"]
     differing = sum(int((a[0] != b[0]).sum()) for a, b in zip(onnx_out, torch_out, strict=True))
     prob_diff = max(float(np.abs(a[1] - b[1]).max()) for a, b in zip(onnx_out, torch_out, strict=True))
     score_diff = 0.0
@@ -205,7 +208,7 @@ def iou_rows(model: Path | None = None, scenes: int = SCENES, hand_scenes: int =
             rows.append((f"{where}: scenes (fresh seeds, never trained on)", f"{n}, {seg['objects']} visible objects"))
             classes: list[str] = seg["classes"]  # type: ignore[assignment]
             for name, raw, fixed in zip(classes, seg["iou"], seg["iou_corrected"], strict=True):  # type: ignore[call-overload]
-                rows.append((f"{where}: IoU {name} (aim >= 0.90)", f"{raw:.3f} net, {fixed:.3f} with depth"))
+                rows.append((f"{where}: IoU {name} (aim >= 0.90)", f"{fixed:.3f} judged whole, {raw:.3f} net alone"))
             errors: dict[str, list[float]] = seg["errors"]  # type: ignore[assignment]
             found: dict[str, int] = seg["found"]  # type: ignore[assignment]
             for name in ("net", "oracle"):

@@ -236,6 +236,7 @@ def cmd_train_segmenter(args: argparse.Namespace) -> int:
         tasks = {
             "render": progress.add_task("rendering scenes", total=renders),
             "train": progress.add_task(f"training ({epochs} epochs)", total=steps, start=False),
+            "regions": progress.add_task("judging regions whole", total=args.images, start=False),
         }
 
         def advance(task: str, n: int) -> None:

@@ -62,7 +62,10 @@ def test_a_rendered_scene_gives_the_objects_at_their_places(randomiser: Randomis
 
 
 def test_the_shipped_model_is_small_and_has_its_card() -> None:
+    from nlrp_repl.perception.regions import path_beside
+
     assert MODEL.stat().st_size <= 2 * 1024 * 1024 and CHECKPOINT.stat().st_size <= 1024 * 1024
+    assert path_beside(MODEL).stat().st_size <= 512 * 1024
     card = NetSegmenter().card
     assert set(SCENE_OBJECTS) <= set(card["classes"]) and card["seed"] == 0 and card["inputs"] == "rgb+height"
     assert all(0.0 <= v <= 1.0 for v in card["iou"].values()) and len(card["class_weights"]) == len(card["classes"])
@@ -126,13 +129,13 @@ def test_the_onnx_model_gives_what_the_torch_checkpoint_gives(randomiser: Random
     from nlrp_repl.perception import net as torch_net
 
     model, card = torch_net.load(CHECKPOINT)
-    onnx = NetSegmenter()
+    onnx = NetSegmenter(whole=False)  # the net alone (the region classifier runs after it, in numpy)
     assert onnx.card["classes"] == card["classes"] and onnx.card["class_weights"] == card["class_weights"]
     for example in randomiser.examples(2):
         h = heights(example.frame)
         difference = onnx.net.scores(example.frame.rgb, h) - torch_net.scores(model, example.frame.rgb, h)
         assert np.abs(difference).max() < 1e-3
-        labels, probability = onnx.segment(example.frame)
+        labels, probability = onnx.net.predict(example.frame.rgb, h)
         torch_labels, torch_probability = torch_net.predict(model, example.frame.rgb, h, card["class_weights"])
         assert (labels != torch_labels).sum() <= 10 and np.abs(probability - torch_probability).max() < 1e-3
     odd = np.zeros((97, 131, 3), dtype=np.uint8)  # any image size, as in torch
@@ -165,6 +168,79 @@ def test_a_missing_or_foreign_model_is_a_clear_message(tmp_path: Path) -> None:
             NetSegmenter(model)
     with pytest.raises(NlrpError, match=r"segmenter\.pt is a torch checkpoint; nlrp runs the ONNX file beside it"):
         NetSegmenter(CHECKPOINT)
+
+
+def test_judging_regions_whole_sees_the_objects_better_than_the_net_alone() -> None:
+    """Over fresh scenes of three looks (distractors of the objects' colours among them), the region classifier
+    beside the shipped net raises the mean IoU of the object classes, and lowers none of them by much."""
+    from nlrp_repl.perception.dataset import iou_per_class
+    from nlrp_repl.perception.locate import on_the_table
+
+    alone, whole = NetSegmenter(whole=False), NetSegmenter()
+    assert whole.regions is not None, "the shipped net has its region classifier beside it"
+    figures = {}
+    for i, scene in enumerate(("tabletop", "blocks", "two_cups")):
+        spec = load_scene(scene)
+        judged = whole.seeing(sorted({o.of for o in spec.objects}))
+        r = Randomiser(spec, seed=777 + i, classes=whole.classes, hand_share=0.0)
+        try:
+            truth, a, b = [], [], []
+            for example in r.examples(8):
+                truth.append(example.labels)
+                a.append(on_the_table(example.frame, alone.segment(example.frame)[0], whole.classes))
+                b.append(judged.segment(example.frame)[0])
+        finally:
+            r.close()
+        n = len(whole.classes)
+        before, after = (iou_per_class(np.stack(x), np.stack(truth), n) for x in (a, b))
+        figures |= {
+            f"{scene} {whole.classes[c]}": (before[c], after[c]) for c in range(2, n) if (np.stack(truth) == c).any()
+        }
+    gains = [after - before for before, after in figures.values()]
+    assert float(np.mean(gains)) > 0.05 and min(gains) > -0.06, {
+        k: (round(a, 3), round(b, 3)) for k, (a, b) in figures.items()
+    }
+
+
+def test_the_world_says_what_exists_a_kind_not_in_the_scene_is_never_seen(randomiser: Randomiser) -> None:
+    net = NetSegmenter().seeing(["Cup", "Bottle"])
+    for example in randomiser.examples(2):
+        labels, probability = net.segment(example.frame)
+        assert set(np.unique(labels)) <= {0, 1, net.classes.index("Cup"), net.classes.index("Bottle")}
+        assert labels.shape == probability.shape and probability.min() >= 0.0 and probability.max() <= 1.0
+
+
+def test_regions_grow_only_into_raised_pixels_the_net_called_background() -> None:
+    from nlrp_repl.perception.regions import grow, regions
+
+    labels = np.zeros((6, 8), dtype=np.int64)
+    labels[2:4, 2:4] = 3
+    labels[0, 7] = 5  # a speck: too small to judge
+    height = np.zeros((6, 8))
+    height[1:5, 1:6] = 0.03  # the object is a pixel wider all round, and one more to the right
+    grown = grow(labels, height, steps=2)
+    assert (grown[1:5, 1:6] == 3).all() and (grown[height == 0] == labels[height == 0]).all()
+    assert [(r.c, int(r.mask.sum()), r.box) for r in regions(labels)] == [(3, 4, (slice(1, 5), slice(1, 5)))]
+
+
+def test_a_region_classifier_for_other_classes_is_a_clear_message(tmp_path: Path) -> None:
+    from nlrp_repl.perception import regions
+
+    model = tmp_path / "model.onnx"
+    model.write_bytes(MODEL.read_bytes())
+    (tmp_path / "model.json").write_text(MODEL.with_suffix(".json").read_text(encoding="utf-8"), encoding="utf-8")
+    shipped = json.loads(regions.path_beside(MODEL).read_text(encoding="utf-8"))
+    for bad, why in [
+        ({**shipped, "classes": ["background", "_robot", "Cup"]}, "it was trained for the classes"),
+        ({**shipped, "mean": [0.0]}, "its layers do not fit"),
+        ({"classes": shipped["classes"]}, "mean"),
+    ]:
+        regions.path_beside(model).write_text(json.dumps(bad), encoding="utf-8")
+        with pytest.raises(
+            NlrpError, match=rf"model\.regions\.json is not a region classifier for model\.onnx \(.*{why}"
+        ):
+            NetSegmenter(model)
+    assert NetSegmenter(model, whole=False).regions is None  # the net alone never reads it
 
 
 def test_a_grasp_from_the_nets_mask_lifts_the_object(tmp_path: Path) -> None:
@@ -364,6 +440,7 @@ def test_train_segmenter_command_prints_the_iou_table(tmp_path: Path) -> None:
     kinds = {o.of for scene in available() for o in load_scene(scene).objects}  # by default, every scene's
     assert trained.classes[:8] == ["background", "_robot", *SCENE_OBJECTS] and kinds <= set(trained.classes)
     assert trained.card["epochs"] == 1
+    assert (trained.regions is None) == (trained.card["regions"]["held_out_right"] is None)  # none from too few
     scene = Randomiser(load_scene("tabletop"), seed=9)
     try:
         assert trained.segment(scene.example().frame)[0].shape == (240, 320)

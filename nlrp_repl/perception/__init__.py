@@ -46,9 +46,15 @@ class Perception:
 
     @classmethod
     def create(cls, name: str, bodies: dict[str, int], robot_body: int, of: dict[str, str]) -> Perception:
-        """A backend by name: "net" (the trained checkpoint) or "oracle" (the segmentation buffer)."""
+        """A backend by name: "net" (the trained checkpoint) or "oracle" (the segmentation buffer).
+
+        The net tells apart only the kinds the scene holds (of: scene object name → lexicon key): the world
+        says what exists, the cameras where.
+        """
         check_backend(name)
-        return cls(NetSegmenter() if name == "net" else OracleSegmenter(bodies, robot_body, of))
+        if name == "net":
+            return cls(NetSegmenter(kinds=sorted(set(of.values()))))
+        return cls(OracleSegmenter(bodies, robot_body, of))
 
     def look(self, frame: Any, ignore: Any = None) -> Seen:
         """Segment one frame, correct its labels with the depth, and locate every object in it.

@@ -85,10 +85,13 @@ def heights(frame: Any) -> np.ndarray:
     return _to_base(frame, 2, x, y, z) - TABLE_Z_M
 
 
-def on_the_table(frame: Any, labels: np.ndarray, classes: list[str]) -> np.ndarray:
-    """The labels with every object pixel that the depth puts on the table top made background."""
+def on_the_table(frame: Any, labels: np.ndarray, classes: list[str], height: np.ndarray | None = None) -> np.ndarray:
+    """The labels with every object pixel that the depth puts on the table top made background.
+
+    height: the frame's `heights`, where the caller has them already.
+    """
     objects = np.isin(labels, [i for i, c in enumerate(classes) if i and not c.startswith("_")])
-    return np.where(objects & (heights(frame) < ON_TABLE_M), 0, labels)
+    return np.where(objects & ((heights(frame) if height is None else height) < ON_TABLE_M), 0, labels)
 
 
 def locate(frame: Any, labels: np.ndarray, probability: np.ndarray, classes: list[str]) -> list[Detection]:

@@ -8,6 +8,7 @@ Another backend (say, Mask R-CNN weights of your own) needs only a
 
 from __future__ import annotations
 
+import copy
 from pathlib import Path
 from typing import Any, Protocol
 
@@ -70,23 +71,58 @@ class OracleSegmenter:
 
 
 class NetSegmenter:
-    """The trained network (see `train`), exported to ONNX: runs on the CPU in OpenCV's DNN module."""
+    """The trained network (see `train`), exported to ONNX: runs on the CPU in OpenCV's DNN module.
+
+    Its region classifier, where one ships beside it (`regions`), then judges each labelled region whole,
+    choosing among the kinds the world holds (kinds: lexicon keys; None: any class the net knows; a kind it
+    does not know it cannot see);
+    whole=False runs the net alone.
+    """
 
     name = "net"
 
-    def __init__(self, model: Path = MODEL) -> None:
+    def __init__(self, model: Path = MODEL, whole: bool = True, kinds: list[str] | None = None) -> None:
+        from nlrp_repl.perception import regions
         from nlrp_repl.perception.runtime import load
 
         self.net = load(model)
         self.card = self.net.card
         self.classes = list(self.net.classes)
+        self.regions = regions.load(model, self.classes) if whole else None
+        self.allowed = self._allowed(kinds)
+
+    def _allowed(self, kinds: list[str] | None) -> np.ndarray | None:
+        return None if kinds is None else np.array([i < 2 or c in kinds for i, c in enumerate(self.classes)])
+
+    def seeing(self, kinds: list[str] | None) -> NetSegmenter:
+        """The same net and classifier, telling apart only these kinds (None: all it knows)."""
+        other = copy.copy(self)
+        other.allowed = self._allowed(kinds)
+        return other
+
+    def first_look(self, frame: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """The net's own view of a frame, before any region is judged whole.
+
+        Heights [m], labels (the table top as the depth says), each label's probability, and the class scores
+        (C×H×W, the training prior taken out).
+        """
+        from nlrp_repl.perception.locate import heights, on_the_table
+        from nlrp_repl.perception.runtime import best_of, takes_heights, unbiased
+
+        h = heights(frame)
+        scores = unbiased(self.net.scores(frame.rgb, h if takes_heights(self.card) else None), self.card)
+        labels, confidence = best_of(scores)
+        return h, on_the_table(frame, labels, self.classes, h), confidence, scores
 
     def segment(self, frame: Any) -> tuple[np.ndarray, np.ndarray]:
-        """The network's most probable class per pixel (from the colours, and the heights if it takes them)."""
-        from nlrp_repl.perception.locate import heights
-        from nlrp_repl.perception.runtime import takes_heights
+        """The most probable class per pixel, each region then judged whole by the region classifier if any.
 
-        return self.net.predict(frame.rgb, heights(frame) if takes_heights(self.card) else None)
+        The net reads the colours, and the heights if it takes them.
+        """
+        h, labels, confidence, scores = self.first_look(frame)
+        if self.regions is None:
+            return labels, confidence
+        return self.regions.relabel(frame, h, labels, scores, confidence, self.allowed)
 
 
 BACKENDS = ("net", "oracle")

@@ -38,6 +38,7 @@ from nlrp_repl.perception.locate import ON_TABLE_M, heights
 from nlrp_repl.perception.net import FINE, INPUTS, ONNX_OPSET, WIDTHS, UNet, export_onnx, save, scores, to_input
 from nlrp_repl.perception.runtime import best_of
 from nlrp_repl.perception.segmenters import ROBOT_CLASS
+from nlrp_repl.perception.train_regions import train_regions
 from nlrp_repl.scene import Scene, available, load_scene
 
 THREADS = 2
@@ -201,9 +202,11 @@ def train(
     out: Path | None = None,
     progress: Any = None,
     validation: int = 100,
+    region_images: int | None = None,
 ) -> dict[str, Any]:
-    """Train, save the checkpoint (out, .pt) and the ONNX file and its card beside it (.onnx, .json).
+    """Train, save the checkpoint (out, .pt), the ONNX file and its card (.onnx, .json), and the region classifier.
 
+    The region classifier (`train_regions`) learns from region_images new images (by default as many as the net's).
     Returns the card (data, classes, seed, per-class IoU, time).
     """
     torch.manual_seed(seed)
@@ -248,8 +251,13 @@ def train(
         f"{RAISED_SHARE:.0%} of the small objects on or in another); labels from the segmentation buffer",
     }
     checkpoint = out or default_checkpoint()
+    export_onnx(model, card, checkpoint.with_suffix(".onnx"))  # the region classifier learns from what it labels
+    judged = train_regions(checkpoint.with_suffix(".onnx"), scenes, region_images or images, seed, progress)
+    summary = ("images", "regions", "held_out_right", "held_out_net_right", "train_s")
+    card["regions"] = {k: judged.get(k) for k in summary}
+    card["train_s"] = round(time.perf_counter() - t0, 1)
     save(model, card, checkpoint)
-    export_onnx(model, card, checkpoint.with_suffix(".onnx"))
+    export_onnx(model, card, checkpoint.with_suffix(".onnx"))  # again, with the card's final figures
     return card
 
 
@@ -316,6 +324,7 @@ def write_card(card: dict[str, Any], checkpoint: Path | None = None) -> Path:
         f"- files: {path.stem}.onnx (ONNX opset {ONNX_OPSET}, float32, any image size) is what nlrp runs, in "
         f"OpenCV's DNN module, with its card {path.stem}.json; {path.stem}.pt is the torch checkpoint it was "
         "exported from (half precision)",
+        *_regions_line(card, path),
         *([f"- note: {card['note']}"] if card.get("note") else []),
         "",
         "| class | IoU |",
@@ -325,6 +334,19 @@ def write_card(card: dict[str, Any], checkpoint: Path | None = None) -> Path:
     ]
     path.write_text("\n".join(lines), encoding="utf-8")
     return path
+
+
+def _regions_line(card: dict[str, Any], path: Path) -> list[str]:
+    judged = card.get("regions")
+    if not judged or judged["held_out_right"] is None:
+        return []
+    return [
+        f"- regions: each region the net labels is then judged whole by a small classifier ({path.stem}.regions.json, "
+        "see nlrp_repl/perception/regions.py), trained on the net's regions in "
+        f"{judged['images']} further images ({judged['regions']} regions); on the fifth kept apart it gives the true "
+        f"class {judged['held_out_right']:.1%} of the time, the net's own label {judged['held_out_net_right']:.1%}; "
+        f"{judged['train_s']:.0f} s of the training time"
+    ]
 
 
 def default_checkpoint() -> Path:
