@@ -52,6 +52,8 @@ BLIND32 = DEVSET.with_name("blind32-commands.jsonl")
 BLIND33 = DEVSET.with_name("blind33-commands.jsonl")
 BLIND34 = DEVSET.with_name("blind34-commands.jsonl")
 BLIND35 = DEVSET.with_name("blind35-commands.jsonl")
+BLIND36 = DEVSET.with_name("blind36-commands.jsonl")
+BLIND37 = DEVSET.with_name("blind37-commands.jsonl")
 """Written blind (by someone who had not read the parser or the lexicon), then used for development too."""
 FIELDS = ("event", "object", "place", "relation", "path")
 SI = {

@@ -105,6 +105,8 @@ def run() -> list[tuple[str, str]]:
         ("thirty-third blind set", devset.BLIND33),
         ("thirty-fourth blind set", devset.BLIND34),
         ("thirty-fifth blind set", devset.BLIND35),
+        ("thirty-sixth blind set", devset.BLIND36),
+        ("thirty-seventh blind set", devset.BLIND37),
     )
     for name, path in sets:
         lines = devset.load(path)

@@ -104,6 +104,15 @@ def _not_understood(text: str, state: State, tree: tuple[TreeToken, ...]) -> Par
     )
 
 
+def _acted_on_last(c: Clause) -> list[str]:
+    """The things a clause names, the one it acts on (its first) last: what "it" most likely means.
+
+    In a clause run before it: "put the mug on the plate after grabbing it" grabs the mug, not the plate.
+    """
+    named = [m.key("objects") for m in c.mentions if m.has("objects")]
+    return [*named[1:], *named[:1]]
+
+
 def _fill_all(doc: Any, clauses: list[Clause], filler: RoleFiller, recent: list[str]) -> list[SDC]:
     """Every clause's SDCs in execution order, until one fails; `recent` gathers what they name ("it")."""
     state, lexicon = filler.state, filler.lex
@@ -115,7 +124,7 @@ def _fill_all(doc: Any, clauses: list[Clause], filler: RoleFiller, recent: list[
         # a clause run before one written ahead of it ("close the drawer after you put the fork in it") may
         # point back at what that one names
         written_before = [d for d in clauses if d.start < c.start and d not in done]
-        ahead = [m.key("objects") for d in written_before for m in d.mentions if m.has("objects")]
+        ahead = [key for d in written_before for key in _acted_on_last(d)]
         done.append(c)
         sdc = filler.fill(c, [*recent, *ahead] if ahead else recent)
         if sdc is None and len(filler.negated) > negated and state.problem is None:

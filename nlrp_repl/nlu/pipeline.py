@@ -125,9 +125,26 @@ def clean(text: str) -> str:
     text = _REPEATED.sub(_said_once, _outcome(text))
     text = _DOUBLED.sub(r"\1", _HESITATION_AFTER.sub(r"\1 ", _LEADING_HESITATION.sub("", text)))
     text = _ABBREVIATED_END.sub(r"\1 .", _ARROW.sub(" to ", _NO_WAIT.sub("no", _SPOKEN_STOP.sub(".", text))))
+    text = _KEEP_AT.sub("put", _AND_A_HALF.sub(r"1.5 \1", text))
     text = _ISH.sub("", _CUT_OFF.sub(_restart, text))
     text = _SPACED_DASH.sub(", ", _OPENING_NO_WAIT.sub("no, ", text))
     return _SPACES.sub(" ", _GLUED_UNIT.sub(" ", _list_markers(text))).strip()
+
+
+_AND_A_HALF = re.compile(
+    r"\b(?:an?|one)\s+(inch(?:es)?|foot|feet|(?:centi|milli)?met(?:re|er)s?|cm|mm|degrees?|turns?)\s+and\s+a\s+half\b",
+    re.IGNORECASE,
+)
+"""An amount said with its unit inside it: "an inch and a half" is 1.5 inches."""
+
+
+_KEEP_AT = re.compile(
+    r"\bkeep(?=(?:\s+[\w-]+){1,4}?\s+(?:on|onto|in|into|inside|next to|beside|behind|in front of|on top of|"
+    r"at the top of|(?:to the |on the )?(?:left|right)(?: side)? of)\s+(?:the |a |an |my |your |that |this )?[a-z])",
+    re.IGNORECASE,
+)
+""""Keep the mug on the plate", as Indian English says it, is "put the mug on the plate" (keeping something held,
+or away, or still, is not: there the place word does not follow)."""
 
 
 def _said_once(m: re.Match[str]) -> str:

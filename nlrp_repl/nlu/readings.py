@@ -186,7 +186,9 @@ class Readings(Verbless):
             return other
         sdc = self._said_where(sdc, c, ev_m, kind)
         here = "here" in words and lemma in ("bring", "fetch", "get", "pass", "hand", "give", "carry")
-        to_me = (bool(words & {"me", "us"}) or here) and sdc.event in ("Grab", "Place", "Give", "Move")
+        away = {"from", "away"}  # "move the knife away from me" is the opposite of a hand-over
+        me = any(doc[k].lower_ in ("me", "us") and doc[k - 1].lower_ not in away for k in range(c.start + 1, c.end))
+        to_me = (me or here) and sdc.event in ("Grab", "Place", "Give", "Move")
         if to_me and thing and (sdc.place is None or sdc.relation in ("To", None)):
             st.note(ev_m.text, "event", "Give: something is to be handed to the speaker ('me')")
             sdc = replace(sdc, event="Give", level="task", place=None, relation=None, place_text=None)
