@@ -44,13 +44,12 @@ def to_input(rgb: np.ndarray, height: np.ndarray | None = None) -> np.ndarray:
     return np.ascontiguousarray(x.transpose(0, 3, 1, 2))
 
 
-def unbiased(scores: np.ndarray, card: dict[str, Any]) -> np.ndarray:
-    """Class scores (C×H×W) with the training prior of the card's class weights taken back out (see `best_of`)."""
-    weights = card.get("class_weights")
+def unbiased(scores: np.ndarray, class_weights: list[float] | None) -> np.ndarray:
+    """Class scores (C×H×W) with the training prior of the loss's class weights taken back out (see `best_of`)."""
     scores = np.asarray(scores, dtype=np.float32)
-    if weights is None:
+    if class_weights is None:
         return scores
-    return scores - np.log(np.asarray(weights, dtype=np.float32))[:, None, None]
+    return scores - np.log(np.asarray(class_weights, dtype=np.float32))[:, None, None]
 
 
 def best_of(scores: np.ndarray, class_weights: list[float] | None = None) -> tuple[np.ndarray, np.ndarray]:
@@ -59,7 +58,7 @@ def best_of(scores: np.ndarray, class_weights: list[float] | None = None) -> tup
     A network trained with class weights w overstates each class c by w_c (small objects came out a
     pixel too fat all round); subtracting log w_c from its scores takes that back out.
     """
-    scores = unbiased(scores, {"class_weights": class_weights})
+    scores = unbiased(scores, class_weights)
     labels = scores.argmax(axis=0)
     top = np.take_along_axis(scores, labels[None], axis=0)[0]
     probability = 1.0 / np.exp(scores - top[None]).sum(axis=0)  # the softmax at the best class

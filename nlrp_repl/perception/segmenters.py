@@ -110,7 +110,8 @@ class NetSegmenter:
         from nlrp_repl.perception.runtime import best_of, takes_heights, unbiased
 
         h = heights(frame)
-        scores = unbiased(self.net.scores(frame.rgb, h if takes_heights(self.card) else None), self.card)
+        raw = self.net.scores(frame.rgb, h if takes_heights(self.card) else None)
+        scores = unbiased(raw, self.card.get("class_weights"))
         labels, confidence = best_of(scores)
         return h, on_the_table(frame, labels, self.classes, h), confidence, scores
 

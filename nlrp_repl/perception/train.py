@@ -252,9 +252,7 @@ def train(
     }
     checkpoint = out or default_checkpoint()
     export_onnx(model, card, checkpoint.with_suffix(".onnx"))  # the region classifier learns from what it labels
-    judged = train_regions(checkpoint.with_suffix(".onnx"), scenes, region_images or images, seed, progress)
-    summary = ("images", "regions", "held_out_right", "held_out_net_right", "train_s")
-    card["regions"] = {k: judged.get(k) for k in summary}
+    card["regions"] = _judge_regions(checkpoint.with_suffix(".onnx"), scenes, region_images or images, seed, progress)
     card["train_s"] = round(time.perf_counter() - t0, 1)
     save(model, card, checkpoint)
     export_onnx(model, card, checkpoint.with_suffix(".onnx"))  # again, with the card's final figures
@@ -334,6 +332,12 @@ def write_card(card: dict[str, Any], checkpoint: Path | None = None) -> Path:
     ]
     path.write_text("\n".join(lines), encoding="utf-8")
     return path
+
+
+def _judge_regions(model: Path, scenes: Sequence[str], images: int, seed: int, progress: Any) -> dict[str, Any]:
+    """Train the region classifier beside the exported net; what the card says of it."""
+    judged = train_regions(model, scenes, images, seed, progress)
+    return {k: judged.get(k) for k in ("images", "regions", "held_out_right", "held_out_net_right", "train_s")}
 
 
 def _regions_line(card: dict[str, Any], path: Path) -> list[str]:
