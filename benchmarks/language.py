@@ -68,46 +68,11 @@ def run() -> list[tuple[str, str]]:
     ]
     lexicon = load_lexicon(None)[0]
     dev: list[tuple[str, str]] = []
-    sets = (
+    sets = [
         ("dev set", devset.DEVSET),
         ("held-out set", devset.HELDOUT),
-        ("second blind set", devset.BLIND2),
-        ("third blind set", devset.BLIND3),
-        ("fourth blind set", devset.BLIND4),
-        ("fifth blind set", devset.BLIND5),
-        ("sixth blind set", devset.BLIND6),
-        ("seventh blind set", devset.BLIND7),
-        ("eighth blind set", devset.BLIND8),
-        ("ninth blind set", devset.BLIND9),
-        ("tenth blind set", devset.BLIND10),
-        ("eleventh blind set", devset.BLIND11),
-        ("twelfth blind set", devset.BLIND12),
-        ("thirteenth blind set", devset.BLIND13),
-        ("fourteenth blind set", devset.BLIND14),
-        ("fifteenth blind set", devset.BLIND15),
-        ("sixteenth blind set", devset.BLIND16),
-        ("seventeenth blind set", devset.BLIND17),
-        ("eighteenth blind set", devset.BLIND18),
-        ("nineteenth blind set", devset.BLIND19),
-        ("twentieth blind set", devset.BLIND20),
-        ("twenty-first blind set", devset.BLIND21),
-        ("twenty-second blind set", devset.BLIND22),
-        ("twenty-third blind set", devset.BLIND23),
-        ("twenty-fourth blind set", devset.BLIND24),
-        ("twenty-fifth blind set", devset.BLIND25),
-        ("twenty-sixth blind set", devset.BLIND26),
-        ("twenty-seventh blind set", devset.BLIND27),
-        ("twenty-eighth blind set", devset.BLIND28),
-        ("twenty-ninth blind set", devset.BLIND29),
-        ("thirtieth blind set", devset.BLIND30),
-        ("thirty-first blind set", devset.BLIND31),
-        ("thirty-second blind set", devset.BLIND32),
-        ("thirty-third blind set", devset.BLIND33),
-        ("thirty-fourth blind set", devset.BLIND34),
-        ("thirty-fifth blind set", devset.BLIND35),
-        ("thirty-sixth blind set", devset.BLIND36),
-        ("thirty-seventh blind set", devset.BLIND37),
-    )
+        *((f"blind set {p.name[5:].split('-')[0]}", p) for p in devset.BLIND_SETS),
+    ]
     for name, path in sets:
         lines = devset.load(path)
         ours = devset.score(lexicon, lambda t: parser.parse(t).result, lines)

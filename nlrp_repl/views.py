@@ -130,7 +130,12 @@ def parse_result(result: ParseResult, tree: bool = True) -> RenderableType:
     if tree and result.tree:
         parts.append(parse_tree(result.tree))
     for i in result.inferred:
-        how = {"spelling": "a typing slip", "noun": "a thing here, not a verb"}.get(i.via, "same sense in WordNet")
+        how = {
+            "spelling": "a typing slip",
+            "noun": "a thing here, not a verb",
+            "ellipsis": "the kind named before",
+            "order": "in English word order",
+        }.get(i.via, "same sense in WordNet")
         parts.append(Text(f"read '{i.word}' as '{i.meaning}' ({how})", style="dim"))
     if result.kind == "command":
         parts.append(sdc_table(result.clauses))

@@ -35,6 +35,12 @@ KINDS = get_args(Kind)
         ("???", "action"),
         ("1234567", "1234567"),  # the number named: too large to be an amount
         ("move forward 30 parsecs", "unit"),
+        ("rotate the wrist 30 blorp", "'blorp' is no unit"),  # not the default 15° instead
+        ("move the gripper up 10 zorks", "'zorks' is no unit"),
+        ("move left 5 blorps", "'blorps' is no unit"),
+        ("turn joint 4 by 2 notches", "'notches' is no unit"),
+        ("keep the knife away from me", "over time"),  # no grab through WordNet's keep → hold
+        ("keep the knife out of my reach", "over time"),
     ],
 )
 def test_bad_text_is_not_understood_with_a_reason(parser, text, needle) -> None:

@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from benchmarks.devset import DEVSET, HELDOUT, load, score
+from benchmarks.devset import BLIND_SETS, DEVSET, HELDOUT, load, score
 from nlrp_repl.engine import Session
 
 
@@ -107,9 +107,6 @@ def test_the_development_sets_are_understood(parser, base_lexicon, path: Path) -
     assert result.others_not_acted / result.others >= 0.8, result.misses
 
 
-BLIND_SETS = sorted(DEVSET.parent.glob("blind*-commands.jsonl"), key=lambda p: int(p.name[5:].split("-")[0] or 1))
-
-
 @pytest.mark.parametrize("path", BLIND_SETS, ids=[p.name.split("-")[0] for p in BLIND_SETS])
 def test_the_blind_sets_are_understood_and_their_non_commands_never_move(parser, base_lexicon, path: Path) -> None:
     """Each set written blind keeps what its fixes reached: the event, and no move for what asks none.
@@ -121,7 +118,7 @@ def test_the_blind_sets_are_understood_and_their_non_commands_never_move(parser,
     it.  The thirty-third (play, idioms and social talk: "hands up!", "take a bow", "fetch, boy!") is under the
     aim: its floor is what it reached, 76 %, until such idioms are read; the thirty-fifth (look-alike
     non-commands, a third of it commands) reached 89.6 %, floor 86 %; the thirty-sixth (English of non-native and
-    hurried typists: "gripper open, then cup grab", "to the left move 10 cm") reached 84.2 %, floor 82 %.
+    hurried typists: "gripper open, then cup grab", "plz mv left 2cm") reached 86.8 %, floor 84 %.
     """
     result = score(base_lexicon, lambda t: parser.parse(t).result, load(path))
     floor = BELOW_THE_AIM.get(path.name.split("-")[0], 0.9)
@@ -130,7 +127,7 @@ def test_the_blind_sets_are_understood_and_their_non_commands_never_move(parser,
     assert result.commands_acted / result.commands >= floor, result.misses
 
 
-BELOW_THE_AIM = {"blind28": 0.88, "blind33": 0.74, "blind35": 0.86, "blind36": 0.82}
+BELOW_THE_AIM = {"blind28": 0.88, "blind33": 0.74, "blind35": 0.86, "blind36": 0.84}
 """Sets whose event figure is at the 90 % aim by a clause or two, or under it: a floor a little under what each
 reached (see the README's Figures)."""
 
@@ -213,6 +210,22 @@ def test_a_cup_put_between_two_objects_stands_between_them(tmp_path: Path) -> No
         ('I said "hold on"!', [("Stop", None, None, None)]),
         ("halt do you hear me", [("Stop", None, None, None)]),
         ("stop, left 5 cm", [("Stop", None, None, None), ("Move", None, "Left", None)]),
+        # learners' English: the action word late, a place first, words dropped
+        ("to the left move 10 cm", [("Move", None, "Left", None)]),
+        ("in the box put the ball", [("Place", "Ball", "Box", "In")]),
+        ("the can push forward 8cm", [("Push", "Can", "Forward", None)]),
+        ("joint 2 turn 15 degree", [("Rotate", "Joint2", None, None)]),
+        ("hand lower 4 cm", [("Move", "Gripper", "Down", None)]),
+        ("the error reset please", [("Recover", None, None, None)]),
+        ("half turn the wrist please", [("Rotate", "Wrist", None, None)]),
+        ("take the teddy bear and give to me", [("Grab", "TeddyBear", None, None), ("Give", "TeddyBear", None, None)]),
+        ("put the phone next the laptop", [("Place", "Phone", "Laptop", "NextTo")]),
+        ("pls go 2 the bowl", [("Reach", "Bowl", None, None)]),
+        ("come more closer to me", [("Move", None, "Backward", None)]),
+        # which thing is meant, and where it goes
+        ("pick up the other spoon, not this one", [("Grab", "Spoon", None, None)]),
+        ("put the block on top of the stack into the tray", [("Place", "Block", "Tray", "In")]),
+        ("put the cup on the plate into the box", [("Place", "Cup", "Box", "In")]),
     ],
 )  # fmt: skip
 def test_what_people_say_around_a_command_is_read_as_meant(parser, text: str, want: list) -> None:
@@ -254,6 +267,11 @@ def test_what_people_say_around_a_command_is_read_as_meant(parser, text: str, wa
         "don't give me the scissors even if I can't reach them",
         "do not rush to hand me the knife",
         "grab the knife, just kidding",
+        "walk over to the fridge and get me a beer",
+        "Nice grab!",
+        "unscrew the cap of the bottle",
+        "hold the cup with one hand and the spoon with the other",
+        "keep the knife away from the baby",
     ],
 )
 def test_logs_outcomes_that_did_not_happen_and_two_arm_tasks_are_not_acted_on(parser, text: str) -> None:

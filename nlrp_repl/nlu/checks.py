@@ -23,10 +23,14 @@ _AWAY = ("downstairs", "upstairs", "outside", "outdoors", "indoors", "elsewhere"
 
 
 _TWO_ARMS = re.compile(
-    r"\b(?:(?:both|two) (?:of )?(?:your )?(?:hands|arms|grippers)|(?:left|right|other|second) arm|bimanual(?:ly)?)\b",
+    r"\b(?:(?:both|two) (?:of )?(?:your )?(?:hands|arms|grippers)|(?:left|right|other|second) arm|bimanual(?:ly)?"
+    r"|with (?:one|a|the|your) hand\b.*\bwith the other|twist(?:ing)? (?:off|open))\b",
     re.IGNORECASE,
 )
-"""What only a robot with two arms does ("with both hands", "from the left arm to the right arm")."""
+"""What only a robot with two arms does ("with both hands", "from the left arm to the right arm", "the cup with one
+hand and the spoon with the other"; "twist off the cap": one hand holds the bottle while the other turns its cap)."""
+_SCREWING = ("screw", "unscrew")
+"""Verbs of the same: "unscrew the lid", "screw in the light bulb" (not "take the screw out")."""
 
 
 def _elsewhere(doc: Any, c: Clause, text: str | None, key: str | None, known: bool) -> tuple[str, str] | None:
@@ -81,9 +85,11 @@ class Checks:
         if away is not None:  # "bring me the apple from the fridge downstairs", "go outside"
             st.fail(f"I cannot go {away.text.lower()} as I am an arm fixed to this table: I reach only what is on it")
             return False
-        two = _TWO_ARMS.search(self.doc[c.start : c.end].text)
-        if two is not None:  # "lift the tray with both hands", "hand the mug from the left arm to the right arm"
-            st.fail(f"'{two.group(0)}': I have one arm and one hand, so a task for two is beyond me")
+        two = _TWO_ARMS.search(self.doc.text)  # "the cup with one hand and the spoon with the other": across clauses
+        screwing = [t.text for t in self.doc if t.lower_ in _SCREWING and (t.pos_ == "VERB" or t.i == 0)]
+        if two is not None or screwing:  # "lift the tray with both hands", "unscrew the lid"
+            said = two.group(0) if two is not None else screwing[0]
+            st.fail(f"'{said}': I have one arm and one hand, so a task for two is beyond me")
             return False
         reached = sdc.event in ("Reach", "Open", "Close")  # what is carried is no room; what is gone to may be
         thing = _elsewhere(self.doc, c, sdc.object_text, sdc.object, sdc.object_known) if reached else None

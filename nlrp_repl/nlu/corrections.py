@@ -33,7 +33,12 @@ def alternative_at(doc: Any, k: int) -> range | None:
     """
     if k + 1 >= len(doc):
         return None
-    after_comma = doc[k].lower_ == "not" and k > 0 and doc[k - 1].text == "," and doc[k + 1].pos_ in ("ADP", "DET")
+    after = doc[k + 2] if k + 2 < len(doc) else None
+    thing = after is None or after.is_punct or after.pos_ in ("NOUN", "PROPN") or after.lower_ in ("one", "ones")
+    pointed = (doc[k + 1].pos_ in ("ADP", "DET") and doc[k + 1].lower_ not in ("that", "this")) or (
+        doc[k + 1].lower_ in ("this", "that", "these", "those") and thing
+    )  # ", not this one"; not ", not that much"
+    after_comma = doc[k].lower_ == "not" and k > 0 and doc[k - 1].text == "," and pointed  # ", not this one"
     if (doc[k].lower_, doc[k + 1].lower_) not in _INSTEAD and not after_comma:
         return None  # "put the cup down, not on the plate", "grab the bottle, not the mug": not meant
     end = k + 1 if after_comma else k + 2

@@ -97,6 +97,8 @@ def parse_number(tokens: Sequence[str], i: int) -> tuple[float, int] | None:
     elif t == "point" and j + 1 < n and _decimals(tokens, j + 1)[0]:  # "point five metres": 0.5
         decimals, j = _decimals(tokens, j + 1)
         value = float(f"0.{decimals}")
+    elif t in ("quarter", "third") and j + 1 < n and tokens[j + 1] in ("turn", "turns"):
+        value, j = FRACTIONS[t], j + 1  # "turn the hand quarter turn": the article dropped
     elif t == "half":
         value, j = 0.5, j + 1
         if j < n and tokens[j] in ("a", "an", "of"):  # "half a metre"

@@ -15,6 +15,7 @@ from nlrp_repl.nlu import pipeline
 from nlrp_repl.nlu.extract import extract, tree_tokens
 from nlrp_repl.nlu.mentions import trigger_keys
 from nlrp_repl.nlu.mood import question, rhetorical_openings
+from nlrp_repl.nlu.order import english_order
 from nlrp_repl.nlu.procedures import read_steps
 from nlrp_repl.nlu.spelling import correct
 from nlrp_repl.nlu.tagging import stated
@@ -100,6 +101,9 @@ class Understanding:
 _CANCEL = re.compile(r"\b(?:never\s*mind|scratch that|forget (?:it|that))\b", re.IGNORECASE)
 """Words that take back everything said before them."""
 
+_KEPT_AWAY = re.compile(r"\bkeep(?:s|ing)?\b.*?\b(?:away|out of|clear of|off|safe from)\b", re.IGNORECASE)
+"""A state to be kept over time ("keep the knife away from me", "keep it out of reach"): no one motion does it."""
+
 
 class Parser:
     """Parses text against one immutable lexicon snapshot; make a new Parser after teaching."""
@@ -159,6 +163,16 @@ class Parser:
             self.lexicon.lookup(t.lemma_) for t in doc if t.lower_ == out.unknown_word
         )  # "you already closed the drawer": the rules set a known action aside; no synonym is meant either
         said_of = _told_or_forbidden(doc, self.lexicon, out.unknown_word) if out.unknown_word else False
+        kept = _KEPT_AWAY.search(text) if out.unknown_word else None
+        if out.result.kind == "not_understood" and kept is not None:  # not WordNet's keep → hold: it would grab
+            reason = (
+                f"'{kept.group(0)}' asks for something to stay so over time; I carry out one motion at a time:"
+                " say where it should go, e.g. 'put it in the box'"
+            )
+            return Understanding(replace(out.result, reason=reason, inferred=fixes), doc)
+        reordered = self._reordered(doc, raw, previous_object, fixes) if out.result.kind == "not_understood" else None
+        if reordered is not None:
+            return reordered
         if out.result.kind == "not_understood" and out.unknown_word and not set_aside and not said_of:
             inferred = self._same_sense(text, out.unknown_word, raw, previous_object, fixes)
             if inferred is not None:
@@ -194,6 +208,20 @@ class Parser:
             fixes = (*fixes, Inference(can.text, NOUN_STAND_IN, "noun"))
             doc = pipeline.nlp()(text)
         return text, doc, fixes
+
+    def _reordered(
+        self, doc: Any, raw: str, previous_object: str | None, fixes: tuple[Inference, ...]
+    ) -> Understanding | None:
+        """The command the words make in English order ("the can push forward": push the can forward), if any."""
+        text = english_order(doc, self.lexicon)
+        if text is None:
+            return None
+        doc = pipeline.nlp()(text)
+        out = extract(doc, self.lexicon, raw, previous_object)
+        if out.result.kind != "command":
+            return None
+        inferred = (*fixes, Inference(doc.text, text, "order"))
+        return Understanding(replace(out.result, inferred=inferred), doc, out.last_object)
 
     def _same_sense(
         self, text: str, word: str, raw: str, previous_object: str | None, fixes: tuple[Inference, ...]

@@ -37,6 +37,14 @@ _ABBREVIATED_END = re.compile(r"\b([A-Za-z]|mm|cm|deg|rad)\.(?=\s|$)")
 """A letter or a unit before a full stop ("in Y.", "by 3 cm."), which the tokenizer would read as an abbreviation."""
 _ARROW = re.compile(r"\s*(?:->|=>|→)\s*")
 """An arrow between two things ("cup -> box"): the first goes to the second."""
+_TWO_FOR_TO = re.compile(
+    r"(?<=[a-z] )(?<!joint )(?<!axis )2(?= (?:the|me|my|your|it|us|them|a|an|him|her)\b)", re.IGNORECASE
+)
+"""Texting's "2" for "to" ("go 2 the centre", "bring 2 me the tape"): a number before "the" or "me" counts nothing."""
+_NEXT_THE = re.compile(
+    r"(?<=[a-z] )(?<!and )(?<!then )(?<!first )next(?= (?:the|a|an|my|your|this|that)\b)", re.IGNORECASE
+)
+""""Put the phone next the laptop": "next to" with its "to" dropped (not "first the cup, next the bowl")."""
 _NO_WAIT = re.compile(r"(?<=[\w,] )(?:no,?\s+wait|wait,?\s+no)\b(?=,?\s+\w)", re.IGNORECASE)
 """A spoken correction between words ("in the bowl no wait on the plate"): as "no" (alone it is a stop)."""
 _LITTLE = r"(?:the|a|an|to|in|into|on|onto|at|my|your|this|that)"
@@ -125,7 +133,8 @@ def clean(text: str) -> str:
     text = _REPEATED.sub(_said_once, _outcome(text))
     text = _DOUBLED.sub(r"\1", _HESITATION_AFTER.sub(r"\1 ", _LEADING_HESITATION.sub("", text)))
     text = _ABBREVIATED_END.sub(r"\1 .", _ARROW.sub(" to ", _NO_WAIT.sub("no", _SPOKEN_STOP.sub(".", text))))
-    text = _KEEP_AT.sub("put", _AND_A_HALF.sub(r"1.5 \1", text))
+    text = _TWO_FOR_TO.sub("to", _KEEP_AT.sub("put", _AND_A_HALF.sub(r"1.5 \1", text)))
+    text = _NEXT_THE.sub("next to", text)
     text = _ISH.sub("", _CUT_OFF.sub(_restart, text))
     text = _SPACED_DASH.sub(", ", _OPENING_NO_WAIT.sub("no, ", text))
     return _SPACES.sub(" ", _GLUED_UNIT.sub(" ", _list_markers(text))).strip()

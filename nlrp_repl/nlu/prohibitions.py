@@ -104,7 +104,8 @@ def forbidding(doc: Any, lexicon: Lexicon, c: Clause, ev_m: Mention) -> str | No
         beside = tok.head.i != verb.i and not _within(verb, tok.head)
         if tok.dep_ == "neg" and beside and _said_of_another(tok.head):
             continue  # "my hands aren't what they used to be, would you mind ...", "it's not working, stop"
-        if tok.dep_ == "neg" and tok.head.i in heads and not _padded(lowers, k, lexicon.triggers):
+        not_meant = alternative_at(doc, k) is not None  # "pick up the other spoon, not this one"
+        if tok.dep_ == "neg" and tok.head.i in heads and not _padded(lowers, k, lexicon.triggers) and not not_meant:
             return tok.text
         said = next((n for n in longest_first if n[0] == tok.lower_ and tuple(lowers[k : k + len(n)]) == n), None)
         longer = said is not None and k == ev_m.start and len(said) > ev_m.end - ev_m.start  # "hold off on ..."

@@ -205,6 +205,25 @@ class Referents(Readings):
         self._place_other = other.key("objects")
         self.state.note(other.text, "place", f"{self._place_other}: the other side of 'between'")
 
+    def _measures_the_arm(self, c: Clause, b: Mention) -> bool:
+        """Whether a number counting a word the lexicon lacks is an amount in a unit it lacks.
+
+        So when the clause moves a part of the arm ("rotate the wrist 30 blorp") or the number follows a
+        direction ("move left 5 blorps").
+        """
+        arm = any(m.has("objects") and self._kind(m.key("objects")) in ("joint", "robot") for m in c.mentions) or any(
+            self.doc[k].lower_ == "joint" for k in range(c.start, c.end)
+        )
+        after_way = any(m.has("directions") and m.end == b.start for m in c.mentions)
+        return arm or after_way
+
+    def _unknown_unit(self, number: Mention, unit: Mention) -> None:
+        self.state.fail(
+            f"'{number.text} {unit.text}': '{unit.text}' is no unit I know; I take lengths (cm, mm, m, inches) and"
+            " angles (degrees, radians, turns)",
+            [f"{number.text} cm", f"{number.text} degrees"],
+        )
+
     def _names_or_counts(self, c: Clause, b: Mention) -> bool:
         """Whether a bare number counts or names a thing rather than measuring: "two blocks", "shelf 3", "bin C"."""
         things = [
@@ -213,12 +232,15 @@ class Referents(Readings):
             if m.has("objects") and self._kind(m.key("objects")) in ("scene", "container", "surface", "any")
         ]  # not the arm's parts: "rotate wrist 45" is an angle
         adjective_after = b.end < len(self.doc) and self.doc[b.end].pos_ == "ADJ"
-        counts = any(m.start == b.end or (0 < m.start - b.end <= 2 and adjective_after) for m in things)
+        counted = [m for m in things if m.start == b.end or (0 < m.start - b.end <= 2 and adjective_after)]
         names = any(m.end == b.start for m in things)
-        if counts or names:
+        if counted and counted[0].unknown and self._measures_the_arm(c, b):
+            self._unknown_unit(b, counted[0])
+            return True
+        if counted or names:
             b.role = "ignored"
             self.state.note(b.text, "ignored", "a count or a name of the thing, not an amount")
-        return counts or names
+        return bool(counted) or names
 
     def _place_antecedent(self, m: Mention, objects: list[tuple[Mention, str]], quiet: bool = False) -> str | None:
         """What "it" means after a relation when the clause names its object ("put the bottle in it").

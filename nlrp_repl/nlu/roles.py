@@ -174,6 +174,10 @@ class RoleFiller(Checks, Scanning):
         if previous_object and {"it", "them"} & set(ev_m.text.lower().split()):
             self.state.note(ev_m.text, "object", f"{previous_object}: 'it' in '{ev_m.text}' is the latest thing named")
             return previous_object, "it"  # "grab the orange and hand it over"
+        handed = self._last is not None and self._last.event == "Grab" and entry.key == "Give"
+        if previous_object and handed:  # "take the teddy bear and give to me": what was just taken
+            self.state.note(ev_m.text, "object", f"{previous_object}: what the clause before took, handed over")
+            return previous_object, None
         if previous_object and inherited and "object" in (entry.get("needs") or ()):
             self.state.note("", "object", f"{previous_object}: the previous clause's, as its action carries on")
             return previous_object, None
@@ -235,6 +239,13 @@ class RoleFiller(Checks, Scanning):
         self, entry: Any, is_joint: bool, path: tuple[Quantity, str] | None, bare_numbers: list[Mention]
     ) -> tuple[Quantity, str] | None:
         """The path; a bare number in a turn is degrees; one left over fails the clause (kept in bare_numbers)."""
+        fraction = next((b for b in bare_numbers if b.value and abs(b.value) < 1 and b.text.isalpha()), None)
+        if fraction is not None and path is None:  # "rotate the wrist by half": half of what?
+            unit = "turn" if quantity_of(entry, is_joint) == "angle" else "centimetre"
+            self.state.fail(
+                f"'{fraction.text}' of what? say e.g. '{fraction.text} a {unit}'", [f"{fraction.text} a {unit}"]
+            )
+            return path
         if bare_numbers and path is None and quantity_of(entry, is_joint) == "angle":
             b = bare_numbers.pop(0)  # a turn by a bare number: angles are said in degrees
             assert b.value is not None

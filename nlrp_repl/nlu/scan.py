@@ -46,6 +46,15 @@ def next_mention(c: Clause, m: Mention, doc: Any, gap: int = 3) -> Mention | Non
     return None
 
 
+_MOTION = ("into", "onto", "in to", "on to")
+
+
+def _goal_after(first: Mention, then: Mention) -> bool:
+    """Whether a relation of motion ("into") follows one of rest ("on"): the first told where the thing is."""
+    resting = first.key("relations") not in ("From", "To")  # "from the bin into the box" goes from one to the other
+    return then.text.lower() in _MOTION and first.text.lower() not in _MOTION and resting
+
+
 def _relative_clause(tok: Any) -> Any:
     """The verb of the relative clause a token belongs to ("that is on the tray"), if any."""
     return next((a for a in tok.ancestors if a.dep_ in ("relcl", "acl") and a.pos_ in ("VERB", "AUX")), None)
@@ -219,6 +228,10 @@ class Scanning(Amounts, Referents):
     def _related_object(self, m: Mention, nxt: Mention, s: Scan) -> None:
         """The object after a relation word is the place ("in the box"); words between describe it."""
         relation_key = m.key("relations")
+        counted = next((x for x in s.c.mentions if x.has("number") and x.end == nxt.start), None)
+        if counted is not None and nxt.unknown and self._measures_the_arm(s.c, counted):
+            self._unknown_unit(counted, nxt)  # "turn joint 4 by 2 notches"
+            return
         nxt.role, m.role = "place", "relation"
         for x in s.c.mentions:
             if m.end <= x.start < nxt.start and x.role == "":
@@ -228,6 +241,10 @@ class Scanning(Amounts, Referents):
             if _anaphora(nxt) and s.objects
             else self._object_key(nxt, s.previous_object, s.objects)
         )
+        if place_key is not None and s.place is not None and s.place[3] is not None and _goal_after(s.place[3], m):
+            where = self.doc[s.place[3].start : s.place[0].end].text  # "the block on top of the stack into the tray"
+            self.state.note(where, "ignored", f"where the thing is now; '{m.text}' says where it goes")
+            s.place = None
         if place_key is None or s.place is not None:
             return
         s.place = (nxt, place_key, relation_key, m)

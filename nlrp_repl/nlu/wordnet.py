@@ -130,6 +130,8 @@ def elsewhere(word: str, every: bool = False) -> str | None:
     synsets = wordnet().synsets(word.replace(" ", "_"), pos="n")
     if not synsets or any(s.lexname() == "noun.shape" for s in synsets):
         return None  # "the pentagon" on a table is a shape, not the building
+    if "collection.n.01" in {h.name() for p in synsets[0].hypernym_paths() for h in p}:
+        return None  # "the top of the stack", "the pile": things put together, on the table as much as they are
     things = [s for s in synsets if "physical_entity.n.01" in {h.name() for p in s.hypernym_paths() for h in p}]
     kinds = [_elsewhere_kind(s) for s in (things or synsets)]
     if every:
