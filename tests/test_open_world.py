@@ -226,6 +226,7 @@ def test_a_cup_put_between_two_objects_stands_between_them(tmp_path: Path) -> No
         ("pick up the other spoon, not this one", [("Grab", "Spoon", None, None)]),
         ("put the block on top of the stack into the tray", [("Place", "Block", "Tray", "In")]),
         ("put the cup on the plate into the box", [("Place", "Cup", "Box", "In")]),
+        ("it's on the table, put it in the box", [("Place", None, "Box", "In")]),  # not on the table
     ],
 )  # fmt: skip
 def test_what_people_say_around_a_command_is_read_as_meant(parser, text: str, want: list) -> None:
@@ -272,6 +273,7 @@ def test_what_people_say_around_a_command_is_read_as_meant(parser, text: str, wa
         "unscrew the cap of the bottle",
         "hold the cup with one hand and the spoon with the other",
         "keep the knife away from the baby",
+        "the robot arm keeps dropping the cup",
     ],
 )
 def test_logs_outcomes_that_did_not_happen_and_two_arm_tasks_are_not_acted_on(parser, text: str) -> None:

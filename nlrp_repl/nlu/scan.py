@@ -61,9 +61,13 @@ def _relative_clause(tok: Any) -> Any:
 
 
 def _copula(tok: Any) -> Any:
-    """The "is" a relation word depends on when it tells where a thing is ("the mug is in the drawer"), if any."""
+    """The "is" a relation word depends on when it tells where a thing is ("the mug is in the drawer"), if any.
+
+    So too after "it", "this" or "that" opening the sentence: "it's on the table, put it in the box".
+    """
     head = tok.head
-    thing = any(ch.dep_ == "nsubj" and ch.pos_ in ("NOUN", "PROPN") for ch in head.children)
+    pointed = head.dep_ == "ROOT" and any(ch.lower_ in ("it", "this", "that", "they") for ch in head.children)
+    thing = pointed or any(ch.dep_ == "nsubj" and ch.pos_ in ("NOUN", "PROPN") for ch in head.children)
     told = not any(ch.dep_ == "mark" for ch in head.children)  # not "move the phone so it's left of the book"
     return head if head.lemma_ == "be" and thing and told else None
 

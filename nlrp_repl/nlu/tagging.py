@@ -264,6 +264,10 @@ def _modifier(doc: Any, i: int) -> bool:
     )
 
 
+_ASPECT = frozenset({"keep", "continue", "start", "begin", "try", "fail", "manage", "seem", "tend", "refuse"})
+"""Verbs that tell how another goes on ("keeps dropping", "tried to grab"): said of a subject, a report."""
+
+
 def stated(tok: Any) -> bool:
     """Whether a verb tells how something is rather than what to do: "the error is gone", "the cup has fallen".
 
@@ -278,6 +282,8 @@ def stated(tok: Any) -> bool:
     head_subject = next((ch for ch in tok.head.children if ch.dep_ == "nsubj"), None) if tok.dep_ == "xcomp" else None
     if head_subject is not None and (_someone(head_subject) or head_subject.lower_ in ("he", "she", "they")):
         return True  # "the kids keep grabbing the scissors"
+    if head_subject is not None and tok.head.tag_ in ("VBZ", "VBD") and tok.head.lemma_.lower() in _ASPECT:
+        return True  # "the robot arm keeps dropping the cup": what it does, not what to do
     told = subject is not None and (subject.pos_ in ("NOUN", "PROPN") or subject.lower_ in ("it", "he", "she", "they"))
     if subject is not None and subject.lower_ in SPOKEN_TO:
         told = any(ch.dep_ in ("det", "poss") for ch in subject.children)  # "the robot moved", not "robot, move"

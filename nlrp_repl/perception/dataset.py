@@ -30,6 +30,10 @@ COLOUR_JITTER = 0.12
 """How far each colour channel may stray from the object's own colour."""
 DISTRACTORS = 5
 """Distractor shapes made per randomiser; each image shows some of them."""
+DISTRACTOR_Z: float | None = None
+"""The height every distractor's centre is put at [m]; None: each rests on the table.  The shipped net (2026-12-17)
+was trained with 0.03 — boxes 2 cm thick hung in the air with their tops at a 4 cm block's height, which no table
+shows — and its region classifier until 2026-12-25."""
 LOOKALIKE_SHARE = 0.5
 """The share of distractors coloured like one of the scene's objects (the rest: any colour)."""
 LOOKALIKE_JITTER = 0.15
@@ -83,19 +87,21 @@ class Randomiser:
         of = {o.key: o.of for o in scene.objects}
         self.oracle = OracleSegmenter({k: self.sim.bodies[k] for k in self.keys}, self.sim.robot, of, classes)
         self.distractors = [self._distractor() for _ in range(DISTRACTORS)]
+        """Each distractor's body and how far its centre stands above its bottom [m]."""
 
     @property
     def classes(self) -> list[str]:
         """Class names by index (background, the robot, then the scene's objects)."""
         return self.oracle.classes
 
-    def _distractor(self) -> int:
+    def _distractor(self) -> tuple[int, float]:
         if self.rng.random() < 0.5:
             half = self.rng.uniform(0.01, 0.04, 3)
             while all(BLOCK_LIKE_M[0] <= 2 * h <= BLOCK_LIKE_M[1] for h in half):
                 half = self.rng.uniform(0.01, 0.04, 3)
-            return self.sim.add_marker(half_extents_m=list(half))
-        return self.sim.add_marker(radius_m=float(self.rng.uniform(0.01, 0.03)))
+            return self.sim.add_marker(half_extents_m=list(half)), float(half[2])
+        radius = float(self.rng.uniform(0.01, 0.03))
+        return self.sim.add_marker(radius_m=radius), radius
 
     def _place_all(self) -> None:
         spots: list[tuple[float, float]] = []
@@ -111,12 +117,12 @@ class Randomiser:
             self.sim.move_object(key, xy, float(self.rng.uniform(-180, 180)))
         if self.raised_share > 0:  # at 0, the random draws are the shipped net's
             self._raise_some()
-        for body in self.distractors:
+        for body, half_height in self.distractors:
             xy = (float(self.rng.uniform(0.0, 0.9)), float(self.rng.uniform(-0.7, 0.7)))
             if self.rng.random() < 0.3 or any(math.dist(xy, s) < 0.08 for s in spots):
                 xy = (5.0, 5.0)  # out of sight this time
             yaw = float(self.rng.uniform(-math.pi, math.pi))
-            self.sim.put_body(body, [xy[0], xy[1], 0.03], yaw)
+            self.sim.put_body(body, [xy[0], xy[1], DISTRACTOR_Z or half_height + 0.0005], yaw)  # on the table
             self.sim.set_colour(body, [*self._distractor_colour(), 1.0])
 
     def _raise_some(self) -> None:
