@@ -15,7 +15,7 @@ from nlrp_repl.nlu import pipeline
 from nlrp_repl.nlu.extract import extract, tree_tokens
 from nlrp_repl.nlu.mentions import trigger_keys
 from nlrp_repl.nlu.mood import question, rhetorical_openings
-from nlrp_repl.nlu.order import english_order
+from nlrp_repl.nlu.order import english_order_by_steps
 from nlrp_repl.nlu.procedures import read_steps
 from nlrp_repl.nlu.spelling import correct
 from nlrp_repl.nlu.tagging import stated
@@ -213,14 +213,14 @@ class Parser:
         self, doc: Any, raw: str, previous_object: str | None, fixes: tuple[Inference, ...]
     ) -> Understanding | None:
         """The command the words make in English order ("the can push forward": push the can forward), if any."""
-        text = english_order(doc, self.lexicon)
+        text = english_order_by_steps(doc.text, self.lexicon, pipeline.nlp())
         if text is None:
             return None
-        doc = pipeline.nlp()(text)
+        said, doc = doc.text, pipeline.nlp()(text)
         out = extract(doc, self.lexicon, raw, previous_object)
         if out.result.kind != "command":
             return None
-        inferred = (*fixes, Inference(doc.text, text, "order"))
+        inferred = (*fixes, Inference(said, text, "order"))
         return Understanding(replace(out.result, inferred=inferred), doc, out.last_object)
 
     def _same_sense(
