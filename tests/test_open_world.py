@@ -220,6 +220,8 @@ def test_a_cup_put_between_two_objects_stands_between_them(tmp_path: Path) -> No
         ("the error reset please", [("Recover", None, None, None)]),
         ("half turn the wrist please", [("Rotate", "Wrist", None, None)]),
         ("gripper open, then cup grab", [("Open", "Gripper", None, None), ("Grab", "Cup", None, None)]),
+        ("to the left move 10 cm, then gripper close",
+         [("Move", None, "Left", None), ("Close", "Gripper", None, None)]),
         ("take the teddy bear and give to me", [("Grab", "TeddyBear", None, None), ("Give", "TeddyBear", None, None)]),
         ("put the phone next the laptop", [("Place", "Phone", "Laptop", "NextTo")]),
         ("pls go 2 the bowl", [("Reach", "Bowl", None, None)]),

@@ -76,6 +76,7 @@ def split(doc: Any, mentions: list[Mention], lexicon: Lexicon | None = None) -> 
         and not _opens_with_verb(doc, merged[0])  # "fly to the kitchen and grab the cup": an action it lacks
         and not bare_put(doc, merged[0])  # "marker -> cup, then home"
         and not _bare_move(doc, merged[0])  # "up 10 cm then open": a move of its own
+        and not _way_and_amount(merged[0])  # "to the left move 10 cm, then gripper close": a step, not context
     ):
         first = merged.pop(0)
         merged[0].mentions[:0] = first.mentions
@@ -352,6 +353,11 @@ def _bare_move(doc: Any, c: Clause) -> bool:
     only = bool(c.mentions) and all(any(m.has(k) for k in amounts) for m in c.mentions)
     verbless = not any(doc[k].pos_ in ("VERB", "AUX") or doc[k].lower_ in ("the", "not") for k in range(c.start, c.end))
     return only and verbless and any(m.has("directions") for m in c.mentions)
+
+
+def _way_and_amount(c: Clause) -> bool:
+    """Whether a clause says a way and an amount, whatever else it holds: a step of its own, never mere context."""
+    return any(m.has("directions") for m in c.mentions) and any(m.has("number") for m in c.mentions)
 
 
 def _then_after(doc: Any, conn: Mention) -> bool:
