@@ -247,7 +247,8 @@ def train(
         "data": "320x240 TinyRenderer colour images and heights above the table (from the depth) of "
         f"domain-randomised scenes ({HAND_SHARE:.0%} from the hand camera "
         "near the viewing pose, the rest bird's-eye; positions, yaw, colours, table colour, light, shadows, "
-        "distractor shapes (half of them in the colour of one of the scene's objects), arm pose, camera jitter; "
+        "distractor shapes resting on the table (half of them in the colour of one of the scene's objects), arm pose, "
+        "camera jitter; "
         f"{RAISED_SHARE:.0%} of the small objects on or in another); labels from the segmentation buffer",
     }
     checkpoint = out or default_checkpoint()
