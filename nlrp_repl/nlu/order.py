@@ -14,7 +14,7 @@ import re
 from collections.abc import Callable
 from typing import Any
 
-from nlrp_repl.lexicon.model import Lexicon
+from nlrp_repl.lexicon.model import ROBOT_KINDS, Lexicon
 from nlrp_repl.nlu.wordnet import person
 from nlrp_repl.numberwords import FRACTIONS
 
@@ -104,7 +104,7 @@ def english_order(doc: Any, lex: Lexicon) -> str | None:
 def _robot_part(doc: Any, lex: Lexicon) -> bool:
     """Whether the first word, an action word too, names a part of the arm ("hand lower 4 cm")."""
     found = lex.lookup(doc[0].text)
-    return any(c == "objects" and lex.entry(c, key).get("kind") in ("robot", "joint") for c, key in found)
+    return any(c == "objects" and lex.entry(c, key).get("kind") in ROBOT_KINDS for c, key in found)
 
 
 def english_order_by_steps(text: str, lex: Lexicon, parse: Callable[[str], Any]) -> str | None:

@@ -11,7 +11,7 @@ from dataclasses import dataclass, replace
 from typing import Any
 
 from nlrp_repl.domain import SDC, Quantity
-from nlrp_repl.lexicon.model import Lexicon, phrase_key
+from nlrp_repl.lexicon.model import ROBOT_KINDS, Lexicon, phrase_key
 from nlrp_repl.nlu.mentions import Clause, Mention
 from nlrp_repl.nlu.numbers import parse_ordinal
 from nlrp_repl.nlu.readings import Readings
@@ -211,13 +211,13 @@ class Referents(Readings):
         So when the clause moves a part of the arm ("rotate the wrist 30 blorp") or the number follows a
         direction ("move left 5 blorps").
         """
-        arm = any(m.has("objects") and self._kind(m.key("objects")) in ("joint", "robot") for m in c.mentions) or any(
-            self.doc[k].lower_ == "joint" for k in range(c.start, c.end)
-        )
+        arm = any(m.has("objects") and self._kind(m.key("objects")) in ROBOT_KINDS for m in c.mentions)
+        arm = arm or any(self.doc[k].lower_ == "joint" for k in range(c.start, c.end))  # "joint" parsed as a verb
         after_way = any(m.has("directions") and m.end == b.start for m in c.mentions)
         return arm or after_way
 
     def _unknown_unit(self, number: Mention, unit: Mention) -> None:
+        """Fail the clause: the number's unit word is none the arm knows (never a default amount instead)."""
         self.state.fail(
             f"'{number.text} {unit.text}': '{unit.text}' is no unit I know; I take lengths (cm, mm, m, inches) and"
             " angles (degrees, radians, turns)",
