@@ -3,7 +3,8 @@ localisation error from mask + depth, inference time (the ONNX file in OpenCV be
 grasp success with each backend, and what the default install brings (no torch).
 
 Each scene the net was trained on is measured (its card's list), from seeds neither training nor validation used
-(see SEED).  `python -m benchmarks.perception iou inference install` prints only those rows.
+(see SEED).  `python -m benchmarks.perception iou inference install` prints only those rows; `python -m
+benchmarks.perception compare OTHER.onnx` the shipped segmenter's IoU beside another's on the same frames.
 """
 
 from __future__ import annotations
@@ -231,6 +232,37 @@ def iou_rows(model: Path | None = None, scenes: int = SCENES, hand_scenes: int =
     return rows
 
 
+def compare_rows(other: Path, scenes: int = SCENES, hand_scenes: int = HAND_SCENES) -> list[tuple[str, str]]:
+    """IoU per class, judged whole, of the shipped net and classifier beside another pair (OTHER.onnx and the
+    .regions.json beside it) on the same frames of the benchmark's scenes: how a retrained segmenter compares."""
+    rows = []
+    shipped = NetSegmenter()
+    for i, scene in enumerate(shipped.card.get("scenes", ["tabletop"])):
+        spec = load_scene(scene)
+        kinds = sorted({o.of for o in spec.objects})
+        pair = (shipped.seeing(kinds), NetSegmenter(other).seeing(kinds))
+        if pair[1].classes != pair[0].classes:
+            raise SystemExit(f"{other} tells apart {pair[1].classes}, the shipped net {pair[0].classes}")
+        for view, n, share in (("bird's-eye", scenes, 0.0), ("hand camera", hand_scenes, 1.0)):
+            randomiser = Randomiser(spec, SEED + 10 * i + int(share), classes=shipped.classes, hand_share=share)
+            labels: tuple[list[np.ndarray], list[np.ndarray]] = ([], [])
+            truth = []
+            try:
+                for example in randomiser.examples(n):
+                    truth.append(example.labels)
+                    for segmenter, out in zip(pair, labels, strict=True):
+                        out.append(segmenter.segment(example.frame)[0])
+            finally:
+                randomiser.close()
+            ious = [iou_per_class(np.stack(x), np.stack(truth), len(shipped.classes)) for x in labels]
+            rows += [
+                (f"{scene}, {view}: IoU {name}, shipped / {other.name}", f"{ious[0][k]:.3f} / {ious[1][k]:.3f}")
+                for k, name in enumerate(shipped.classes)
+                if name in kinds
+            ]
+    return rows
+
+
 def run() -> list[tuple[str, str]]:
     rows = iou_rows()
     rows += inference_rows()
@@ -251,6 +283,9 @@ def run() -> list[tuple[str, str]]:
 
 if __name__ == "__main__":
     PARTS = {"iou": iou_rows, "inference": inference_rows, "install": install_rows, "all": run}
-    for part in sys.argv[1:] or ["all"]:
+    ARGS = sys.argv[1:] or ["all"]
+    if ARGS[0] == "compare":  # python -m benchmarks.perception compare OTHER.onnx
+        ARGS, PARTS = ["compare"], {"compare": lambda: compare_rows(Path(sys.argv[2]))}
+    for part in ARGS:
         for label, value in PARTS[part]():
             print(f"  {label:42} {value}")
