@@ -10,8 +10,8 @@ from dataclasses import replace
 from typing import TYPE_CHECKING, Any
 
 from nlrp_repl.domain import SDC, Quantity
-from nlrp_repl.lexicon.model import Lexicon
-from nlrp_repl.nlu.mentions import Mention, State
+from nlrp_repl.lexicon.model import ROBOT_KINDS, Lexicon
+from nlrp_repl.nlu.mentions import Clause, Mention, State, kind_of
 
 if TYPE_CHECKING:
     from nlrp_repl.nlu.scan import Scan
@@ -21,6 +21,27 @@ def quantity_of(entry: Any, joint_level: bool) -> str:
     """Length or angle: joints turn, and so does an event whose defaults are angles only (Rotate)."""
     defaults = entry.get("default_path") or {}
     return "angle" if joint_level or ("angle" in defaults and "length" not in defaults) else "length"
+
+
+def measures_the_arm(doc: Any, lex: Lexicon, c: Clause, b: Mention) -> bool:
+    """Whether a number counting a word the lexicon lacks is an amount in a unit it lacks.
+
+    So when the clause moves a part of the arm ("rotate the wrist 30 blorp") or the number follows a
+    direction ("move left 5 blorps").
+    """
+    arm = any(m.has("objects") and kind_of(lex, m.key("objects")) in ROBOT_KINDS for m in c.mentions)
+    arm = arm or any(doc[k].lower_ == "joint" for k in range(c.start, c.end))  # "joint" parsed as a verb
+    after_way = any(m.has("directions") and m.end == b.start for m in c.mentions)
+    return arm or after_way
+
+
+def unknown_unit(state: State, number: Mention, unit: Mention) -> None:
+    """Fail the clause: the number's unit word is none the arm knows (never a default amount instead)."""
+    state.fail(
+        f"'{number.text} {unit.text}': '{unit.text}' is no unit I know; I take lengths (cm, mm, m, inches) and"
+        " angles (degrees, radians, turns)",
+        [f"{number.text} cm", f"{number.text} degrees"],
+    )
 
 
 class Amounts:

@@ -11,7 +11,8 @@ from dataclasses import dataclass, replace
 from typing import Any
 
 from nlrp_repl.domain import SDC, Quantity
-from nlrp_repl.lexicon.model import ROBOT_KINDS, Lexicon, phrase_key
+from nlrp_repl.lexicon.model import Lexicon, phrase_key
+from nlrp_repl.nlu.amounts import measures_the_arm, unknown_unit
 from nlrp_repl.nlu.mentions import Clause, Mention
 from nlrp_repl.nlu.numbers import parse_ordinal
 from nlrp_repl.nlu.readings import Readings
@@ -205,25 +206,6 @@ class Referents(Readings):
         self._place_other = other.key("objects")
         self.state.note(other.text, "place", f"{self._place_other}: the other side of 'between'")
 
-    def _measures_the_arm(self, c: Clause, b: Mention) -> bool:
-        """Whether a number counting a word the lexicon lacks is an amount in a unit it lacks.
-
-        So when the clause moves a part of the arm ("rotate the wrist 30 blorp") or the number follows a
-        direction ("move left 5 blorps").
-        """
-        arm = any(m.has("objects") and self._kind(m.key("objects")) in ROBOT_KINDS for m in c.mentions)
-        arm = arm or any(self.doc[k].lower_ == "joint" for k in range(c.start, c.end))  # "joint" parsed as a verb
-        after_way = any(m.has("directions") and m.end == b.start for m in c.mentions)
-        return arm or after_way
-
-    def _unknown_unit(self, number: Mention, unit: Mention) -> None:
-        """Fail the clause: the number's unit word is none the arm knows (never a default amount instead)."""
-        self.state.fail(
-            f"'{number.text} {unit.text}': '{unit.text}' is no unit I know; I take lengths (cm, mm, m, inches) and"
-            " angles (degrees, radians, turns)",
-            [f"{number.text} cm", f"{number.text} degrees"],
-        )
-
     def _names_or_counts(self, c: Clause, b: Mention) -> bool:
         """Whether a bare number counts or names a thing rather than measuring: "two blocks", "shelf 3", "bin C"."""
         things = [
@@ -234,8 +216,8 @@ class Referents(Readings):
         adjective_after = b.end < len(self.doc) and self.doc[b.end].pos_ == "ADJ"
         counted = [m for m in things if m.start == b.end or (0 < m.start - b.end <= 2 and adjective_after)]
         names = any(m.end == b.start for m in things)
-        if counted and counted[0].unknown and self._measures_the_arm(c, b):
-            self._unknown_unit(b, counted[0])
+        if counted and counted[0].unknown and measures_the_arm(self.doc, self.lex, c, b):
+            unknown_unit(self.state, b, counted[0])
             return True
         if counted or names:
             b.role = "ignored"

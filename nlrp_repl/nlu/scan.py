@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from nlrp_repl.domain import Quantity
-from nlrp_repl.nlu.amounts import Amounts
+from nlrp_repl.nlu.amounts import Amounts, measures_the_arm, unknown_unit
 from nlrp_repl.nlu.mentions import Clause, Mention
 from nlrp_repl.nlu.referents import Referents, Roles
 
@@ -233,8 +233,8 @@ class Scanning(Amounts, Referents):
         """The object after a relation word is the place ("in the box"); words between describe it."""
         relation_key = m.key("relations")
         counted = next((x for x in s.c.mentions if x.has("number") and x.end == nxt.start), None)
-        if counted is not None and nxt.unknown and self._measures_the_arm(s.c, counted):
-            self._unknown_unit(counted, nxt)  # "turn joint 4 by 2 notches"
+        if counted is not None and nxt.unknown and measures_the_arm(self.doc, self.lex, s.c, counted):
+            unknown_unit(self.state, counted, nxt)  # "turn joint 4 by 2 notches"
             return
         nxt.role, m.role = "place", "relation"
         for x in s.c.mentions:

@@ -30,10 +30,6 @@ COLOUR_JITTER = 0.12
 """How far each colour channel may stray from the object's own colour."""
 DISTRACTORS = 5
 """Distractor shapes made per randomiser; each image shows some of them."""
-DISTRACTOR_Z: float | None = None
-"""The height every distractor's centre is put at [m]; None: each rests on the table.  The shipped net (2026-12-17)
-was trained with 0.03 — boxes 2 cm thick hung in the air with their tops at a 4 cm block's height, which no table
-shows — and its region classifier until 2026-12-25."""
 LOOKALIKE_SHARE = 0.5
 """The share of distractors coloured like one of the scene's objects (the rest: any colour)."""
 LOOKALIKE_JITTER = 0.15
@@ -122,7 +118,8 @@ class Randomiser:
             if self.rng.random() < 0.3 or any(math.dist(xy, s) < 0.08 for s in spots):
                 xy = (5.0, 5.0)  # out of sight this time
             yaw = float(self.rng.uniform(-math.pi, math.pi))
-            self.sim.put_body(body, [xy[0], xy[1], DISTRACTOR_Z or half_height + 0.0005], yaw)  # on the table
+            # on the table: until 2026-12-25 every centre was put 3 cm up, and 2 cm boxes hung at a block's height
+            self.sim.put_body(body, [xy[0], xy[1], half_height + 0.0005], yaw)
             self.sim.set_colour(body, [*self._distractor_colour(), 1.0])
 
     def _raise_some(self) -> None:
